@@ -1,0 +1,60 @@
+"""Numeric reference dynamics with Pinocchio, built from the design's URDF.
+
+Used to validate the symbolic functions and to re-simulate optimised
+trajectories. Gravity is zero (MODEL_SPEC §2: no gravity, no air, no contact).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..model.config import Limits, TailDesign
+from ..model.urdf import design_to_urdf
+
+
+@dataclass(frozen=True)
+class PinocchioModel:
+    """Immutable Pinocchio model of a design; call :meth:`create_data` per worker."""
+
+    design: TailDesign
+    model: pin.Model
+
+    @classmethod
+    def from_design(cls, design: TailDesign, limits: Limits | None = None) -> "PinocchioModel":
+        model = pin.buildModelFromXML(design_to_urdf(design, limits))
+        model.gravity.setZero()
+        return cls(design=design, model=model)
+
+    def create_data(self) -> pin.Data:
+        return self.model.createData()
+
+    @property
+    def tip_frame(self) -> int:
+        return self.model.getFrameId("tail_tip")
+
+    def aba(self, data, q, v, u) -> np.ndarray:
+        """(nq,) accelerations for tail torques ``u`` (2n,), torso unactuated."""
+        return pin.aba(self.model, data, q, v, np.concatenate([np.zeros(3), u]))
+
+    def rnea(self, data, q, v, a) -> np.ndarray:
+        return pin.rnea(self.model, data, q, v, a)
+
+    def mass_matrix(self, data, q) -> np.ndarray:
+        M = pin.crba(self.model, data, q)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def tip(self, data, q, v) -> tuple[np.ndarray, np.ndarray]:
+        """Tip position (3,) m and linear velocity (3,) m/s in the world frame."""
+        pin.forwardKinematics(self.model, data, q, v)
+        pin.updateFramePlacements(self.model, data)
+        fid = self.tip_frame
+        vel = pin.getFrameVelocity(self.model, data, fid, pin.LOCAL_WORLD_ALIGNED).linear
+        return data.oMf[fid].translation.copy(), np.array(vel)
+
+    def angular_momentum(self, data, q, v) -> np.ndarray:
+        """(3,) total angular momentum about the pivot (world origin), world frame, kg·m²/s."""
+        pin.computeCentroidalMomentum(self.model, data, q, v)
+        return np.array(data.hg.angular + np.cross(data.com[0], data.hg.linear))
