@@ -1,0 +1,165 @@
+"""Variable vs uniform link lengths for the same n: paired t-tests (MODEL_SPEC §6)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pandas as pd
+from scipy import stats as sps
+
+from ._schema import EFFORT_COLUMNS, _require, successful
+from .links import _adjust
+
+__all__ = ["paired_variable_vs_uniform"]
+
+def _ttest_row(uni: pd.Series, var: pd.Series, n_universe: int, confidence: float) -> dict:
+    """Paired t-test of var − uni on their common index (targets)."""
+    pair = pd.concat({"u": uni, "v": var}, axis=1, join="inner").dropna()
+    u, v = pair["u"].to_numpy(float), pair["v"].to_numpy(float)
+    d = v - u
+    m = d.size
+    row = dict(
+        n_pairs=int(m),
+        n_excluded=int(n_universe - m),
+        mean_uniform=u.mean() if m else np.nan,
+        mean_variable=v.mean() if m else np.nan,
+        mean_diff=d.mean() if m else np.nan,
+        sd_diff=d.std(ddof=1) if m > 1 else np.nan,
+    )
+    row["pct_change"] = (
+        100.0 * row["mean_diff"] / row["mean_uniform"] if m and row["mean_uniform"] != 0 else np.nan
+    )
+    if m >= 2 and row["sd_diff"] > 0:
+        res = sps.ttest_rel(v, u)
+        ci = res.confidence_interval(confidence)
+        row.update(
+            statistic=float(res.statistic),
+            df=int(res.df),
+            pval=float(res.pvalue),
+            ci_low=float(ci.low),
+            ci_high=float(ci.high),
+            cohen_dz=row["mean_diff"] / row["sd_diff"],
+        )
+    else:  # < 2 pairs, or identical members (e.g. n = 1, where lengths cannot vary)
+        row.update(
+            statistic=np.nan,
+            df=int(m - 1) if m >= 1 else np.nan,
+            pval=np.nan,
+            ci_low=np.nan,
+            ci_high=np.nan,
+            cohen_dz=np.nan,
+        )
+    return row
+
+
+def paired_variable_vs_uniform(
+    results: pd.DataFrame,
+    effort: pd.DataFrame | None = None,
+    metrics=("cost", "tip_speed_max"),
+    p_adjust: str = "none",
+    confidence: float = 0.95,
+) -> pd.DataFrame:
+    """Paired t-tests, variable vs uniform lengths, for every n present in both modes.
+
+    Pairs are (uniform-n, variable-n) solutions for the same target. A target
+    enters a test only if both members solved successfully (and, for effort,
+    both have that joint's row).
+
+    Parameters
+    ----------
+    results : DataFrame
+        Results table (see :mod:`tailmorph.stats`).
+    effort : DataFrame, optional
+        Long per-joint effort table (see :mod:`tailmorph.stats`). If given, one
+        test per (n, joint) is added with ``metric = "effort"``. Success is taken
+        from ``results`` via (config, target); an effort row with no matching
+        results row raises ``ValueError``.
+    metrics : sequence of str
+        Per-solution metrics of ``results`` to test (default tracking error and
+        max tip speed).
+    p_adjust : str
+        ``"none"`` (default, as in the study) or a
+        :func:`statsmodels.stats.multitest.multipletests` method applied over all
+        rows of the returned table; the adjusted value goes to ``pval_adj``.
+    confidence : float
+        Level of the CI of ``mean_diff``.
+
+    Returns
+    -------
+    DataFrame
+        One row per (n_links, metric[, joint]), sorted by n_links, then metric in
+        the order given (effort last), then joint; columns:
+
+        ``test`` (``"ttest_rel"``), ``n_links, metric``; ``joint`` — joint number
+        (1 = base) for effort, <NA> otherwise (nullable ``Int64``);
+        ``n_pairs`` — targets used; ``n_excluded`` — targets of this n dropped
+        because either member failed (or lacked effort); ``mean_uniform,
+        mean_variable``; ``mean_diff`` — mean of (variable − uniform);
+        ``sd_diff``; ``pct_change`` — 100 · mean_diff / mean_uniform (change of
+        the mean, not a mean of ratios); ``ci_low, ci_high`` — CI of mean_diff;
+        ``statistic`` — t (positive when variable is larger); ``df`` —
+        n_pairs − 1; ``pval`` — two-sided; ``cohen_dz`` — mean_diff / sd_diff;
+        ``pval_adj, p_adjust`` — multiplicity-adjusted p (equals ``pval`` when
+        ``p_adjust="none"``).
+
+    Notes
+    -----
+    :func:`scipy.stats.ttest_rel` (variable, uniform). With fewer than two pairs,
+    or differences that are all identical (e.g. n = 1, where the only length
+    is fixed by the total), statistic, p and CI are NaN.
+    """
+    check_metrics = list(metrics)
+    ok_all, _ = successful(results)
+    for m in check_metrics:
+        successful(results, m)  # validates the column and finiteness
+    ns = sorted(
+        set(results.loc[results["lengths_mode"] == "uniform", "n_links"].astype(int))
+        & set(results.loc[results["lengths_mode"] == "variable", "n_links"].astype(int))
+    )
+    if effort is not None:
+        _require(effort, EFFORT_COLUMNS, "effort")
+        if effort.duplicated(["config", "target", "joint"]).any():
+            raise ValueError("effort has duplicated (config, target, joint) rows")
+        keyed = effort.merge(
+            results[["config", "target", "success"]], on=["config", "target"], how="left",
+            validate="many_to_one",
+        )
+        if keyed["success"].isna().any():
+            bad = keyed.loc[keyed["success"].isna(), ["config", "target"]].drop_duplicates()
+            raise ValueError(
+                f"effort has {len(bad)} (config, target) pair(s) absent from results, e.g. "
+                f"{bad.head(3).to_dict('records')}"
+            )
+        eff_ok = keyed.loc[keyed["success"].astype(bool)]
+        if not np.isfinite(eff_ok["effort"].to_numpy(float)).all():
+            raise ValueError("successful solves have non-finite effort values")
+    rows = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        for n in ns:
+            sel = results["n_links"] == n
+            universe = results.loc[sel, "target"].nunique()
+            uni = ok_all.loc[(ok_all["n_links"] == n) & (ok_all["lengths_mode"] == "uniform")]
+            var = ok_all.loc[(ok_all["n_links"] == n) & (ok_all["lengths_mode"] == "variable")]
+            for m in check_metrics:
+                r = _ttest_row(uni.set_index("target")[m], var.set_index("target")[m], universe,
+                               confidence)
+                rows.append(dict(test="ttest_rel", n_links=n, metric=m, joint=pd.NA, **r))
+            if effort is None:
+                continue
+            e = eff_ok.loc[eff_ok["n_links"] == n]
+            for j in sorted(e["joint"].astype(int).unique()):
+                ej = e.loc[e["joint"] == j]
+                eu = ej.loc[ej["lengths_mode"] == "uniform"].set_index("target")["effort"]
+                ev = ej.loc[ej["lengths_mode"] == "variable"].set_index("target")["effort"]
+                r = _ttest_row(eu, ev, universe, confidence)
+                rows.append(dict(test="ttest_rel", n_links=n, metric="effort", joint=int(j), **r))
+    cols = ["test", "n_links", "metric", "joint", "n_pairs", "n_excluded", "mean_uniform",
+            "mean_variable", "mean_diff", "sd_diff", "pct_change", "ci_low", "ci_high",
+            "statistic", "df", "pval", "cohen_dz"]
+    out = pd.DataFrame(rows, columns=cols)
+    out["joint"] = out["joint"].astype("Int64")
+    out["pval_adj"] = _adjust(out["pval"].to_numpy(float), p_adjust, 0.05)
+    out["p_adjust"] = p_adjust
+    return out
