@@ -70,14 +70,14 @@ def urdf(
 
 @app.command()
 def model(
-    links: Optional[int] = typer.Option(3, "--links", "-n", help="Number of equal links."),
+    links: Optional[int] = typer.Option(None, "--links", "-n", help="Number of equal links (default 3)."),
     lengths: Optional[str] = typer.Option(None, "--lengths", help="Comma-separated link lengths, m."),
 ) -> None:
     """Print a summary of a tail model (masses, inertias, joints) as Pinocchio loads it."""
     from .dynamics.reference import PinocchioModel
     from .model.urdf import joint_names
 
-    design = design_from_options(None if lengths else links, lengths)
+    design = design_from_options(links if (links is not None or lengths) else 3, lengths)
     pm = PinocchioModel.from_design(design)
     import pinocchio as pin
 

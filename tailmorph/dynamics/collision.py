@@ -11,13 +11,18 @@ Default layout (:class:`CollisionGeometry`):
   half-diagonal of the tail cross-section (0.0707 m by default).
 * The joint at the torso (tail joint 1) is the attachment and is exempt.
   Tail spheres whose arc length from the attachment is shorter than
-  ``exempt_arc_length`` are exempt too: at rest they already lie inside the
-  rear torso sphere's bulge behind the rear face, and with the joint range
-  of ±60° per DOF they stay behind the rear face. ``None`` (default) sets it
-  to the shortest arc length that is collision-free at rest,
+  ``exempt_arc_length`` are exempt too, because at rest they already lie inside
+  the rear torso sphere's bulge behind the rear face (the over-approximation,
+  not the torso, would make the rest pose infeasible). ``None`` (default) sets
+  it to the shortest arc length that is collision-free at rest,
   ``r_torso + r_tail − (distance from the rear sphere centre to the attachment)``
-  (0.1845 m at the defaults). For variable lengths the exemption is decided
-  from the lower bound on link lengths (l ≥ 0.2 m exempts nothing).
+  (0.2345 + 0.0707 − 0.1 = 0.2052 m at the defaults). This only matters for
+  short links (e.g. one link per vertebra): an exempt sphere can reach the torso
+  only by curling the chain, and then the spheres further along the chain are
+  checked and catch it (no counter-example in a 20,000-pose random search,
+  ``tests/test_collision.py``). For variable lengths the exemption is decided
+  from the lower bound on link lengths (l ≥ 0.2 m exempts only spheres with arc
+  length below 0.2052 m, i.e. none beyond the first link's end when l_1 ≥ 0.21).
 
 Each remaining pair must satisfy ‖c_tail − c_torso‖ ≥ r_tail + r_torso. The
 constraint function is written as ``g = (r₁ + r₂)² − ‖d‖² ≤ 0`` (smooth).

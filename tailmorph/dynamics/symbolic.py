@@ -19,7 +19,7 @@ Why not a library: adam-robotics' parametric CasADi module builds symbolic
 dynamics with link lengths as parameters, but it scales the URDF's *geometry
 and inertia* by multiplicative factors of a nominal model and brings a heavy
 dependency tree; this chain needs ~150 lines and we can check every function
-against Pinocchio directly (``tests/test_dynamics.py``).
+against Pinocchio directly (``tests/test_dynamics_vs_pinocchio.py``).
 """
 
 from __future__ import annotations

@@ -1,0 +1,183 @@
+"""Initial guesses for the multi-start (MODEL_SPEC §4).
+
+Each guess is a dict of arrays on the collocation grid: ``q, v, a`` (2N+1, nq),
+``u`` (2N+1, 2n) and ``lengths`` (n,). Kinds:
+
+* ``zero`` — everything zero (the rest pose held still).
+* ``feasible`` — small smooth torques u_k(t) = A sin(2π t / T + φ_k) (φ_k spread
+  over the joints), forward-simulated with Pinocchio's ABA (scipy DOP853), so
+  the guess satisfies the dynamics; A starts at 1 N·m and is halved until every
+  bound, the torque rate, the effort and the collision constraints hold.
+* ``line`` — torso angles on a straight line from rest to the target's final
+  orientation (constant rate), tail at rest.
+* ``random1…3`` — smooth random trajectories: each state and input is a sum of
+  three random sinusoids scaled to ``RANDOM_FRACTION`` (50 %) of its bound.
+  Seeded by (problem seed, target id, start index): reproducible.
+* ``continuation`` — a solution of another chain (usually n − 1 links) mapped
+  onto this one: torso trajectory copied, each old tail joint's angle, rate,
+  acceleration and torque added to the new joint nearest in arc length.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..dynamics.reference import PinocchioModel
+from ..transcription import hermite_simpson as hs
+from .nlp import TORSO_SELECT
+from .problem import Problem
+
+RANDOM_FRACTION = 0.5
+
+
+def _empty(problem: Problem, t: np.ndarray) -> dict:
+    nq, nu = problem.design.nq, 2 * problem.n_links
+    z = np.zeros((t.size, nq))
+    return {"q": z.copy(), "v": z.copy(), "a": z.copy(), "u": np.zeros((t.size, nu)), "lengths": np.asarray(problem.design.lengths)}
+
+
+def zero_guess(problem: Problem, t: np.ndarray) -> dict:
+    return _empty(problem, t)
+
+
+def line_guess(problem: Problem, t: np.ndarray) -> dict:
+    g = _empty(problem, t)
+    final = problem.target.angles([t[-1]])[0]  # roll, pitch, yaw
+    T = t[-1]
+    for k, qi in enumerate(TORSO_SELECT):
+        g["q"][:, qi] = final[k] * t / T
+        g["v"][1:, qi] = final[k] / T
+    return g
+
+
+def _smooth_random(rng, t, n_cols, amplitude):
+    T = t[-1]
+    out = np.zeros((t.size, n_cols))
+    for c in range(n_cols):
+        for _ in range(3):
+            f = rng.uniform(0.5, 2.0)
+            out[:, c] += rng.normal() * np.sin(2 * np.pi * f * t / T + rng.uniform(0, 2 * np.pi))
+        peak = np.abs(out[:, c]).max()
+        if peak > 0:
+            out[:, c] *= amplitude[c] / peak
+    return out
+
+
+def random_guess(problem: Problem, t: np.ndarray, index: int) -> dict:
+    lim, n = problem.limits, problem.n_links
+    rng = np.random.default_rng([problem.seed, int(problem.target.target_id), index])
+    g = _empty(problem, t)
+    q_amp = np.r_[[lim.torso_range] * 3, [lim.joint_range] * (2 * n)] * RANDOM_FRACTION
+    v_amp = np.r_[[lim.torso_velocity] * 3, [lim.joint_velocity] * (2 * n)] * RANDOM_FRACTION
+    g["q"] = _smooth_random(rng, t, problem.design.nq, q_amp)
+    g["v"] = _smooth_random(rng, t, problem.design.nq, v_amp)
+    g["u"] = _smooth_random(rng, t, 2 * n, np.full(2 * n, lim.torque * RANDOM_FRACTION))
+    g["q"][0] = 0.0
+    g["v"][0] = 0.0
+    return g
+
+
+def simulate(problem: Problem, t: np.ndarray, u_grid: np.ndarray, lengths=None, rtol=1e-10, atol=1e-10):
+    """Forward-simulate piecewise-quadratic torques (Pinocchio ABA, DOP853) from rest.
+
+    Returns (q, v, a) at times ``t``, each (len(t), nq).
+    """
+    from ..model.config import TailDesign
+
+    design = problem.design if lengths is None else TailDesign(tuple(lengths), problem.design.body)
+    pm = PinocchioModel.from_design(design, problem.limits)
+    data = pm.create_data()
+    nq = design.nq
+    t_grid = t
+
+    def rhs(time, x):
+        u = hs.interpolate_control(t_grid, u_grid, np.array([time]))[0]
+        return np.concatenate([x[nq:], pm.aba(data, x[:nq], x[nq:], u)])
+
+    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * nq), method="DOP853", t_eval=t, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise RuntimeError(f"forward simulation failed: {sol.message}")
+    X = sol.y.T
+    a = np.array([pm.aba(data, x[:nq], x[nq:], u) for x, u in zip(X, u_grid)])
+    return X[:, :nq], X[:, nq:], a
+
+
+def _within_limits(problem: Problem, g: dict) -> bool:
+    from ..dynamics.collision import collision_function
+
+    lim, n = problem.limits, problem.n_links
+    q, v, u = g["q"], g["v"], g["u"]
+    if np.abs(q[:, :3]).max() > lim.torso_range or np.abs(v[:, :3]).max() > lim.torso_velocity:
+        return False
+    if np.abs(q[:, 3:]).max() > lim.joint_range or np.abs(v[:, 3:]).max() > lim.joint_velocity:
+        return False
+    if np.abs(u).max() > lim.torque or (u * u).sum(axis=1).max() > lim.total_effort:
+        return False
+    h = problem.grid.dt
+    r0, r1 = hs.control_rates(u[0:-1:2], u[1::2], u[2::2], h)
+    if max(np.abs(r0).max(), np.abs(r1).max()) > lim.torque_rate:
+        return False
+    coll = collision_function(n, problem.design.body, problem.collision, problem.design.lengths)
+    if coll.size1_out(0):
+        G = np.array(coll.map(q.shape[0])(q[:, 3:].T, np.tile(np.asarray(problem.design.lengths)[:, None], q.shape[0])))
+        if G.max() > 0:
+            return False
+    return True
+
+
+def feasible_guess(problem: Problem, t: np.ndarray) -> dict:
+    n = problem.n_links
+    phases = np.linspace(0, 2 * np.pi, 2 * n, endpoint=False)
+    T = t[-1]
+    amplitude = 1.0
+    for _ in range(12):
+        u = amplitude * np.sin(2 * np.pi * t[:, None] / T + phases[None, :])
+        q, v, a = simulate(problem, t, u)
+        g = {"q": q, "v": v, "a": a, "u": u, "lengths": np.asarray(problem.design.lengths)}
+        if _within_limits(problem, g):
+            return g
+        amplitude *= 0.5
+    return zero_guess(problem, t)
+
+
+def continuation_guess(problem: Problem, t: np.ndarray, previous: dict, previous_lengths) -> dict:
+    """Map a solution of another chain (grid arrays ``previous``) onto this problem's chain."""
+    g = _empty(problem, t)
+    n_new = problem.n_links
+    prev_L = np.asarray(previous_lengths, float)
+    n_old = prev_L.size
+    s_old = np.concatenate([[0.0], np.cumsum(prev_L)[:-1]]) / prev_L.sum()
+    new_L = np.asarray(problem.design.lengths, float)
+    s_new = np.concatenate([[0.0], np.cumsum(new_L)[:-1]]) / new_L.sum()
+    target_joint = [int(np.argmin(np.abs(s_new - s))) for s in s_old]
+    lim = problem.limits
+    for key in ("q", "v", "a"):
+        g[key][:, :3] = previous[key][:, :3]
+        for j_old, j_new in enumerate(target_joint):
+            for dof in range(2):
+                g[key][:, 3 + 2 * j_new + dof] += previous[key][:, 3 + 2 * j_old + dof]
+    for j_old, j_new in enumerate(target_joint):
+        for dof in range(2):
+            g["u"][:, 2 * j_new + dof] += previous["u"][:, 2 * j_old + dof]
+    g["q"][:, 3:] = np.clip(g["q"][:, 3:], -lim.joint_range, lim.joint_range)
+    g["v"][:, 3:] = np.clip(g["v"][:, 3:], -lim.joint_velocity, lim.joint_velocity)
+    g["u"] = np.clip(g["u"], -lim.torque, lim.torque)
+    assert n_old >= 1 and n_new >= 1
+    return g
+
+
+def make_guess(kind: str, problem: Problem, t: np.ndarray, warm_start: dict | None = None) -> dict:
+    if kind == "zero":
+        return zero_guess(problem, t)
+    if kind == "feasible":
+        return feasible_guess(problem, t)
+    if kind == "line":
+        return line_guess(problem, t)
+    if kind.startswith("random"):
+        return random_guess(problem, t, int(kind.removeprefix("random")))
+    if kind == "continuation":
+        if warm_start is None:
+            raise ValueError("start 'continuation' needs a warm_start solution")
+        return continuation_guess(problem, t, warm_start["grid"], warm_start["lengths"])
+    raise ValueError(f"unknown start kind {kind!r}")

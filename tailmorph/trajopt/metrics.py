@@ -1,0 +1,113 @@
+"""What is measured per solution (MODEL_SPEC §5).
+
+* tracking error — the objective, ∫‖Θ(q) − Θ_target‖² dt by Simpson quadrature, rad²·s;
+* max tail-tip speed — max over collocation points of ‖ṗ_tip‖, m/s;
+* per-joint effort — ∫ (u_pitch² + u_yaw²) dt per 2-DOF joint, Simpson, N²·m²·s;
+* max total effort — max over points of uᵀu, (N·m)²;
+* constraint activity — for each family (tail joint angle, tail joint velocity,
+  torque, torque rate, total effort, collision) the fraction of collocation
+  points (or interval ends, for the torque rate) at which some constraint of
+  the family is within ``ACTIVE_TOL`` (relative, 1e-3) of its bound.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+
+from ..dynamics.collision import collision_function
+from ..dynamics.symbolic import tip_kinematics
+from ..transcription import hermite_simpson as hs
+from .nlp import TORSO_SELECT
+from .problem import Problem
+
+ACTIVE_TOL = 1e-3
+FAMILIES = ("joint_angle", "joint_velocity", "torque", "torque_rate", "total_effort", "collision")
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Per-solution measurements; see the module docstring for definitions and units."""
+
+    cost: float
+    tip_speed_max: float
+    joint_effort: tuple[float, ...]
+    max_total_effort: float
+    activity: dict
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["joint_effort"] = list(self.joint_effort)
+        return d
+
+
+def tracking_cost(t: np.ndarray, q: np.ndarray, target: np.ndarray) -> float:
+    n_int = (len(t) - 1) // 2
+    w = hs.quadrature_weights(n_int, t[-1] / n_int)
+    err = q[:, list(TORSO_SELECT)] - target
+    return float(w @ (err * err).sum(axis=1))
+
+
+def tip_speed(problem: Problem, q: np.ndarray, v: np.ndarray, lengths) -> np.ndarray:
+    """(2N+1,) tail-tip speed, m/s."""
+    tip = tip_kinematics(problem.n_links, problem.design.body)
+    _, vel = tip.map(q.shape[0])(q.T, v.T, ca.repmat(ca.DM(lengths), 1, q.shape[0]))
+    return np.linalg.norm(np.array(vel), axis=0)
+
+
+def activity_series(problem: Problem, t, q, v, u, lengths) -> pd.DataFrame:
+    """Tidy constraint usage over time: columns ``t, family, usage, active``.
+
+    ``usage`` is the largest |value| / bound in the family at that time (1 = at
+    the bound); for collision it is 1 + max g / (r₁ + r₂)² (1 = touching).
+    Torque rates are evaluated at both ends of each interval and reported at
+    the knots.
+    """
+    lim, n = problem.limits, problem.n_links
+    rows = {
+        "joint_angle": np.abs(q[:, 3:]).max(axis=1) / lim.joint_range,
+        "joint_velocity": np.abs(v[:, 3:]).max(axis=1) / lim.joint_velocity,
+        "torque": np.abs(u).max(axis=1) / lim.torque,
+        "total_effort": (u * u).sum(axis=1) / lim.total_effort,
+    }
+    h = problem.grid.dt
+    r0, r1 = hs.control_rates(u[0:-1:2], u[1::2], u[2::2], h)
+    rate = np.full(len(t), np.nan)
+    rate[0:-1:2] = np.abs(r0).max(axis=1)
+    rate[2::2] = np.fmax(rate[2::2], np.abs(r1).max(axis=1))
+    rows["torque_rate"] = rate / lim.torque_rate
+    coll = collision_function(n, problem.design.body, problem.collision, np.asarray(lengths))
+    if coll.size1_out(0):
+        G = np.array(coll.map(len(t))(q[:, 3:].T, np.tile(np.asarray(lengths)[:, None], len(t))))
+        centres, r_t = problem.collision.torso_centres_radius(problem.design.body)
+        rr = (r_t + problem.collision.tail_sphere_radius(problem.design.body)) ** 2
+        rows["collision"] = 1.0 + G.max(axis=0) / rr
+    else:
+        rows["collision"] = np.full(len(t), np.nan)
+    frames = []
+    for fam in FAMILIES:
+        usage = rows[fam]
+        frames.append(pd.DataFrame({"t": t, "family": fam, "usage": usage, "active": usage >= 1 - ACTIVE_TOL}))
+    return pd.concat(frames, ignore_index=True)
+
+
+def compute_metrics(problem: Problem, t, q, v, u, target, lengths) -> Metrics:
+    n_int = (len(t) - 1) // 2
+    w = hs.quadrature_weights(n_int, t[-1] / n_int)
+    u2 = u * u
+    joint_effort = tuple(float(w @ (u2[:, 2 * i] + u2[:, 2 * i + 1])) for i in range(problem.n_links))
+    act = activity_series(problem, t, q, v, u, lengths)
+    activity = {}
+    for fam, grp in act.groupby("family", sort=False):
+        valid = grp["usage"].notna()
+        activity[fam] = float(grp.loc[valid, "active"].mean()) if valid.any() else 0.0
+    return Metrics(
+        cost=tracking_cost(t, q, target),
+        tip_speed_max=float(tip_speed(problem, q, v, lengths).max()),
+        joint_effort=joint_effort,
+        max_total_effort=float(u2.sum(axis=1).max()),
+        activity=activity,
+    )

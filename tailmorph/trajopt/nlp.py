@@ -1,0 +1,268 @@
+"""The collocation NLP of MODEL_SPEC §4, built once per structure and reused.
+
+Decision vector ``w`` (time-major, so the KKT matrix is banded; the lengths,
+when they are variables, form a dense border at the end)::
+
+    w = [z_0, z_1, …, z_2N, (lengths)]       z_j = [q_j, v_j, a_j, u_j]
+
+with collocation points j = 0 … 2N (knots even, midpoints odd), q, v, a ∈ R^nq
+and u ∈ R^2n. Dynamics are **implicit** (inverse dynamics at every point):
+``rnea(q_j, v_j, a_j, L) = [0₃; u_j]``; the accelerations are decision variables
+and the state derivative is f = (v, a).
+
+Constraints (in this order, per point then per interval):
+
+* per point j: dynamics residual (nq, = 0); total effort u_jᵀu_j ≤ E (1);
+  collision g(q_tail, L) ≤ 0 (one per checked tail-sphere/torso-sphere pair);
+* per interval k: Hermite–Simpson midpoint and Simpson defects (2·2nq, = 0);
+  torque rates at both ends of the quadratic control (2·2n, |·| ≤ R);
+* with variable lengths: Σ l_i = Γ.
+
+Bounds: q_0 = v_0 = 0 (rest); torso angles ±180°, rates ±360°/s; tail angles
+and rates per :class:`~tailmorph.model.config.Limits`; |u| ≤ torque;
+l_i ∈ [l_min, Γ − (n−1) l_min].
+
+Parameters ``p = [target (3·(2N+1), point-major roll, pitch, yaw), lengths (n)]``;
+for variable lengths the length parameter is ignored by the NLP.
+
+Cost: Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖² (rad²·s).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from ..dynamics.collision import CollisionGeometry, collision_function
+from ..dynamics.symbolic import inverse_dynamics
+from ..model.config import BodyPlan, Limits
+from ..transcription import hermite_simpson as hs
+from .problem import Grid, Problem
+
+#: Torso angles in q order are (yaw, pitch, roll); the tracked vector is (roll, pitch, yaw).
+TORSO_SELECT = (2, 1, 0)
+
+
+@dataclass(frozen=True)
+class NLPKey:
+    n_links: int
+    variable_lengths: bool
+    grid: Grid
+    body: BodyPlan
+    limits: Limits
+    collision: CollisionGeometry
+    checked_points: tuple[int, ...]
+    expand: bool
+    ipopt: tuple
+
+
+@dataclass
+class TranscribedNLP:
+    """A built NLP: the CasADi IPOPT solver, bounds and the layout of ``w``."""
+
+    key: NLPKey
+    solver: ca.Function
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    n_points: int
+    nq: int
+    nu: int
+    build_seconds: float
+    constraint_groups: dict = field(default_factory=dict)
+    point_constraints: ca.Function | None = None
+
+    @property
+    def nz(self) -> int:
+        return 3 * self.nq + self.nu
+
+    @property
+    def n_links(self) -> int:
+        return self.key.n_links
+
+    def pack(self, q, v, a, u, lengths) -> np.ndarray:
+        """Arrays (2N+1, nq|nu) and (n,) → w."""
+        Z = np.hstack([q, v, a, u])
+        w = Z.ravel()
+        if self.key.variable_lengths:
+            w = np.concatenate([w, np.asarray(lengths, float)])
+        return w
+
+    def unpack(self, w) -> dict:
+        """w → dict of q, v, a, u arrays (2N+1, ·) and lengths (n,) or None."""
+        w = np.asarray(w, float).ravel()
+        Z = w[: self.nz * self.n_points].reshape(self.n_points, self.nz)
+        nq = self.nq
+        out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": Z[:, 2 * nq : 3 * nq], "u": Z[:, 3 * nq :]}
+        out["lengths"] = w[self.nz * self.n_points :] if self.key.variable_lengths else None
+        return out
+
+    def params(self, target_angles: np.ndarray, lengths) -> np.ndarray:
+        """(2N+1, 3) target roll/pitch/yaw and (n,) lengths → p."""
+        return np.concatenate([np.asarray(target_angles, float).ravel(), np.asarray(lengths, float)])
+
+
+def nlp_key(problem: Problem) -> NLPKey:
+    n = problem.n_links
+    body = problem.design.body
+    if problem.variable_lengths:
+        exemption_lengths = np.full(n, problem.limits.min_link_length)
+    else:
+        exemption_lengths = np.asarray(problem.design.lengths)
+    checked = tuple(problem.collision.checked_points(exemption_lengths, body))
+    expand = problem.solver.expand if problem.solver.expand is not None else n <= 12
+    return NLPKey(
+        n,
+        problem.variable_lengths,
+        problem.grid,
+        body,
+        problem.limits,
+        problem.collision,
+        checked,
+        bool(expand),
+        tuple(sorted(problem.solver.ipopt_options().items(), key=lambda kv: kv[0])),
+    )
+
+
+def build_nlp(problem: Problem) -> TranscribedNLP:
+    """The (cached) NLP for this problem's structure; targets and fixed lengths are parameters."""
+    return _build(nlp_key(problem))
+
+
+def _collision_for_key(key: NLPKey) -> ca.Function:
+    """Collision function whose exemption matches ``key.checked_points``."""
+    n = key.n_links
+    fn = collision_function(n, key.body, key.collision, lengths_for_exemption=np.full(n, key.body.tail_length / n))
+    if tuple(key.collision.checked_points(np.full(n, key.body.tail_length / n), key.body)) == key.checked_points:
+        return fn
+    # Rebuild for the exact checked set (non-uniform fixed designs).
+    from ..dynamics.symbolic import tail_points
+
+    qt = ca.SX.sym("q_tail", 2 * n)
+    L = ca.SX.sym("lengths", n)
+    P = tail_points(n, key.body)(qt, L)
+    centres, r_t = key.collision.torso_centres_radius(key.body)
+    rr = (r_t + key.collision.tail_sphere_radius(key.body)) ** 2
+    g = [rr - ca.sumsqr(P[:, j] - ca.DM(c)) for j in key.checked_points for c in centres]
+    return ca.Function("collision", [qt, L], [ca.vertcat(*g) if g else ca.SX.zeros(0, 1)], ["q_tail", "lengths"], ["g"])
+
+
+@lru_cache(maxsize=32)
+def _build(key: NLPKey) -> TranscribedNLP:
+    t0 = time.perf_counter()
+    n, lim, body = key.n_links, key.limits, key.body
+    nq, nu = 3 + 2 * n, 2 * n
+    nz = 3 * nq + nu
+    n_int = key.grid.intervals
+    h = key.grid.dt
+    n_pts = 2 * n_int + 1
+
+    # --- per-point and per-interval functions (SX) ---
+    rnea = inverse_dynamics(n, body)
+    coll = _collision_for_key(key)
+    z = ca.SX.sym("z", nz)
+    L = ca.SX.sym("L", n)
+    q, v, a, u = z[:nq], z[nq : 2 * nq], z[2 * nq : 3 * nq], z[3 * nq :]
+    dyn = rnea(q, v, a, L) - ca.vertcat(ca.SX.zeros(3), u)
+    point = ca.Function(
+        "point_constraints",
+        [z, L],
+        [dyn, ca.dot(u, u), coll(q[3:], L)],
+        ["z", "lengths"],
+        ["dynamics", "effort", "collision"],
+    )
+    zk, zm, zk1 = ca.SX.sym("zk", nz), ca.SX.sym("zm", nz), ca.SX.sym("zk1", nz)
+
+    def xf(zz):
+        return ca.vertcat(zz[:nq], zz[nq : 2 * nq]), ca.vertcat(zz[nq : 2 * nq], zz[2 * nq : 3 * nq])
+
+    (xk, fk), (xm, fm), (xk1, fk1) = xf(zk), xf(zm), xf(zk1)
+    d_mid, d_simp = hs.defects(xk, xm, xk1, fk, fm, fk1, h)
+    r0, r1 = hs.control_rates(zk[3 * nq :], zm[3 * nq :], zk1[3 * nq :], h)
+    interval = ca.Function(
+        "interval_constraints", [zk, zm, zk1], [ca.vertcat(d_mid, d_simp), ca.vertcat(r0, r1)], ["zk", "zm", "zk1"], ["defects", "rates"]
+    )
+    n_coll = coll.size1_out(0)
+
+    # --- assemble ---
+    Sym = ca.SX if key.expand else ca.MX
+    n_w = nz * n_pts + (n if key.variable_lengths else 0)
+    w = Sym.sym("w", n_w)
+    p = Sym.sym("p", 3 * n_pts + n)
+    Zs = ca.reshape(w[: nz * n_pts], nz, n_pts)
+    Lvar = w[nz * n_pts :] if key.variable_lengths else p[3 * n_pts :]
+    target = ca.reshape(p[: 3 * n_pts], 3, n_pts)
+
+    dyn_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
+    defs_all, rates_all = interval.map(n_int)(Zs[:, 0:-1:2], Zs[:, 1::2], Zs[:, 2::2])
+    weights = hs.quadrature_weights(n_int, h)
+    torso = ca.vertcat(*[Zs[i, :] for i in TORSO_SELECT])
+    err = torso - target
+    cost = ca.sum2(ca.sum1(err * err) * ca.DM(weights).T)
+
+    g_parts = [ca.vec(dyn_all), ca.vec(eff_all), ca.vec(col_all), ca.vec(defs_all), ca.vec(rates_all)]
+    sizes = [nq * n_pts, n_pts, n_coll * n_pts, 4 * nq * n_int, 2 * nu * n_int]
+    names = ["dynamics", "effort", "collision", "defects", "torque_rate"]
+    lbg = [np.zeros(sizes[0]), np.full(sizes[1], -np.inf), np.full(sizes[2], -np.inf), np.zeros(sizes[3]), np.full(sizes[4], -lim.torque_rate)]
+    ubg = [np.zeros(sizes[0]), np.full(sizes[1], lim.total_effort), np.zeros(sizes[2]), np.zeros(sizes[3]), np.full(sizes[4], lim.torque_rate)]
+    if key.variable_lengths:
+        g_parts.append(ca.sum1(Lvar))
+        sizes.append(1)
+        names.append("length_sum")
+        lbg.append(np.array([body.tail_length]))
+        ubg.append(np.array([body.tail_length]))
+    groups, offset = {}, 0
+    for name, size in zip(names, sizes):
+        groups[name] = slice(offset, offset + size)
+        offset += size
+    g = ca.vertcat(*g_parts)
+
+    # --- bounds on w ---
+    big = np.inf
+    lo_z = np.concatenate(
+        [
+            [-lim.torso_range] * 3,
+            [-lim.joint_range] * (2 * n),
+            [-lim.torso_velocity] * 3,
+            [-lim.joint_velocity] * (2 * n),
+            [-big] * nq,
+            [-lim.torque] * nu,
+        ]
+    )
+    lbx = np.tile(lo_z, n_pts)
+    ubx = -lbx.copy()
+    lbx[: 2 * nq] = 0.0  # rest at t = 0: q_0 = v_0 = 0
+    ubx[: 2 * nq] = 0.0
+    if key.variable_lengths:
+        lmin = lim.min_link_length
+        lbx = np.concatenate([lbx, np.full(n, lmin)])
+        ubx = np.concatenate([ubx, np.full(n, body.tail_length - (n - 1) * lmin)])
+
+    nlp = {"x": w, "p": p, "f": cost, "g": g}
+    opts = {"ipopt": dict(key.ipopt), "print_time": False, "error_on_fail": False}
+    if not key.expand:
+        opts["expand"] = False
+    solver = ca.nlpsol(f"tailmorph_{n}{'v' if key.variable_lengths else 'u'}", "ipopt", nlp, opts)
+    return TranscribedNLP(
+        key=key,
+        solver=solver,
+        lbx=lbx,
+        ubx=ubx,
+        lbg=np.concatenate(lbg),
+        ubg=np.concatenate(ubg),
+        n_points=n_pts,
+        nq=nq,
+        nu=nu,
+        build_seconds=time.perf_counter() - t0,
+        constraint_groups=groups,
+        point_constraints=point,
+    )
+
+
+def clear_cache() -> None:
+    _build.cache_clear()

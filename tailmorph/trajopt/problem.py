@@ -1,0 +1,197 @@
+"""The trajectory-optimisation problem as frozen configuration (MODEL_SPEC §4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from ..dynamics.collision import CollisionGeometry
+from ..model.config import Limits, TailDesign
+from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
+
+#: Initial-guess kinds of MODEL_SPEC §4, in the order they are tried.
+START_KINDS = ("zero", "feasible", "line", "random1", "random2", "random3")
+#: Extra start kinds (issue 4): continuation from a smaller chain's solution.
+EXTRA_START_KINDS = ("continuation",)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Time grid: ``duration`` s split into steps of ``dt`` s (defaults 0.5 s, 0.004 s → 125 intervals)."""
+
+    dt: float = 0.004
+    duration: float = 0.5
+
+    def __post_init__(self) -> None:
+        from ..transcription.hermite_simpson import n_intervals
+
+        if not (self.dt > 0 and self.duration > 0):
+            raise ValueError(f"dt and duration must be > 0, got dt={self.dt}, duration={self.duration}")
+        n_intervals(self.duration, self.dt)
+
+    @property
+    def intervals(self) -> int:
+        from ..transcription.hermite_simpson import n_intervals
+
+        return n_intervals(self.duration, self.dt)
+
+    def to_dict(self) -> dict:
+        return {"dt": self.dt, "duration": self.duration, "intervals": self.intervals}
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """IPOPT options (through CasADi). ``extra`` passes any other IPOPT option verbatim.
+
+    Attributes
+    ----------
+    tol : float
+        IPOPT ``tol`` (default 1e-6).
+    max_iter : int
+        IPOPT ``max_iter`` (default 1000).
+    max_cpu_time : float
+        Per-start wall limit, s (IPOPT ``max_wall_time``; default 600).
+    linear_solver : str
+        Default ``"mumps"`` (shipped with CasADi's IPOPT).
+    mu_strategy : str
+        ``"adaptive"`` (default) or ``"monotone"``.
+    accept_acceptable : bool
+        Count IPOPT's ``Solved_To_Acceptable_Level`` as converged (default False:
+        only ``Solve_Succeeded``).
+    expand : bool or None
+        Expand the NLP to CasADi SX (faster evaluation, slower build). ``None``
+        (default) expands for n ≤ 12 links.
+    """
+
+    tol: float = 1e-6
+    max_iter: int = 1000
+    max_cpu_time: float = 600.0
+    linear_solver: str = "mumps"
+    mu_strategy: str = "adaptive"
+    accept_acceptable: bool = False
+    expand: bool | None = None
+    extra: tuple[tuple[str, object], ...] = ()
+
+    def ipopt_options(self) -> dict:
+        opts = {
+            "tol": self.tol,
+            "max_iter": self.max_iter,
+            "max_wall_time": self.max_cpu_time,
+            "linear_solver": self.linear_solver,
+            "mu_strategy": self.mu_strategy,
+            "print_level": 0,
+            "sb": "yes",
+        }
+        opts.update(dict(self.extra))
+        return opts
+
+    def to_dict(self) -> dict:
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand")}
+        d["extra"] = dict(self.extra)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SolverOptions":
+        d = dict(d)
+        extra = d.pop("extra", {}) or {}
+        unknown = set(d) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f"unknown solver option(s) {sorted(unknown)}; put raw IPOPT options under 'extra'")
+        return cls(**d, extra=tuple(sorted(extra.items())))
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One trajectory-optimisation problem: a design tracking one target.
+
+    Attributes
+    ----------
+    design : TailDesign
+        Body plan and link lengths (for ``variable_lengths`` the lengths are the initial guess).
+    target : FourierTarget or SampledTarget
+        Torso trajectory to follow.
+    variable_lengths : bool
+        Link lengths are decision variables (Σ l = Γ, l ≥ ``limits.min_link_length``).
+    limits, grid, solver, collision
+        See :class:`Limits`, :class:`Grid`, :class:`SolverOptions`, :class:`CollisionGeometry`.
+    starts : tuple of str
+        Initial-guess kinds, from :data:`START_KINDS` (+ ``"continuation"`` when a
+        ``warm_start`` is supplied to :func:`~tailmorph.trajopt.solve.solve`).
+    seed : int
+        Seed of the random starts (combined with the target id).
+    """
+
+    design: TailDesign
+    target: FourierTarget | SampledTarget
+    variable_lengths: bool = False
+    limits: Limits = field(default_factory=Limits)
+    grid: Grid = field(default_factory=Grid)
+    solver: SolverOptions = field(default_factory=SolverOptions)
+    collision: CollisionGeometry = field(default_factory=CollisionGeometry)
+    starts: tuple[str, ...] = START_KINDS
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        bad = [s for s in self.starts if s not in START_KINDS + EXTRA_START_KINDS]
+        if bad:
+            raise ValueError(f"unknown start kind(s) {bad}; choose from {START_KINDS + EXTRA_START_KINDS}")
+        if not self.starts:
+            raise ValueError("starts: give at least one initial-guess kind")
+        if abs(self.target.duration - self.grid.duration) > 1e-9:
+            raise ValueError(
+                f"target duration {self.target.duration} s does not match grid duration {self.grid.duration} s"
+            )
+        if self.variable_lengths:
+            n, lmin = self.design.n_links, self.limits.min_link_length
+            if n * lmin > self.design.body.tail_length + 1e-12:
+                raise ValueError(
+                    f"variable lengths: {n} links × min_link_length {lmin} m exceeds the tail length "
+                    f"{self.design.body.tail_length} m; lower Limits.min_link_length or use fewer links"
+                )
+
+    @property
+    def n_links(self) -> int:
+        return self.design.n_links
+
+    @property
+    def config_name(self) -> str:
+        mode = "variable" if self.variable_lengths else ("uniform" if self.design.is_uniform else "custom")
+        return f"{mode}-{self.n_links}"
+
+    def with_(self, **changes) -> "Problem":
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return {
+            "design": self.design.to_dict(),
+            "target": self.target.to_dict(),
+            "variable_lengths": self.variable_lengths,
+            "limits": self.limits.to_dict(),
+            "grid": self.grid.to_dict(),
+            "solver": self.solver.to_dict(),
+            "collision": self.collision.to_dict(),
+            "starts": list(self.starts),
+            "seed": self.seed,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Problem":
+        from ..model.config import BodyPlan
+
+        design = TailDesign(lengths=tuple(d["design"]["lengths"]), body=BodyPlan.from_dict(d["design"]["body"]))
+        grid = d.get("grid", {})
+        return cls(
+            design=design,
+            target=target_from_dict(d["target"]),
+            variable_lengths=bool(d.get("variable_lengths", False)),
+            limits=Limits.from_dict(d.get("limits", {})),
+            grid=Grid(dt=grid.get("dt", 0.004), duration=grid.get("duration", 0.5)),
+            solver=SolverOptions.from_dict(d.get("solver", {})),
+            collision=CollisionGeometry(**d.get("collision", {})),
+            starts=tuple(d.get("starts", START_KINDS)),
+            seed=int(d.get("seed", 0)),
+        )
+
+
+def default_problem(n_links: int, target_id: int = 0, variable_lengths: bool = False, **kw) -> Problem:
+    """Convenience: uniform n-link design on default target ``target_id``."""
+    return Problem(design=TailDesign.uniform(n_links), target=default_targets([target_id])[0], variable_lengths=variable_lengths, **kw)
