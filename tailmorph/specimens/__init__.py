@@ -1,0 +1,68 @@
+"""Specimens: import caudal-vertebra spreadsheets, check them, and measure the crescendo (MODEL_SPEC §7).
+
+Data flow::
+
+    readers (file -> cell grids) -> layouts (tables -> observations)
+      -> assemble (cross-checks -> tidy frame) -> metrics -> compare / plots
+
+Public API
+----------
+load_specimens, check_specimens
+    Read ``.xlsx``/``.csv`` into the tidy frame (one row per vertebra; columns in
+    :mod:`.schema`), or just report every problem.
+SpecimenError, SpecimenWarning, Report, Issue
+    Collected errors (each naming file, sheet, row, column) and warnings.
+specimen_metrics, normalised_profiles, species_summary, lengths_of
+    Morphometrics (definitions in :mod:`.metrics`).
+compare_groups, welch_test
+    Welch's t-tests between inertial manoeuvrers and non-specialists.
+plot_profiles, plot_metric_by_group
+    Figures (``ax=None`` in, axes out).
+synthetic_specimens, write_synthetic_workbook, write_template
+    SYNTHETIC example data and the blank template.
+"""
+
+from .assemble import suspicious_values
+from .compare import compare_groups, welch_test
+from .load import check_specimens, is_synthetic, load_specimens
+from .metrics import lengths_of, normalised_profiles, profile_metrics, species_summary, specimen_metrics
+from .plots import plot_metric_by_group, plot_profiles
+from .schema import GROUPS, INERTIAL, NON_SPECIALIST, TIDY_COLUMNS
+from .template import write_template
+from .validate import Issue, Report, SpecimenError, SpecimenWarning
+
+__all__ = [
+    "GROUPS",
+    "INERTIAL",
+    "NON_SPECIALIST",
+    "TIDY_COLUMNS",
+    "Issue",
+    "Report",
+    "SpecimenError",
+    "SpecimenWarning",
+    "check_specimens",
+    "compare_groups",
+    "is_synthetic",
+    "lengths_of",
+    "load_specimens",
+    "normalised_profiles",
+    "plot_metric_by_group",
+    "plot_profiles",
+    "profile_metrics",
+    "species_summary",
+    "specimen_metrics",
+    "suspicious_values",
+    "synthetic_specimens",
+    "welch_test",
+    "write_synthetic_workbook",
+    "write_template",
+]
+
+
+def __getattr__(name: str):
+    # Imported lazily so that ``python -m tailmorph.specimens.synthetic`` runs cleanly.
+    if name in ("synthetic_specimens", "write_synthetic_workbook"):
+        from . import synthetic
+
+        return getattr(synthetic, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

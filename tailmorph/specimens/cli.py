@@ -1,5 +1,112 @@
 """`tailmorph specimens ...` commands."""
 
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import pandas as pd
 import typer
 
 app = typer.Typer(help="Import, check and summarise caudal-vertebra spreadsheets.", no_args_is_help=True)
+
+#: Metric columns printed by ``summarize`` (all columns go to ``-o``).
+SHOWN_METRICS = (
+    "specimen", "species", "group", "n_vertebrae", "max_neighbour_diff", "longest_index",
+    "longest_position", "crescendo_slope", "decrescendo_slope", "total_length_mm",
+)
+
+
+def _synthetic_banner(df: pd.DataFrame) -> str:
+    sources = sorted({s for s in df["source"].astype(str) if "synthetic" in s.lower()})
+    return "\n".join([
+        "=" * 78,
+        "SYNTHETIC DATA — generated numbers, NOT measurements of real specimens.",
+        *[f"source: {s}" for s in sources],
+        "=" * 78,
+    ])
+
+
+@app.command()
+def check(file: Path = typer.Argument(..., help="Spreadsheet (.xlsx or .csv) to check.")) -> None:
+    """Check a specimen spreadsheet; print every error and warning (exit code 1 if there are errors)."""
+    from .load import check_specimens
+
+    report = check_specimens(file)
+    typer.echo(report.format())
+    if not report.ok:
+        raise typer.Exit(code=1)
+
+
+@app.command()
+def summarize(
+    file: Path = typer.Argument(..., help="Spreadsheet (.xlsx or .csv)."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="Write the per-specimen metrics CSV here."),
+    level: str = typer.Option("species", "--level", help="Unit of the group comparison: species or specimen."),
+    figure: Optional[Path] = typer.Option(None, "--figure", help="Also save profile and metric figures here (.png/.pdf)."),
+) -> None:
+    """Per-specimen metrics and the group comparison (Welch's t-test) of a specimen spreadsheet."""
+    from .compare import compare_groups
+    from .load import is_synthetic, read_with_report
+    from .metrics import specimen_metrics
+
+    if level not in ("species", "specimen"):
+        raise typer.BadParameter("use 'species' or 'specimen'", param_hint="--level")
+    df, report = read_with_report(file)
+    if not report.ok:
+        typer.echo(report.format(), err=True)
+        raise typer.Exit(code=1)
+    synthetic = is_synthetic(df)
+    if synthetic:
+        typer.echo(_synthetic_banner(df))
+    if report.warnings:
+        typer.echo(f"{len(report.warnings)} warning(s):")
+        for w in report.warnings:
+            typer.echo(f"  {w}")
+    metrics = specimen_metrics(df)
+    counts = metrics["group"].value_counts()
+    typer.echo(f"{file}: {len(metrics)} specimens, {metrics['species'].nunique()} species "
+               f"({', '.join(f'{n} {g}' for g, n in counts.items())})")
+    typer.echo("")
+    typer.echo("Per-specimen metrics (normalised lengths are in units of Ca1; slopes per vertebra):")
+    with pd.option_context("display.width", 200, "display.max_columns", 30, "display.max_rows", 500):
+        typer.echo(metrics[list(SHOWN_METRICS)].to_string(index=False, float_format=lambda x: f"{x:.3f}"))
+        comp = compare_groups(metrics, level=level)
+        typer.echo("")
+        typer.echo(f"Group comparison (Welch's t-test, unit = {level}; a = inertial_manoeuvrer, b = non_specialist):")
+        cols = ["metric", "n_a", "n_b", "mean_a", "sd_a", "mean_b", "sd_b", "t", "df", "p", "hedges_g"]
+        typer.echo(comp[cols].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+        notes = [f"{r.metric}: {r.note}" for r in comp.itertuples() if r.note]
+        for n in notes:
+            typer.echo(f"  note: {n}")
+    if synthetic:
+        typer.echo("(SYNTHETIC data: these numbers say nothing about real animals.)")
+    if output is not None:
+        metrics.to_csv(output, index=False)
+        typer.echo(f"wrote {output}", err=True)
+    if figure is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from .plots import plot_metric_by_group, plot_profiles
+
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+        plot_profiles(df, ax=axes[0])
+        plot_metric_by_group(metrics, "max_neighbour_diff", ax=axes[1])
+        plot_metric_by_group(metrics, "n_vertebrae", ax=axes[2])
+        if synthetic:
+            fig.suptitle("SYNTHETIC data — not measurements", color="#c00000")
+        fig.tight_layout()
+        fig.savefig(figure)
+        plt.close(fig)
+        typer.echo(f"wrote {figure}", err=True)
+
+
+@app.command()
+def template(output: Path = typer.Argument(..., help="Where to write the blank template (.xlsx).")) -> None:
+    """Write the blank specimen template workbook (both layouts, README, allowed group labels)."""
+    from .template import write_template
+
+    typer.echo(f"wrote {write_template(output)}")

@@ -1,0 +1,106 @@
+"""Public entry points for reading specimen files: ``load_specimens`` and ``check_specimens``."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import pandas as pd
+
+from .assemble import assemble
+from .layouts import read_observations
+from .readers import read_sheets
+from .schema import TIDY_COLUMNS
+from .validate import Collector, Report, SpecimenError, SpecimenWarning
+
+
+def read_with_report(path: str | Path) -> tuple[pd.DataFrame, Report]:
+    """Read ``path`` and return the tidy frame (possibly partial) and the full report.
+
+    Never raises for problems in the file; they are all in the report. The
+    frame holds only the rows that could be read and must not be used when
+    ``report.ok`` is false.
+    """
+    log = Collector(str(path))
+    sheets = read_sheets(path, log)
+    obs = read_observations(sheets, log)
+    if sheets and not obs.lengths and not log.errors:
+        log.error("no lengths found in any sheet")
+    df = assemble(obs, log) if obs.lengths else pd.DataFrame(columns=list(TIDY_COLUMNS))
+    report = log.report(n_specimens=df["specimen"].nunique(), n_vertebrae=len(df))
+    return df, report
+
+
+def check_specimens(path: str | Path) -> Report:
+    """Check a specimen spreadsheet and return every error and warning (nothing is raised or warned).
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.xlsx``/``.xlsm`` workbook or ``.csv``/``.tsv`` file.
+
+    Returns
+    -------
+    Report
+        ``.errors`` and ``.warnings`` (lists of :class:`~.validate.Issue`, each
+        naming file, sheet, row and column), ``.ok`` (no errors),
+        ``.to_frame()`` (one row per issue), ``.format()`` (text).
+    """
+    return read_with_report(path)[1]
+
+
+def load_specimens(path: str | Path) -> pd.DataFrame:
+    """Read caudal-vertebra measurements into the tidy specimen frame.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.xlsx``/``.xlsm`` workbook (any number of sheets; long, wide and
+        metadata tables; see :mod:`tailmorph.specimens.layouts`) or ``.csv``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per vertebra, sorted by specimen (order of first appearance)
+        then vertebra. Columns (see :mod:`tailmorph.specimens.schema`):
+
+        - ``specimen`` (str): specimen id (catalogue number)
+        - ``species`` (str)
+        - ``group`` (str): ``"inertial_manoeuvrer"`` or ``"non_specialist"``
+        - ``family`` (str or NaN)
+        - ``vertebra`` (int): 1 = Ca1
+        - ``length_mm`` (float): centrum length, mm
+        - ``source`` (str): data source; ``"unspecified"`` if none given
+        - ``notes`` (str or NaN)
+        - ``file``, ``sheet`` (str), ``row`` (int, 1-based), ``column`` (str,
+          letter): where the length was read.
+
+        ``df.attrs["synthetic"]`` is True when any ``source`` says SYNTHETIC.
+
+    Raises
+    ------
+    SpecimenError
+        If anything is wrong; ``.problems`` lists every error (each naming
+        file, sheet, row, column), not only the first.
+
+    Warns
+    -----
+    SpecimenWarning
+        For each suspicious-but-possible value or assumption (see
+        :func:`tailmorph.specimens.assemble.suspicious_values`); values are
+        never edited.
+    """
+    df, report = read_with_report(path)
+    for w in report.warnings:
+        warnings.warn(str(w), SpecimenWarning, stacklevel=2)
+    if not report.ok:
+        raise SpecimenError(report.errors, report.warnings, file=str(path))
+    df.attrs["synthetic"] = is_synthetic(df)
+    return df
+
+
+def is_synthetic(df: pd.DataFrame) -> bool:
+    """Whether any ``source`` of a specimen or metrics frame says SYNTHETIC (case-insensitive)."""
+    if "source" not in df.columns or df.empty:
+        return bool(df.attrs.get("synthetic", False))
+    return bool(df["source"].astype(str).str.contains("synthetic", case=False).any())

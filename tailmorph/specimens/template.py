@@ -1,0 +1,155 @@
+"""Write the blank specimen template workbook (``data/specimens/template.xlsx``)."""
+
+from __future__ import annotations
+
+import datetime as _dt
+from pathlib import Path
+
+from .schema import GROUP_ALIASES, GROUP_DESCRIPTIONS, GROUPS, HEADER_ALIASES
+
+#: Sheet names of the template.
+LONG_SHEET, WIDE_SHEET, META_SHEET, GROUPS_SHEET = "long", "wide", "wide_metadata", "allowed_groups"
+LONG_HEADER = ("specimen", "species", "group", "family", "vertebra", "length_mm", "source", "notes")
+META_HEADER = ("specimen", "species", "group", "family", "source", "notes")
+#: Number of vertebra rows prefilled in the wide sheet.
+WIDE_ROWS = 50
+
+#: (column, required?, meaning) for the README sheet.
+COLUMN_DOCS = (
+    ("specimen", "required", "Specimen id: the museum catalogue number (e.g. 'MVZ 123456'). The same id on every "
+     "row of that specimen; merged cells are fine."),
+    ("species", "required", "Species name. Must be the same on every row of a specimen."),
+    ("group", "required", "Functional group; one of the allowed labels (sheet 'allowed_groups')."),
+    ("family", "optional", "Family (e.g. Muridae)."),
+    ("vertebra", "required", "Caudal vertebra number: Ca1, Ca2, ... or 1, 2, ... Ca1 is the first free vertebra "
+     "distal to the sacrum. Each number once per specimen, no gaps, rows in any order."),
+    ("length_mm", "required", "Centrum length: most proximal to most distal point of the centrum near the "
+     "mid-sagittal plane, epiphyses included (digital calipers). A number > 0. The unit goes in the header "
+     "('length_mm', 'length (cm)') or in a 'unit' column (mm or cm); cm are converted to mm. Without any "
+     "unit, mm is assumed (with a warning)."),
+    ("source", "optional", "Where the measurements come from (collection, person, publication)."),
+    ("notes", "optional", "Free text (e.g. 'epiphysis damaged')."),
+    ("unit", "optional", "Instead of a unit in the length header: mm or cm on each row."),
+)
+
+
+def _readme_rows() -> list[list[str]]:
+    rows = [
+        ["tailmorph specimen template"],
+        ["Fill in ONE of the two layouts (or both, for different specimens), then run:  "
+         "tailmorph specimens check <file>.xlsx"],
+        [""],
+        ["Layout 1 — sheet 'long': one row per vertebra."],
+        ["Layout 2 — sheets 'wide' + 'wide_metadata': vertebrae as rows, one column per specimen (header = "
+         "specimen id, optionally with a unit: 'MVZ 1234 (cm)'); row 2 ('unit') gives each column's unit; "
+         "leave cells below the last vertebra empty. 'wide_metadata' gives each specimen's species, group, "
+         "family and source."],
+        ["Other sheets, several tables per sheet (a new header row starts a new table), and .csv files work "
+         "too. Sheets named README, about, instructions or allowed_groups are never read as data."],
+        [""],
+        ["Column", "Required", "Meaning", "Accepted header names (case, spaces, '_' and '-' ignored)"],
+    ]
+    for col, req, meaning in COLUMN_DOCS:
+        key = "length" if col == "length_mm" else col
+        rows.append([col, req, meaning, ", ".join(HEADER_ALIASES[key])])
+    rows += [
+        [""],
+        ["Group labels", "", "Meaning", "Accepted spellings"],
+    ]
+    for g in GROUPS:
+        rows.append([g, "", GROUP_DESCRIPTIONS[g], ", ".join(GROUP_ALIASES[g])])
+    rows += [
+        [""],
+        ["Errors (fix them; nothing is loaded until they are fixed): missing required column; empty or non-numeric "
+         "length; length <= 0; vertebra number given twice or skipped; no Ca1; unknown group label; species or "
+         "group that disagrees between rows; empty sheet; unreadable, legacy .xls or password-protected file. "
+         "Every error names file, sheet, row and column."],
+        ["Warnings (values are kept as written): a vertebra more than 1.5x longer, or shorter, than both neighbours; "
+         "Ca1 more than 2x longer or shorter than Ca2; no unit declared; hidden sheets."],
+        [""],
+        ["Example (long layout; made-up numbers, for format only):"],
+        ["MVZ 123456 | Genus species | non_specialist | Muridae | Ca1 | 2.31 | my measurements 2025 |"],
+        ["MVZ 123456 | Genus species | non_specialist | Muridae | Ca2 | 2.80 | my measurements 2025 |"],
+    ]
+    return rows
+
+
+def write_template(path: str | Path) -> Path:
+    """Write the blank template workbook.
+
+    Sheets: ``README`` (every column, units, rules), ``long`` (long layout
+    header, a drop-down on ``group``), ``wide`` (vertebra column Ca1..Ca50,
+    placeholder specimen columns and a ``unit`` row), ``wide_metadata`` and
+    ``allowed_groups`` (the group labels and their aliases).
+
+    Parameters
+    ----------
+    path : str or Path
+        Output ``.xlsx``.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    import openpyxl
+    from openpyxl.styles import Font
+    from openpyxl.worksheet.datavalidation import DataValidation
+
+    bold = Font(bold=True)
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "README"
+    for row in _readme_rows():
+        ws.append(row)
+    ws["A1"].font = Font(bold=True, size=14)
+    for cell in ws[8]:
+        cell.font = bold
+    ws.column_dimensions["A"].width = 22
+    ws.column_dimensions["C"].width = 100
+    ws.column_dimensions["D"].width = 60
+
+    groups_list = f'"{",".join(GROUPS)}"'
+
+    long = wb.create_sheet(LONG_SHEET)
+    long.append(list(LONG_HEADER))
+    for cell in long[1]:
+        cell.font = bold
+    long.freeze_panes = "A2"
+    dv = DataValidation(type="list", formula1=groups_list, allow_blank=True)
+    dv.error, dv.errorTitle = f"Use one of: {', '.join(GROUPS)}", "Unknown group"
+    long.add_data_validation(dv)
+    dv.add("C2:C5000")
+
+    wide = wb.create_sheet(WIDE_SHEET)
+    wide.append(["vertebra", "SPECIMEN_ID_1", "SPECIMEN_ID_2", "SPECIMEN_ID_3"])
+    wide.append(["unit", "mm", "mm", "mm"])
+    for i in range(1, WIDE_ROWS + 1):
+        wide.append([f"Ca{i}"])
+    for cell in wide[1]:
+        cell.font = bold
+    wide.freeze_panes = "B3"
+
+    meta = wb.create_sheet(META_SHEET)
+    meta.append(list(META_HEADER))
+    for cell in meta[1]:
+        cell.font = bold
+    dv2 = DataValidation(type="list", formula1=groups_list, allow_blank=True)
+    meta.add_data_validation(dv2)
+    dv2.add("C2:C1000")
+
+    gs = wb.create_sheet(GROUPS_SHEET)
+    gs.append(["label", "accepted spellings", "meaning"])
+    for g in GROUPS:
+        gs.append([g, ", ".join(GROUP_ALIASES[g]), GROUP_DESCRIPTIONS[g]])
+    for cell in gs[1]:
+        cell.font = bold
+
+    fixed = _dt.datetime(2000, 1, 1)
+    wb.properties.creator = "tailmorph.specimens.template"
+    wb.properties.created = fixed
+    wb.properties.modified = fixed
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    wb.save(path)
+    return path
