@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from .model.config import BodyPlan, DesignError, TailDesign
+from .campaign.cli import app as campaign_app
 from .specimens.cli import app as specimens_app
 
 app = typer.Typer(
@@ -16,6 +17,7 @@ app = typer.Typer(
     add_completion=False,
 )
 app.add_typer(specimens_app, name="specimens")
+app.add_typer(campaign_app, name="campaign")
 
 
 def parse_lengths(text: str | None) -> list[float] | None:
@@ -84,6 +86,89 @@ def model(
     typer.echo(design.summary())
     typer.echo(f"  Pinocchio: nq = {pm.model.nq}, total mass = {pin.computeTotalMass(pm.model):.6g} kg")
     typer.echo("  joints: " + ", ".join(joint_names(design.n_links)))
+
+
+@app.command("solve")
+def solve_command(
+    links: Optional[int] = typer.Option(None, "--links", "-n", help="Number of links (equal lengths unless --lengths)."),
+    lengths: Optional[str] = typer.Option(None, "--lengths", help="Comma-separated link lengths, m (sum 1.5)."),
+    variable_lengths: bool = typer.Option(False, "--variable-lengths", help="Optimise the link lengths too."),
+    target: int = typer.Option(0, "--target", "-t", help="Default target id (0-99)."),
+    targets_file: Optional[Path] = typer.Option(None, "--targets-file", help="CSV with t, roll, pitch, yaw (overrides --target)."),
+    units: Optional[str] = typer.Option(None, "--units", help="Angle units of --targets-file: deg or rad."),
+    starts: str = typer.Option("all", "--starts", help="Comma-separated start kinds or 'all': zero,feasible,line,random1,random2,random3."),
+    dt: float = typer.Option(0.004, "--dt", help="Time step, s."),
+    duration: float = typer.Option(0.5, "--duration", help="Duration, s."),
+    tol: float = typer.Option(1e-6, "--tol", help="IPOPT tol."),
+    max_iter: int = typer.Option(1000, "--max-iter", help="IPOPT max_iter per start."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the random starts."),
+    json_out: Optional[Path] = typer.Option(None, "--json", help="Write the solution as JSON here."),
+) -> None:
+    """Solve one trajectory optimisation (multi-start IPOPT) and print a summary."""
+    import json
+
+    from .targets import TargetError, default_targets, load_targets_csv
+    from .trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
+    from .trajopt.solve import solve
+
+    design = design_from_options(links, lengths)
+    if starts.strip() == "all":
+        kinds = START_KINDS
+    else:
+        kinds = tuple(s.strip() for s in starts.split(",") if s.strip())
+        bad = [k for k in kinds if k not in START_KINDS]
+        if bad or not kinds:
+            raise typer.BadParameter(f"unknown start kind(s) {bad}; choose from {', '.join(START_KINDS)} or 'all'", param_hint="--starts")
+    try:
+        grid = Grid(dt=dt, duration=duration)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--dt")
+    try:
+        if targets_file is not None:
+            tgt = load_targets_csv(targets_file, units=units, duration=duration)
+        else:
+            tgt = default_targets([target])[0]
+            if abs(duration - tgt.duration) > 1e-12:
+                raise typer.BadParameter("the default targets last 0.5 s; use --targets-file for another duration", param_hint="--duration")
+    except TargetError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--targets-file" if targets_file else "--target")
+    try:
+        problem = Problem(design=design, target=tgt, variable_lengths=variable_lengths, grid=grid,
+                          solver=SolverOptions(tol=tol, max_iter=max_iter), starts=kinds, seed=seed)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--links")
+    sol = solve(problem)
+    typer.echo(format_solution(sol))
+    if json_out is not None:
+        json_out.write_text(json.dumps(sol.to_dict()))
+        typer.echo(f"wrote {json_out}")
+    if not sol.success:
+        raise typer.Exit(code=2)
+
+
+def format_solution(sol) -> str:
+    """Readable multi-line summary of a Solution."""
+    p = sol.problem
+    lines = [f"{p.config_name} on target {p.target.target_id} ({p.target.label}): "
+             + ("converged" if sol.success else "FAILED") + f" [{sol.status}]"]
+    if sol.success:
+        m, val = sol.metrics, sol.validation
+        lines += [
+            f"  tracking error      {sol.cost:.6g} rad²·s   (best start: {sol.best_start})",
+            f"  max tip speed       {m.tip_speed_max:.4g} m/s",
+            f"  max total effort    {m.max_total_effort:.4g} (N·m)²  (limit {p.limits.total_effort:g})",
+            "  joint effort        " + ", ".join(f"{e:.3g}" for e in m.joint_effort) + " N²·m²·s",
+            "  lengths             " + ", ".join(f"{l:.4f}" for l in sol.lengths) + " m",
+            "  active constraints  " + ", ".join(f"{k} {100 * v:.0f}%" for k, v in m.activity.items() if v > 0),
+        ]
+        if val is not None:
+            lines.append(f"  validation          re-simulated state error {val.max_state_error:.2e}, "
+                         f"max |angular momentum| {val.max_angular_momentum:.2e} kg·m²/s")
+    lines.append(f"  build {sol.build_seconds:.2f} s, solve {sol.solve_seconds:.2f} s (all starts)")
+    lines.append("  start       status                        cost          iter   seconds")
+    for s in sol.starts:
+        lines.append(f"  {s.kind:<10}  {s.status[:28]:<28}  {s.cost:<12.6g}  {s.iterations:>5}  {s.seconds:7.2f}")
+    return "\n".join(lines)
 
 
 def main() -> None:  # pragma: no cover

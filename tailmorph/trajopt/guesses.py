@@ -10,9 +10,13 @@ Each guess is a dict of arrays on the collocation grid: ``q, v, a`` (2N+1, nq),
   bound, the torque rate, the effort and the collision constraints hold.
 * ``line`` — torso angles on a straight line from rest to the target's final
   orientation (constant rate), tail at rest.
-* ``random1…3`` — smooth random trajectories: each state and input is a sum of
-  three random sinusoids scaled to ``RANDOM_FRACTION`` (50 %) of its bound.
-  Seeded by (problem seed, target id, start index): reproducible.
+* ``random1…3`` — smooth random torques (each a sum of three random sinusoids,
+  peak between 20 % and 100 % of ``RANDOM_FRACTION`` (50 %) of the torque
+  bound, scaled to respect the total effort), forward-simulated like
+  ``feasible`` so the guess obeys the dynamics; states are clipped to their
+  bounds. (Random *states* that ignore the dynamics were measured first: on
+  n = 1 they ran to IPOPT's iteration limit on 5 of 6 tries.) Seeded by
+  (problem seed, target id, start index): reproducible.
 * ``continuation`` — a solution of another chain (usually n − 1 links) mapped
   onto this one: torso trajectory copied, each old tail joint's angle, rate,
   acceleration and torque added to the new joint nearest in arc length.
@@ -65,17 +69,19 @@ def _smooth_random(rng, t, n_cols, amplitude):
 
 
 def random_guess(problem: Problem, t: np.ndarray, index: int) -> dict:
+    """Smooth random torques (within the bounds) forward-simulated; states clipped to their bounds."""
     lim, n = problem.limits, problem.n_links
     rng = np.random.default_rng([problem.seed, int(problem.target.target_id), index])
-    g = _empty(problem, t)
-    q_amp = np.r_[[lim.torso_range] * 3, [lim.joint_range] * (2 * n)] * RANDOM_FRACTION
-    v_amp = np.r_[[lim.torso_velocity] * 3, [lim.joint_velocity] * (2 * n)] * RANDOM_FRACTION
-    g["q"] = _smooth_random(rng, t, problem.design.nq, q_amp)
-    g["v"] = _smooth_random(rng, t, problem.design.nq, v_amp)
-    g["u"] = _smooth_random(rng, t, 2 * n, np.full(2 * n, lim.torque * RANDOM_FRACTION))
-    g["q"][0] = 0.0
-    g["v"][0] = 0.0
-    return g
+    amplitude = np.full(2 * n, lim.torque * RANDOM_FRACTION) * rng.uniform(0.2, 1.0, 2 * n)
+    u = _smooth_random(rng, t, 2 * n, amplitude)
+    effort = (u * u).sum(axis=1).max()
+    if effort > lim.total_effort:
+        u *= np.sqrt(lim.total_effort / effort)
+    q, v, a = simulate(problem, t, u)
+    q_bound = np.r_[[lim.torso_range] * 3, [lim.joint_range] * (2 * n)]
+    v_bound = np.r_[[lim.torso_velocity] * 3, [lim.joint_velocity] * (2 * n)]
+    return {"q": np.clip(q, -q_bound, q_bound), "v": np.clip(v, -v_bound, v_bound), "a": a, "u": u,
+            "lengths": np.asarray(problem.design.lengths)}
 
 
 def simulate(problem: Problem, t: np.ndarray, u_grid: np.ndarray, lengths=None, rtol=1e-10, atol=1e-10):

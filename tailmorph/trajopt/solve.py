@@ -1,0 +1,271 @@
+"""``solve(problem) -> Solution``: multi-start IPOPT, validation and metrics.
+
+Every start of ``problem.starts`` is solved from its initial guess (see
+:mod:`tailmorph.trajopt.guesses`); each start's IPOPT status, cost, iterations
+and wall time are recorded. The answer is the lowest-cost **converged** start
+(IPOPT ``Solve_Succeeded``, or also ``Solved_To_Acceptable_Level`` when
+``SolverOptions.accept_acceptable``). A start that did not converge is never
+the answer; if none converged the solution has ``success = False``, the
+status of the best failed start, and no metrics or validation.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from ..model.urdf import joint_names
+from ..transcription import hermite_simpson as hs
+from .guesses import make_guess
+from .metrics import Metrics, compute_metrics
+from .nlp import build_nlp
+from .problem import Problem
+from .validation import Validation, validate
+
+CONVERGED = ("Solve_Succeeded",)
+ACCEPTABLE = ("Solved_To_Acceptable_Level",)
+
+
+@dataclass(frozen=True)
+class StartRecord:
+    """One start of the multi-start: ``kind``, IPOPT ``status``, ``success``, ``cost`` (rad²·s), ``iterations``, ``seconds``."""
+
+    kind: str
+    status: str
+    success: bool
+    cost: float
+    iterations: int
+    seconds: float
+    seconds_function_evals: float = float("nan")
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass
+class Solution:
+    """The result of :func:`solve`.
+
+    Attributes
+    ----------
+    problem : Problem
+        The problem as solved (every default filled in).
+    success : bool
+        Some start converged.
+    status : str
+        IPOPT status of the answer (or of the lowest-cost failed start).
+    cost : float
+        Tracking error of the answer, rad²·s (NaN when failed).
+    best_start : str or None
+    starts : list of StartRecord
+    t : (2N+1,) collocation times, s
+    q, v, a : (2N+1, nq) angles rad, rates rad/s, accelerations rad/s², in ``joint_names`` order
+    u : (2N+1, 2n) tail torques, N·m, tail-joint order
+    target : (2N+1, 3) target roll, pitch, yaw, rad
+    lengths : (n,) link lengths of the answer, m (optimised when variable)
+    build_seconds, solve_seconds : float
+    validation : Validation or None
+    metrics : Metrics or None
+    """
+
+    problem: Problem
+    success: bool
+    status: str
+    cost: float
+    best_start: str | None
+    starts: list[StartRecord]
+    t: np.ndarray
+    q: np.ndarray | None
+    v: np.ndarray | None
+    a: np.ndarray | None
+    u: np.ndarray | None
+    target: np.ndarray
+    lengths: np.ndarray
+    build_seconds: float
+    solve_seconds: float
+    iterations: int
+    validation: Validation | None = None
+    metrics: Metrics | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def joint_names(self) -> list[str]:
+        return joint_names(self.problem.n_links)
+
+    def interpolate(self, times) -> dict:
+        """States (cubic Hermite) and torques (quadratic) at arbitrary ``times``, s."""
+        x = np.hstack([self.q, self.v])
+        f = np.hstack([self.v, self.a])
+        X = hs.interpolate_state(self.t, x, f, np.asarray(times))
+        nq = self.q.shape[1]
+        return {"q": X[:, :nq], "v": X[:, nq:], "u": hs.interpolate_control(self.t, self.u, np.asarray(times))}
+
+    def to_dict(self, include_grid: bool = True) -> dict:
+        """JSON-ready dict (schema: docs in README, "solve JSON")."""
+        p = self.problem
+        d = {
+            "links": p.n_links,
+            "variable_lengths": p.variable_lengths,
+            "config": p.config_name,
+            "target": int(p.target.target_id),
+            "target_label": p.target.label,
+            "lengths": [float(x) for x in self.lengths],
+            "success": bool(self.success),
+            "status": self.status,
+            "cost": None if not np.isfinite(self.cost) else float(self.cost),
+            "iterations": int(self.iterations),
+            "solve_seconds": float(self.solve_seconds),
+            "build_seconds": float(self.build_seconds),
+            "starts": [s.to_dict() for s in self.starts],
+            "best_start": self.best_start,
+            "dt": p.grid.dt,
+            "duration": p.grid.duration,
+            "joint_names": self.joint_names,
+            "validation": self.validation.to_dict() if self.validation else None,
+            "tip_speed_max": self.metrics.tip_speed_max if self.metrics else None,
+            "joint_effort": list(self.metrics.joint_effort) if self.metrics else None,
+            "max_total_effort": self.metrics.max_total_effort if self.metrics else None,
+            "constraint_activity": self.metrics.activity if self.metrics else None,
+            "problem": p.to_dict(),
+        }
+        if include_grid:
+            d["grid"] = {
+                "t": self.t.tolist(),
+                "q": None if self.q is None else self.q.tolist(),
+                "v": None if self.v is None else self.v.tolist(),
+                "a": None if self.a is None else self.a.tolist(),
+                "u": None if self.u is None else self.u.tolist(),
+                "target": self.target.tolist(),
+            }
+        return d
+
+    def starts_frame(self) -> pd.DataFrame:
+        """One row per start: kind, status, success, cost, iterations, seconds."""
+        return pd.DataFrame([s.to_dict() for s in self.starts])
+
+    def to_frame(self) -> pd.DataFrame:
+        """Tidy grid: one row per collocation point with t, every q/v column, u columns and target."""
+        if self.q is None:
+            return pd.DataFrame({"t": self.t})
+        names = self.joint_names
+        cols = {"t": self.t}
+        for i, nm in enumerate(names):
+            cols[f"q_{nm}"] = self.q[:, i]
+        for i, nm in enumerate(names):
+            cols[f"v_{nm}"] = self.v[:, i]
+        for i, nm in enumerate(names[3:]):
+            cols[f"u_{nm}"] = self.u[:, i]
+        for i, ax in enumerate(("roll", "pitch", "yaw")):
+            cols[f"target_{ax}"] = self.target[:, i]
+        return pd.DataFrame(cols)
+
+
+def _converged(status: str, problem: Problem) -> bool:
+    return status in CONVERGED or (problem.solver.accept_acceptable and status in ACCEPTABLE)
+
+
+def solve(problem: Problem, warm_start: dict | None = None, validate_solution: bool = True) -> Solution:
+    """Solve ``problem`` from each of its starts; keep the lowest-cost converged one.
+
+    Parameters
+    ----------
+    problem : Problem
+    warm_start : dict, optional
+        ``{"grid": {"q","v","a","u"}, "lengths": (n',)}`` of a solution of another
+        chain (e.g. ``solution.to_dict()``-like arrays for n − 1 links), used by
+        the ``"continuation"`` start kind (appended automatically when given).
+    validate_solution : bool
+        Re-simulate the answer (default True).
+    """
+    starts = tuple(problem.starts)
+    if warm_start is not None and "continuation" not in starts:
+        starts = starts + ("continuation",)
+        problem = problem.with_(starts=starts)
+    t_build = time.perf_counter()
+    nlp = build_nlp(problem)
+    build_seconds = time.perf_counter() - t_build
+    if build_seconds < 0.5 * nlp.build_seconds:  # cached: report the original build cost once
+        build_seconds = 0.0
+    t = hs.collocation_times(problem.grid.duration, problem.grid.dt)
+    target = problem.target.angles(t)
+    lengths0 = np.asarray(problem.design.lengths)
+    params = nlp.params(target, lengths0)
+
+    records: list[StartRecord] = []
+    best = None  # (cost, kind, w)
+    best_failed = None
+    total_iter = 0
+    t_all = time.perf_counter()
+    for kind in starts:
+        t0 = time.perf_counter()
+        try:
+            guess = make_guess(kind, problem, t, warm_start)
+            w0 = nlp.pack(guess["q"], guess["v"], guess["a"], guess["u"], guess["lengths"])
+            res = nlp.solver(x0=w0, p=params, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+            stats = nlp.solver.stats()
+            status = str(stats.get("return_status", "unknown"))
+            iters = int(stats.get("iter_count", -1))
+            evals = float(sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")))
+            cost = float(res["f"])
+            w = np.array(res["x"]).ravel()
+        except RuntimeError as exc:  # CasADi evaluation errors (e.g. NaN) or a failed guess simulation
+            status, iters, evals, cost, w = f"Error: {exc}".splitlines()[0][:200], 0, float("nan"), float("nan"), None
+        ok = _converged(status, problem) and np.isfinite(cost)
+        seconds = time.perf_counter() - t0
+        total_iter += max(iters, 0)
+        records.append(StartRecord(kind, status, bool(ok), cost, iters, seconds, evals))
+        if ok and (best is None or cost < best[0]):
+            best = (cost, kind, w, iters)
+        if not ok and (best_failed is None or (np.isfinite(cost) and cost < best_failed[0])):
+            best_failed = (cost if np.isfinite(cost) else np.inf, kind, status)
+    solve_seconds = time.perf_counter() - t_all
+
+    if best is None:
+        return Solution(
+            problem=problem,
+            success=False,
+            status=best_failed[2] if best_failed else "no starts",
+            cost=float("nan"),
+            best_start=None,
+            starts=records,
+            t=t,
+            q=None,
+            v=None,
+            a=None,
+            u=None,
+            target=target,
+            lengths=lengths0,
+            build_seconds=build_seconds,
+            solve_seconds=solve_seconds,
+            iterations=total_iter,
+        )
+    cost, kind, w, iters = best
+    parts = nlp.unpack(w)
+    lengths = parts["lengths"] if parts["lengths"] is not None else lengths0
+    lengths = np.asarray(lengths) * (problem.design.body.tail_length / float(np.sum(lengths)))  # remove IPOPT round-off
+    q, v, a, u = parts["q"], parts["v"], parts["a"], parts["u"]
+    metrics = compute_metrics(problem, t, q, v, u, target, lengths)
+    validation = validate(problem, t, q, v, u, lengths) if validate_solution else None
+    return Solution(
+        problem=problem,
+        success=True,
+        status=next(r.status for r in records if r.kind == kind),
+        cost=cost,
+        best_start=kind,
+        starts=records,
+        t=t,
+        q=q,
+        v=v,
+        a=a,
+        u=u,
+        target=target,
+        lengths=np.asarray(lengths),
+        build_seconds=build_seconds,
+        solve_seconds=solve_seconds,
+        iterations=iters,
+        validation=validation,
+        metrics=metrics,
+    )
