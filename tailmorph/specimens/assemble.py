@@ -131,13 +131,8 @@ def assemble(obs: Observations, log: Collector) -> pd.DataFrame:
                 log.error(f"no {a} given for this specimen (add it to its rows or to a metadata sheet)",
                           **obs.first_seen.get(spec, by_spec[spec][0].where).kw(spec))
         verts: dict[int, LengthObs] = {}
-        for o in by_spec[spec]:
-            if o.vertebra in verts:
-                prev = verts[o.vertebra].where
-                log.error(f"Ca{o.vertebra} is given twice for this specimen (also at {_fmt(prev)}, "
-                          f"column {prev.column}); keep one", **o.where.kw(spec))
-            else:
-                verts[o.vertebra] = o
+        for o in by_spec[spec]:  # duplicates were reported (and dropped) while reading
+            verts.setdefault(o.vertebra, o)
         numbers = sorted(verts)
         expected = set(range(1, numbers[-1] + 1))
         absent = sorted(expected - set(numbers) - {v for s, v in obs.reported if s == spec})
@@ -155,7 +150,7 @@ def assemble(obs: Observations, log: Collector) -> pd.DataFrame:
             L = np.array([verts[v].length_mm for v in numbers])
             for v, reason in suspicious_values(L):
                 log.warn(reason + " (kept as written)", **verts[v].where.kw(spec))
-            if len(L) < 3:
+            if len(L) < 2:
                 log.warn(f"only {len(L)} vertebra(e) measured; some metrics are undefined (NaN)",
                          **verts[1].where.kw(spec))
         for v in numbers:

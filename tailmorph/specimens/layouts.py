@@ -88,8 +88,20 @@ class Observations:
     numbering_reported: set[str] = field(default_factory=set)
     #: long tables without a species/group column: (attr, Where of header row, specimens in the table).
     missing_attr_columns: list[tuple[str, Where, set[str]]] = field(default_factory=list)
+    #: (specimen, vertebra) -> where it was first given (any row with a valid vertebra number).
+    seen: dict[tuple[str, int], Where] = field(default_factory=dict)
     has_metadata: bool = False
     n_tables: int = 0
+
+    def first_time(self, spec: str, vert: int, where: Where, log: Collector) -> bool:
+        """Record that ``spec`` has ``vert`` at ``where``; a second time is an error (returns False)."""
+        prev = self.seen.get((spec, vert))
+        if prev is None:
+            self.seen[(spec, vert)] = where
+            return True
+        log.error(f"Ca{vert} is given twice for this specimen (also at sheet {prev.sheet!r} row {prev.row}, "
+                  f"column {prev.column}); keep one", **where.kw(spec))
+        return False
 
 
 @dataclass
@@ -298,6 +310,8 @@ def _read_long(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
             log.error(vproblem, **at(r, "vertebra").kw(spec))
             continue
         where = at(r, "length")
+        if not obs.first_time(spec, vert, where, log):
+            continue
         if (r, lc) in sheet.filled:
             log.error(f"length cell is part of merged range {sheet.filled[(r, lc)]}; one measurement per cell",
                       **where.kw(spec))
@@ -376,13 +390,17 @@ def _read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
     vwhere = lambda r: Where(sheet.name, r, _letter(vc), h.columns["vertebra"][1])  # noqa: E731
     for r in data:
         values = {c: sheet.cell(r, c) for c in specs}
-        if all(v is None for v in values.values()):
-            continue  # a vertebra label with no measurements (e.g. the template's prefilled Ca1..Ca40)
+        # a labelled row without measurements (e.g. the template's prefilled Ca1..Ca50) is kept so that an
+        # empty cell between measured vertebrae is reported at its own cell; unlabelled empty rows are skipped
+        empty = all(v is None for v in values.values())
         vert, problem = parse_vertebra(sheet.cell(r, vc))
         if (r, vc) in sheet.filled:
             problem = f"vertebra cell is part of merged range {sheet.filled[(r, vc)]}; unmerge it"
         if problem:
-            log.error(problem, **vwhere(r).kw())
+            if not empty:
+                log.error(problem, **vwhere(r).kw())
+            continue
+        if vert in seen_rows and empty:
             continue
         if vert in seen_rows:
             log.error(f"Ca{vert} appears twice in the vertebra column (rows {seen_rows[vert]} and {r}); "
@@ -419,6 +437,8 @@ def _read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
                 if vert < last:
                     log.error(f"empty length cell (Ca{vert}) between measured vertebrae", **cw.kw(name))
                     obs.reported.add((name, vert))
+                continue
+            if not obs.first_time(name, vert, cw, log):
                 continue
             if (r, c) in sheet.filled:
                 log.error(f"length cell is part of merged range {sheet.filled[(r, c)]}; one measurement per cell",

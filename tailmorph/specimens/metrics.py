@@ -76,7 +76,7 @@ def _profiles(df: pd.DataFrame):
         g = g.sort_values("vertebra")
         v = g["vertebra"].to_numpy()
         if not np.array_equal(v, np.arange(1, len(v) + 1)):
-            raise ValueError(f"specimen {spec!r}: vertebrae must be Ca1..Ca{len(v)} once each, got {list(v)}")
+            raise ValueError(f"specimen {spec!r}: vertebrae must be Ca1..Ca{len(v)} once each, got {[int(x) for x in v]}")
         L = g["length_mm"].to_numpy(dtype=float)
         if not np.all(np.isfinite(L)) or np.any(L <= 0):
             raise ValueError(f"specimen {spec!r}: lengths must be finite and > 0")
