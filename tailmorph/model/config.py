@@ -107,7 +107,7 @@ class BodyPlan:
             "torso_box": list(self.torso_box),
             "tail_mass": self.tail_mass,
             "tail_box": list(self.tail_box),
-            "tail_attachment": list(self.attachment),
+            "tail_attachment": None if self.tail_attachment is None else list(self.tail_attachment),
         }
 
     @classmethod

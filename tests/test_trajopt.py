@@ -1,0 +1,173 @@
+"""Trajectory optimisation end to end with the real IPOPT (issue 3).
+
+Small presets: a coarse grid (dt = 0.02 s, 25 intervals) for most checks and
+the default grid (dt = 0.004 s) with a single start where accuracy matters.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from tailmorph.cli import app
+from tailmorph.model.config import TailDesign
+from tailmorph.trajopt.problem import Grid, Problem, SolverOptions, default_problem
+from tailmorph.trajopt.solve import solve
+
+COARSE = Grid(dt=0.02, duration=0.5)
+
+
+@pytest.fixture(scope="module")
+def one_link_default_grid():
+    """n = 1, default grid, one start: the accuracy reference."""
+    return solve(default_problem(1, 0, starts=("zero",)))
+
+
+@pytest.fixture(scope="module")
+def two_link_variable_coarse():
+    return solve(default_problem(2, 1, variable_lengths=True, grid=COARSE, starts=("zero", "line")))
+
+
+def test_tiny_problem_converges_and_reports_every_start():
+    sol = solve(default_problem(1, 2, grid=COARSE, starts=("zero", "feasible", "line", "random1")))
+    assert sol.success and sol.status == "Solve_Succeeded"
+    assert [s.kind for s in sol.starts] == ["zero", "feasible", "line", "random1"]
+    for s in sol.starts:
+        assert s.iterations > 0 and s.seconds > 0
+    converged = [s.cost for s in sol.starts if s.success]
+    # The answer is the lowest-cost converged start.
+    assert sol.cost == pytest.approx(min(converged), rel=0, abs=0)
+    assert sol.best_start in [s.kind for s in sol.starts if s.success]
+    # The reported cost is the Simpson integral of the squared angle error of the returned grid.
+    from tailmorph.trajopt.metrics import tracking_cost
+
+    assert tracking_cost(sol.t, sol.q, sol.target) == pytest.approx(sol.cost, rel=1e-9)
+
+
+def test_resimulation_matches_collocation_on_default_grid(one_link_default_grid):
+    sol = one_link_default_grid
+    assert sol.success
+    val = sol.validation
+    # Issue 3: re-simulated states agree with the collocation states to within 1e-3.
+    assert val.max_state_error < 1e-3, val
+    # No external moment about the pivot: total angular momentum stays ~0 (kg·m²/s).
+    assert val.max_angular_momentum_simulated < 1e-6
+    assert val.max_angular_momentum < 1e-3
+
+
+def test_total_effort_binds_and_is_never_exceeded(one_link_default_grid):
+    sol = one_link_default_grid
+    E = sol.problem.limits.total_effort
+    effort = (sol.u**2).sum(axis=1)
+    # The tracking problem wants as much torque as allowed: uᵀu reaches E ...
+    assert effort.max() == pytest.approx(E, rel=1e-4)
+    # ... and never exceeds it by more than IPOPT's constraint tolerance.
+    assert effort.max() <= E * (1 + 1e-6)
+    assert sol.metrics.activity["total_effort"] > 0.05
+    # Torque and torque-rate bounds hold too.
+    assert np.abs(sol.u).max() <= sol.problem.limits.torque * (1 + 1e-6)
+    h = sol.problem.grid.dt
+    u = sol.u
+    rates = np.r_[(-3 * u[0:-1:2] + 4 * u[1::2] - u[2::2]) / h, (u[0:-1:2] - 4 * u[1::2] + 3 * u[2::2]) / h]
+    assert np.abs(rates).max() <= sol.problem.limits.torque_rate * (1 + 1e-6)
+
+
+def test_state_bounds_and_rest_start(two_link_variable_coarse):
+    sol = two_link_variable_coarse
+    assert sol.success
+    lim = sol.problem.limits
+    assert np.all(sol.q[0] == 0) and np.all(sol.v[0] == 0)
+    assert np.abs(sol.q[:, 3:]).max() <= lim.joint_range + 1e-7
+    assert np.abs(sol.v[:, 3:]).max() <= lim.joint_velocity + 1e-7
+
+
+def test_variable_lengths_respect_sum_and_minimum(two_link_variable_coarse):
+    sol = two_link_variable_coarse
+    assert sol.lengths.sum() == pytest.approx(1.5, abs=1e-9)
+    assert sol.lengths.min() >= 0.2 - 1e-8
+    # The optimiser moved away from the uniform initial guess.
+    assert not np.allclose(sol.lengths, 0.75, atol=1e-3)
+    # Variable lengths can imitate uniform ones: never worse than the uniform optimum (same starts).
+    uni = solve(default_problem(2, 1, grid=COARSE, starts=("zero", "line")), validate_solution=False)
+    assert sol.cost <= uni.cost * (1 + 1e-6)
+
+
+def test_failed_solve_is_reported_as_failed():
+    sol = solve(default_problem(1, 0, grid=COARSE, starts=("zero",), solver=SolverOptions(max_iter=2)))
+    assert not sol.success
+    assert sol.status == "Maximum_Iterations_Exceeded"
+    assert math.isnan(sol.cost) and sol.metrics is None and sol.validation is None and sol.q is None
+    d = sol.to_dict()
+    assert d["success"] is False and d["cost"] is None and d["status"] == "Maximum_Iterations_Exceeded"
+    assert d["starts"][0]["success"] is False
+
+
+def test_custom_lengths_and_problem_round_trip():
+    design = TailDesign(lengths=(0.9, 0.6))
+    p = Problem(design=design, target=default_problem(1, 3).target, grid=COARSE, starts=("zero",))
+    again = Problem.from_dict(json.loads(json.dumps(p.to_dict())))
+    assert again == p
+    sol = solve(p, validate_solution=False)
+    assert sol.success and tuple(sol.lengths) == pytest.approx((0.9, 0.6))
+
+
+def test_solution_dict_has_documented_schema(one_link_default_grid):
+    d = json.loads(json.dumps(one_link_default_grid.to_dict()))
+    for key in ("links", "variable_lengths", "target", "lengths", "success", "status", "cost", "iterations",
+                "solve_seconds", "build_seconds", "starts", "best_start", "dt", "duration", "joint_names",
+                "grid", "validation", "tip_speed_max", "joint_effort", "max_total_effort"):
+        assert key in d, key
+    g = d["grid"]
+    n_pts = 2 * 125 + 1
+    assert len(g["t"]) == n_pts and np.asarray(g["q"]).shape == (n_pts, 5) and np.asarray(g["u"]).shape == (n_pts, 2)
+    assert np.asarray(g["target"]).shape == (n_pts, 3)
+    assert d["joint_names"] == ["torso_yaw", "torso_pitch", "torso_roll", "tail_1_pitch", "tail_1_yaw"]
+    assert set(d["validation"]) >= {"max_state_error", "max_angular_momentum"}
+    assert len(d["joint_effort"]) == 1 and d["joint_effort"][0] > 0
+    # Target column order is roll, pitch, yaw and matches the target function.
+    tgt = one_link_default_grid.problem.target
+    assert np.allclose(g["target"], tgt.angles(g["t"]))
+
+
+def test_tip_speed_matches_finite_difference_of_tip_position(one_link_default_grid):
+    from tailmorph.dynamics.reference import PinocchioModel
+
+    sol = one_link_default_grid
+    pm = PinocchioModel.from_design(sol.problem.design)
+    data = pm.create_data()
+    pos = np.array([pm.tip(data, q, v)[0] for q, v in zip(sol.q, sol.v)])
+    speed_fd = np.linalg.norm(np.gradient(pos, sol.t, axis=0), axis=1)
+    assert sol.metrics.tip_speed_max == pytest.approx(speed_fd.max(), rel=2e-2)
+
+
+runner = CliRunner()
+
+
+@pytest.mark.parametrize(
+    "args, hint",
+    [
+        (["--links", "0"], "--links"),
+        (["--links", "1", "--starts", "zero,bogus"], "--starts"),
+        (["--links", "1", "--target", "100"], "--target"),
+        (["--links", "1", "--dt", "0.003"], "--dt"),
+        (["--lengths", "1,x"], "--lengths"),
+        (["--links", "1", "--targets-file", "/nonexistent.csv"], "--targets-file"),
+    ],
+)
+def test_solve_cli_rejects_bad_input(args, hint):
+    res = runner.invoke(app, ["solve", *args])
+    assert res.exit_code != 0
+    assert hint in res.output
+
+
+def test_solve_cli_writes_json(tmp_path):
+    out = tmp_path / "s.json"
+    res = runner.invoke(app, ["solve", "--links", "1", "--starts", "zero", "--dt", "0.02", "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "tracking error" in res.output
+    d = json.loads(out.read_text())
+    assert d["success"] is True and d["dt"] == 0.02 and d["links"] == 1
