@@ -1,0 +1,202 @@
+"""Figures of targets and solutions. Every function takes ``ax=None`` and returns the axes.
+
+Solutions are passed as the dict of :func:`tailmorph.campaign.load_solution` or
+``Solution.to_dict()["grid"]``-like mappings with keys ``t, q, v, u, target,
+lengths`` (arrays on the collocation grid; q/v columns in URDF joint order).
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..model.config import BodyPlan, Limits, TailDesign
+from ..targets import AXES
+
+AXIS_COLOURS = {"roll": "#1b9e77", "pitch": "#d95f02", "yaw": "#7570b3"}
+
+
+def _ax(ax, projection=None):
+    if ax is not None:
+        return ax
+    fig = plt.figure(figsize=(6, 4))
+    return fig.add_subplot(111, projection=projection)
+
+
+def plot_targets(targets, axis: str = "roll", ax=None, n_points: int = 201):
+    """All target trajectories of one axis (deg vs s)."""
+    ax = _ax(ax)
+    i = AXES.index(axis)
+    t = np.linspace(0, targets[0].duration, n_points)
+    for tgt in targets:
+        ax.plot(t, np.degrees(tgt.angles(t)[:, i]), color=AXIS_COLOURS[axis], alpha=0.25, lw=0.8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"target {axis} [deg]")
+    ax.set_title(f"{axis}: {len(targets)} targets")
+    return ax
+
+
+def rotation_ypr(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """Torso rotation for the joint chain yaw(Z) → pitch(X) → roll(Y): R = Rz Rx Ry."""
+    cz, sz, cx, sx, cy, sy = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
+    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    return Rz @ Rx @ Ry
+
+
+def _box_edges(box, R, centre=np.zeros(3)):
+    hx, hy, hz = np.asarray(box) / 2
+    corners = np.array([[sx * hx, sy * hy, sz * hz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    pts = corners @ R.T + centre
+    edges = []
+    for a in range(8):
+        for b in range(a + 1, 8):
+            if np.sum(np.abs(corners[a] - corners[b]) > 1e-12) == 1:
+                edges.append((pts[a], pts[b]))
+    return edges
+
+
+def draw_box(ax, box, R, colour="0.3", alpha=1.0, lw=1.0, ls="-"):
+    for p, q in _box_edges(box, R):
+        ax.plot(*zip(p, q), color=colour, alpha=alpha, lw=lw, ls=ls)
+
+
+def tail_polyline(q: np.ndarray, lengths, body: BodyPlan = BodyPlan()) -> np.ndarray:
+    """(n+2, 3) world points: attachment, tail joints 2…n, tip, for configuration ``q`` (nq,)."""
+    R = rotation_ypr(q[0], q[1], q[2])
+    p = R @ body.attachment
+    pts = [p]
+    for i, l in enumerate(lengths):
+        cp, sp = math.cos(q[3 + 2 * i]), math.sin(q[3 + 2 * i])
+        cy, sy = math.cos(q[4 + 2 * i]), math.sin(q[4 + 2 * i])
+        R = R @ np.array([[1, 0, 0], [0, cp, -sp], [0, sp, cp]]) @ np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+        p = p + R @ np.array([0.0, -l, 0.0])
+        pts.append(p)
+    return np.array(pts)
+
+
+def _setup_3d(ax, extent=1.6):
+    ax.set_xlim(-extent, extent)
+    ax.set_ylim(-extent, extent)
+    ax.set_zlim(-extent, extent)
+    ticks = [-round(extent * 0.6, 1), 0.0, round(extent * 0.6, 1)]
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    ax.set_zticks(ticks)
+    ax.set_xlabel("X [m]")
+    ax.set_ylabel("Y [m]")
+    ax.set_zlabel("Z [m]")
+    try:
+        ax.set_box_aspect((1, 1, 1))
+    except AttributeError:  # pragma: no cover
+        pass
+
+
+def plot_pose(q, lengths, target_rpy=None, body: BodyPlan = BodyPlan(), ax=None, colour="C0", alpha=1.0, label=None):
+    """3D picture of torso box and tail at configuration ``q``; optional target torso as a dashed ghost."""
+    ax = _ax(ax, projection="3d")
+    draw_box(ax, body.torso_box, rotation_ypr(q[0], q[1], q[2]), colour=colour, alpha=alpha)
+    pts = tail_polyline(np.asarray(q), lengths, body)
+    ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color=colour, alpha=alpha, ms=3, lw=2, label=label)
+    if target_rpy is not None:
+        r, p, y = target_rpy
+        draw_box(ax, body.torso_box, rotation_ypr(y, p, r), colour="0.6", alpha=0.6, ls="--")
+    _setup_3d(ax)
+    return ax
+
+
+def plot_target_poses(target, times=(0.0, 0.25, 0.5), body: BodyPlan = BodyPlan(), ax=None):
+    """The target torso orientation at a few instants (boxes, coloured by time)."""
+    ax = _ax(ax, projection="3d")
+    cmap = plt.get_cmap("viridis")
+    for k, t in enumerate(times):
+        r, p, y = target.angles([t])[0]
+        colour = cmap(k / max(1, len(times) - 1))
+        draw_box(ax, body.torso_box, rotation_ypr(y, p, r), colour=colour)
+        ax.plot([], [], color=colour, label=f"t = {t:.2f} s")
+    ax.legend(loc="upper left", fontsize=8)
+    _setup_3d(ax, 0.8)
+    ax.set_title(f"target {target.target_id}: torso orientation")
+    return ax
+
+
+def plot_motion_snapshots(sol: dict, n_snapshots: int = 5, body: BodyPlan = BodyPlan(), ax=None):
+    """Overlay of the body at evenly spaced instants (earlier = lighter), target torso dashed at the end."""
+    ax = _ax(ax, projection="3d")
+    t, q = np.asarray(sol["t"]), np.asarray(sol["q"])
+    idx = np.linspace(0, len(t) - 1, n_snapshots).round().astype(int)
+    cmap = plt.get_cmap("plasma")
+    for k, i in enumerate(idx):
+        colour = cmap(0.15 + 0.7 * k / max(1, n_snapshots - 1))
+        plot_pose(q[i], sol["lengths"], None, body, ax=ax, colour=colour, alpha=0.35 + 0.65 * k / max(1, n_snapshots - 1), label=f"t = {t[i]:.2f} s")
+    plot_pose(q[idx[-1]], sol["lengths"], np.asarray(sol["target"])[idx[-1]], body, ax=ax, colour=cmap(0.85))
+    ax.legend(loc="upper left", fontsize=7)
+    return ax
+
+
+def plot_tracking(sol: dict, ax=None):
+    """Torso roll, pitch, yaw (solid) against the target (dashed), deg vs s."""
+    ax = _ax(ax)
+    t, q, tgt = np.asarray(sol["t"]), np.asarray(sol["q"]), np.asarray(sol["target"])
+    for k, (axis, qi) in enumerate(zip(AXES, (2, 1, 0))):
+        ax.plot(t, np.degrees(q[:, qi]), color=AXIS_COLOURS[axis], label=f"{axis}")
+        ax.plot(t, np.degrees(tgt[:, k]), color=AXIS_COLOURS[axis], ls="--", lw=1)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("torso angle [deg] (dashed: target)")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_constraint_activity(sol: dict, limits: Limits = Limits(), axes=None):
+    """Four panels: tail joint angles, velocities, torques (per DOF) and total effort uᵀu over time, with limits.
+
+    ``axes``: sequence of 4 axes or None (a new 2×2 figure). Returns the axes array.
+    """
+    if axes is None:
+        fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, constrained_layout=True)
+    axes = np.asarray(axes).ravel()
+    t, q, v, u = (np.asarray(sol[k]) for k in ("t", "q", "v", "u"))
+    n = u.shape[1] // 2
+    cmap = plt.get_cmap("viridis")
+    panels = [
+        (np.degrees(q[:, 3:]), math.degrees(limits.joint_range), "tail joint angle [deg]"),
+        (np.degrees(v[:, 3:]), math.degrees(limits.joint_velocity), "tail joint velocity [deg/s]"),
+        (u, limits.torque, "tail joint torque [N·m]"),
+    ]
+    for ax, (data, bound, label) in zip(axes[:3], panels):
+        for j in range(data.shape[1]):
+            ax.plot(t, data[:, j], color=cmap(j / max(1, data.shape[1] - 1)), lw=0.9, ls="-" if j % 2 == 0 else "--")
+        ax.axhline(bound, color="k", lw=1, ls=":")
+        ax.axhline(-bound, color="k", lw=1, ls=":")
+        ax.set_ylabel(label)
+    axes[3].plot(t, (u * u).sum(axis=1), color="C3")
+    axes[3].axhline(limits.total_effort, color="k", lw=1, ls=":")
+    axes[3].set_ylabel("total effort uᵀu [(N·m)²]")
+    for ax in axes[2:]:
+        ax.set_xlabel("time [s]")
+    axes[0].set_title(f"{n} links: solid = pitch, dashed = yaw; dotted = limits", fontsize=9)
+    return axes
+
+
+def plot_lengths(lengths_by_n: dict, ax=None, palette=None):
+    """Optimised link lengths from base to tip for each n (``{n: [(target, lengths), ...]}`` or {n: array (targets, n)})."""
+    ax = _ax(ax)
+    for n, arr in sorted(lengths_by_n.items()):
+        arr = np.atleast_2d(np.asarray(arr, float))
+        colour = palette[n] if palette is not None else None
+        x = np.arange(1, arr.shape[1] + 1)
+        for row in arr:
+            ax.plot(x, row, color=colour, alpha=0.2, lw=0.8)
+        ax.plot(x, arr.mean(axis=0), "-o", color=colour, lw=2, label=f"n = {n}")
+    ax.set_xlabel("link (1 = base)")
+    ax.set_ylabel("optimised length [m]")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def design_of(sol: dict, body: BodyPlan = BodyPlan()) -> TailDesign:
+    lengths = np.asarray(sol["lengths"], float)
+    return TailDesign(tuple(lengths * body.tail_length / lengths.sum()), body)

@@ -1,0 +1,217 @@
+"""Write the report notebooks in notebooks/ (run once after editing this file).
+
+The notebooks are the source of truth users open in JupyterLab; this script
+only exists so their code can be reviewed as plain Python in diffs.
+"""
+from pathlib import Path
+
+import nbformat as nbf
+
+OUT = Path(__file__).resolve().parents[1] / "notebooks"
+
+PARAMS = '''# Parameters (papermill injects values below this cell)
+store = "reports/quick.sqlite"          # campaign results store (SQLite)
+specimens = "data/specimens/synthetic_example_specimens.xlsx"
+out_dir = "reports"                     # figures and GIFs are written here
+preset = "quick"                        # name of the campaign preset that filled the store
+'''
+
+SETUP = '''%matplotlib inline
+import warnings
+from pathlib import Path
+import numpy as np
+import pandas as pd
+import matplotlib.pyplot as plt
+import seaborn as sns
+from IPython.display import Image, Markdown, display
+sns.set_theme(context="notebook", style="whitegrid")
+warnings.filterwarnings("ignore", category=DeprecationWarning)
+out = Path(out_dir); out.mkdir(parents=True, exist_ok=True)
+'''
+
+
+def nb(cells):
+    book = nbf.v4.new_notebook()
+    book.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    out = []
+    for kind, src in cells:
+        if kind == "md":
+            out.append(nbf.v4.new_markdown_cell(src))
+        else:
+            c = nbf.v4.new_code_cell(src)
+            if kind == "params":
+                c.metadata["tags"] = ["parameters"]
+            out.append(c)
+    book.cells = out
+    return book
+
+
+TARGETS = nb([
+    ("md", "# Target torso trajectories\nThe default set of 100 fifth-degree Fourier targets (MODEL_SPEC §3), shipped with tailmorph as data (`tailmorph/data/targets_default.json`)."),
+    ("params", PARAMS + 'pose_target = 0                         # target drawn in 3D\n'),
+    ("code", SETUP),
+    ("code", '''from tailmorph.targets import default_targets, check_bounds, AXES
+from tailmorph.reports.figures import plot_targets, plot_target_poses
+targets = default_targets()
+bounds = pd.DataFrame([dict(target=t.target_id, max_angle_deg=np.degrees(a), max_rate_deg_s=np.degrees(r))
+                       for t, (a, r) in ((t, check_bounds(t)) for t in targets)])
+display(bounds.describe().round(1))'''),
+    ("code", '''fig, axes = plt.subplots(1, 3, figsize=(14, 3.8), sharey=True, constrained_layout=True)
+for ax, axis in zip(axes, AXES):
+    plot_targets(targets, axis, ax=ax)
+fig.savefig(out / "targets_all.png", dpi=120)'''),
+    ("md", "Torso orientation of one target at three instants (start, middle, end)."),
+    ("code", '''fig = plt.figure(figsize=(5, 5))
+ax = fig.add_subplot(111, projection="3d")
+plot_target_poses(targets[pose_target], times=(0.0, 0.25, 0.5), ax=ax)
+fig.savefig(out / "target_poses.png", dpi=120)'''),
+])
+
+UNIFORM = nb([
+    ("md", "# Equal-length tails: effect of the number of links\nTracking error and maximum tail-tip speed against the number of equal links; one-way ANOVA with Tukey HSD, and a repeated-measures alternative (every configuration sees the same targets). Failed solves are listed and excluded from every statistic."),
+    ("params", PARAMS),
+    ("code", SETUP),
+    ("code", '''from tailmorph.campaign import load, load_solution
+from tailmorph import stats
+results = load(store)
+display(Markdown(f"**Store** `{store}` (preset `{preset}`): {len(results)} (configuration, target) results, "
+                 f"{int((~results.success).sum())} failed."))
+summary = results.groupby(["config"]).agg(targets=("target", "nunique"), converged=("success", "sum")).reset_index()
+display(summary)
+failed = results.loc[~results.success, ["config", "target", "status"]]
+if len(failed):
+    display(Markdown("**Failed solves** (excluded from the statistics):")); display(failed)
+uniform = results[results.lengths_mode == "uniform"]'''),
+    ("code", '''fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
+stats.plot_metric_by_links(uniform, "cost", ax=axes[0])
+stats.plot_metric_by_links(uniform, "tip_speed_max", ax=axes[1])
+fig.savefig(out / "uniform_boxplots.png", dpi=120)'''),
+    ("code", '''display(stats.describe_by_links(uniform, "cost").round(5))
+display(stats.describe_by_links(uniform, "tip_speed_max").round(4))'''),
+    ("md", "## One-way ANOVA and Tukey HSD"),
+    ("code", '''for metric in ("cost", "tip_speed_max"):
+    display(Markdown(f"**{stats.metric_label(metric)}**"))
+    display(stats.anova_by_links(uniform, metric))
+    tk = stats.tukey_by_links(uniform, metric)
+    display(tk)
+    display(stats.significance_matrix(tk))'''),
+    ("md", "## Repeated measures (targets as subjects)"),
+    ("code", '''for metric in ("cost", "tip_speed_max"):
+    display(stats.repeated_measures_by_links(uniform, metric))
+    display(stats.pairwise_wilcoxon(uniform, metric))'''),
+    ("md", "## Constraint activity of the longest equal-link tail\nJoint angles, velocities, torques and total effort over time against their limits (dotted)."),
+    ("code", '''ok = uniform[uniform.success]
+n_max = int(ok.n_links.max())
+row = ok[ok.n_links == n_max].sort_values("target").iloc[0]
+sol = load_solution(store, row.config, int(row.target))
+display(Markdown(f"`{row.config}`, target {int(row.target)}: tracking error {row.cost:.4g} rad²·s, "
+                 f"max tip speed {row.tip_speed_max:.3g} m/s"))
+from tailmorph.reports.figures import plot_constraint_activity, plot_tracking, plot_motion_snapshots
+axes = plot_constraint_activity(sol)
+axes[0].figure.savefig(out / "constraint_activity.png", dpi=120)'''),
+    ("code", '''fig = plt.figure(figsize=(12, 5))
+ax1 = fig.add_subplot(1, 2, 1); plot_tracking(sol, ax=ax1)
+ax2 = fig.add_subplot(1, 2, 2, projection="3d"); plot_motion_snapshots(sol, ax=ax2)
+fig.savefig(out / "tail_motion.png", dpi=120)'''),
+    ("md", "Animation of the same solution (the dashed box is the target torso orientation)."),
+    ("code", '''from tailmorph.reports.animation import animate
+gif = animate(sol, out / f"motion_{row.config}_target{int(row.target)}.gif", frames=40)
+display(Image(filename=str(gif)))'''),
+])
+
+VARIABLE = nb([
+    ("md", "# Optimised link lengths vs equal lengths\nFor each number of links, the lengths are decision variables (total length fixed at 1.5 m, each ≥ 0.2 m). Paired t-tests (df = targets − 1) compare variable and uniform lengths on the same targets."),
+    ("params", PARAMS),
+    ("code", SETUP),
+    ("code", '''from tailmorph.campaign import load, load_effort
+from tailmorph import stats
+from tailmorph.reports.figures import plot_lengths
+results = load(store)
+effort = load_effort(store)
+variable = results[(results.lengths_mode == "variable") & results.success]
+palette = stats.link_palette()
+lengths_by_n = {int(n): np.vstack(g["lengths"].to_list()) for n, g in variable.groupby("n_links")}
+ax = plot_lengths(lengths_by_n, palette=palette)
+ax.set_title("optimised lengths, base to tip (thin: each target; thick: mean)")
+ax.figure.savefig(out / "optimised_lengths.png", dpi=120)'''),
+    ("code", '''paired = stats.paired_variable_vs_uniform(results, effort=effort)
+display(paired.round(5))'''),
+    ("code", '''ns = sorted(set(variable.n_links) & set(results[results.lengths_mode == "uniform"].n_links))
+fig, axes = plt.subplots(2, max(1, len(ns)), figsize=(4 * max(1, len(ns)), 7), squeeze=False, constrained_layout=True)
+for k, n in enumerate(ns):
+    stats.plot_paired(results, "cost", n, ax=axes[0, k])
+    stats.plot_paired(results, "tip_speed_max", n, ax=axes[1, k])
+fig.savefig(out / "paired_variable_uniform.png", dpi=120)'''),
+    ("md", "Per-joint control effort ∫(u_pitch² + u_yaw²) dt, uniform vs variable lengths."),
+    ("code", '''ok = results.loc[results.success, ["config", "target"]]
+eff = effort.merge(ok, on=["config", "target"])
+eff = eff[eff.n_links.isin(ns)]
+g = sns.catplot(data=eff, x="joint", y="effort", hue="lengths_mode", col="n_links", kind="bar", height=3.2, aspect=1.0, errorbar="sd")
+g.set_axis_labels("joint (1 = base)", "effort [N²·m²·s]")
+g.savefig(out / "joint_effort.png", dpi=120)'''),
+])
+
+SPECIMENS = nb([
+    ("md", "# Specimens: caudal vertebral profiles\nCentrum lengths normalised by the first caudal vertebra (Ca1), compared between inertial manoeuvrers and non-specialists (MODEL_SPEC §7)."),
+    ("params", PARAMS),
+    ("code", SETUP),
+    ("code", '''from tailmorph.specimens import (load_specimens, specimen_metrics, compare_groups, is_synthetic,
+                                 plot_profiles, plot_metric_by_group, species_summary)
+df = load_specimens(specimens)
+if is_synthetic(df):
+    display(Markdown(f"<div style='background:#fff3cd;padding:8px;border:1px solid #e0c060'><b>SYNTHETIC DATA.</b> "
+                     f"`{Path(specimens).name}` was generated by `tailmorph.specimens.synthetic` for illustration. "
+                     "These are not measurements and no biological conclusion may be drawn from them.</div>"))
+metrics = specimen_metrics(df)
+display(metrics.round(3))'''),
+    ("code", '''ax = plot_profiles(df)
+ax.figure.set_size_inches(9, 4.5)
+ax.figure.savefig(out / "specimen_profiles.png", dpi=120)'''),
+    ("code", '''fig, axes = plt.subplots(1, 3, figsize=(13, 4), constrained_layout=True)
+for ax, m in zip(axes, ("max_neighbour_diff", "n_vertebrae", "longest_position")):
+    plot_metric_by_group(metrics, m, ax=ax)
+fig.savefig(out / "specimen_metrics.png", dpi=120)'''),
+    ("md", "## Group comparison (Welch's two-sample t-test)"),
+    ("code", '''display(compare_groups(metrics))'''),
+])
+
+PREDICT = nb([
+    ("md", "# Prediction from a skeletal series\nA specimen's measured vertebral lengths become a tail (scaled to the body plan) and its inertial-manoeuvring capability is scored on the target set, against an equal-length tail with the same number of links, body and limits."),
+    ("params", PARAMS + 'prediction = "reports/predict/prediction.json"   # written by tailmorph predict\n'),
+    ("code", SETUP),
+    ("code", '''import json
+from tailmorph.campaign import load
+pred = json.loads(Path(prediction).read_text())
+if pred.get("synthetic"):
+    display(Markdown("<div style='background:#fff3cd;padding:8px;border:1px solid #e0c060'><b>SYNTHETIC SPECIMEN DATA</b>: "
+                     "the skeletal series is generated, not measured.</div>"))
+display(Markdown(f"**Specimens predicted:** {', '.join(p['specimen'] for p in pred['predictions'])}"))
+summary = pd.DataFrame([{k: v for k, v in p.items() if not isinstance(v, (list, dict))} for p in pred["predictions"]])
+display(summary)'''),
+    ("code", '''for p in pred["predictions"]:
+    grouping = pd.DataFrame({"link": range(1, len(p["lengths"]) + 1), "vertebrae": p["grouping"], "length_m": p["lengths"]})
+    display(Markdown(f"**{p['specimen']}**: vertebrae lumped into links")); display(grouping)'''),
+    ("code", '''results = load(pred["store"])
+ok = results[results.success & results.config.isin([c for p in pred["predictions"] for c in (p["config"], p["uniform_config"])])]
+fig, axes = plt.subplots(1, 2, figsize=(12, 4), constrained_layout=True)
+sns.boxplot(data=ok, x="config", y="cost", ax=axes[0], color="0.85")
+sns.stripplot(data=ok, x="config", y="cost", ax=axes[0], color="C0", size=4)
+axes[0].set_ylabel("tracking error [rad²·s]"); axes[0].set_xlabel("design")
+sns.boxplot(data=ok, x="config", y="tip_speed_max", ax=axes[1], color="0.85")
+sns.stripplot(data=ok, x="config", y="tip_speed_max", ax=axes[1], color="C1", size=4)
+axes[1].set_ylabel("max tip speed [m/s]"); axes[1].set_xlabel("design")
+for ax in axes: ax.tick_params(axis="x", rotation=20)
+fig.savefig(out / "prediction.png", dpi=120)'''),
+    ("code", '''fig, ax = plt.subplots(figsize=(6, 4))
+for p in pred["predictions"]:
+    ax.plot(range(1, len(p["lengths"]) + 1), p["lengths"], "-o", label=p["specimen"])
+ax.set_xlabel("link (1 = base)"); ax.set_ylabel("link length [m]"); ax.legend(fontsize=8)
+fig.savefig(out / "prediction_lengths.png", dpi=120)'''),
+])
+
+if __name__ == "__main__":
+    OUT.mkdir(exist_ok=True)
+    for name, book in {"targets": TARGETS, "uniform_links": UNIFORM, "variable_lengths": VARIABLE,
+                       "specimens": SPECIMENS, "predict": PREDICT}.items():
+        nbf.write(book, OUT / f"{name}.ipynb")
+        print("wrote", OUT / f"{name}.ipynb")
