@@ -1,5 +1,124 @@
 """`tailmorph campaign ...` commands."""
 
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
 import typer
 
 app = typer.Typer(help="Run, watch, resume and export campaigns of many solves.", no_args_is_help=True)
+
+
+@app.command("run")
+def run_command(
+    spec: str = typer.Argument(..., help="Spec TOML file, or a preset name: tiny, quick, paper."),
+    store: Path = typer.Option(..., "--store", "-s", help="SQLite results store (created if missing; resumed if not)."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-w", help="Local worker processes (default: CPUs available)."),
+    scheduler: Optional[str] = typer.Option(
+        None, "--scheduler", help="Address of an existing Dask scheduler, tcp://HOST:PORT (instead of local workers)."
+    ),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show the progress bar."),
+) -> None:
+    """Run a campaign into a store; rerun the same command to resume it."""
+    from .runner import run_campaign
+    from .spec import SpecError, load_spec
+    from .store import StoreError
+
+    try:
+        s = load_spec(spec)
+    except SpecError as exc:
+        raise typer.BadParameter(str(exc), param_hint="SPEC")
+    if workers is not None and workers < 1:
+        raise typer.BadParameter(f"must be >= 1, got {workers}", param_hint="--workers")
+    if scheduler is not None and workers is not None:
+        typer.echo("note: --workers is ignored with --scheduler (the cluster's workers are used)", err=True)
+    try:
+        summary = run_campaign(s, store, workers=workers, scheduler=scheduler, progress=progress)
+    except StoreError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2)
+    typer.echo(str(summary))
+    if summary.interrupted:
+        raise typer.Exit(code=130)
+
+
+@app.command("status")
+def status_command(
+    store: Path = typer.Option(..., "--store", "-s", help="SQLite results store."),
+    failures: int = typer.Option(20, "--failures", help="List at most this many failed tasks."),
+) -> None:
+    """Counts per configuration (done, converged, failed, pending) and the failed tasks."""
+    from .store import Store, StoreError
+
+    try:
+        st = Store.open(store)
+    except StoreError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2)
+    with st:
+        typer.echo(format_status(st, failures))
+
+
+def format_status(st, failures: int = 20) -> str:
+    meta = st.meta()
+    rows = st.con.execute(
+        "SELECT config, MIN(n_links), MIN(lengths_mode), COUNT(*), SUM(state = 'done'), "
+        "SUM(state = 'done' AND success = 1), SUM(state = 'done' AND success = 0), "
+        "AVG(CASE WHEN success = 1 THEN cost END), SUM(wall_seconds) "
+        "FROM tasks GROUP BY config ORDER BY MIN(position)"
+    ).fetchall()
+    c = st.counts()
+    import json
+
+    spec = json.loads(meta["spec_json"])
+    lines = [
+        f"store {st.path}: campaign {meta.get('spec_name')!r}, spec {meta.get('spec_hash', '')[:12]}, created {meta.get('created')}",
+        f"spec: {len(spec['configurations'])} configurations x {len(spec['targets'])} targets, "
+        f"starts {','.join(spec['starts'])}, dt {spec['grid']['dt']} s, duration {spec['grid']['duration']} s",
+        f"{c['done']}/{c['total']} tasks done: {c['succeeded']} converged, {c['failed']} failed, {c['pending']} pending",
+        "",
+        f"{'config':<22} {'n':>2} {'mode':<9} {'total':>6} {'done':>6} {'conv.':>6} {'failed':>6} {'pending':>7} {'mean cost':>11} {'CPU s':>8}",
+    ]
+    for name, n, mode, total, done, ok, bad, mean_cost, secs in rows:
+        mc = f"{mean_cost:.5g}" if mean_cost is not None else "-"
+        lines.append(
+            f"{name:<22} {n:>2} {mode:<9} {total:>6} {done or 0:>6} {ok or 0:>6} {bad or 0:>6} "
+            f"{total - (done or 0):>7} {mc:>11} {secs or 0:>8.1f}"
+        )
+    failed = st.con.execute(
+        "SELECT config, target, status FROM tasks WHERE state = 'done' AND success = 0 ORDER BY position LIMIT ?",
+        (failures,),
+    ).fetchall()
+    if failed:
+        lines += ["", f"failed tasks ({c['failed']}{', first ' + str(failures) if c['failed'] > failures else ''}):"]
+        lines += [f"  {cfg:<22} target {t:>3}  {status}" for cfg, t, status in failed]
+        by_status = st.con.execute(
+            "SELECT status, COUNT(*) FROM tasks WHERE state = 'done' AND success = 0 GROUP BY status ORDER BY 2 DESC"
+        ).fetchall()
+        lines += ["", "failures by status: " + ", ".join(f"{s} × {k}" for s, k in by_status)]
+    return "\n".join(lines)
+
+
+@app.command("export")
+def export_command(
+    store: Path = typer.Option(..., "--store", "-s", help="SQLite results store."),
+    fmt: str = typer.Option("parquet", "--format", "-f", help="parquet or csv."),
+    output: Path = typer.Option(..., "-o", "--output", help="Output file (or folder with --table all)."),
+    table: str = typer.Option("results", "--table", help="results, starts, effort, lengths, or all."),
+) -> None:
+    """Export the results (one row per configuration and target) or another table."""
+    from .load import TABLES, export
+    from .store import StoreError
+
+    if fmt not in ("parquet", "csv"):
+        raise typer.BadParameter(f"choose parquet or csv, got {fmt!r}", param_hint="--format")
+    if table != "all" and table not in TABLES:
+        raise typer.BadParameter(f"choose from {', '.join(TABLES)} or all, got {table!r}", param_hint="--table")
+    try:
+        paths = export(store, output, fmt=fmt, table=table)
+    except StoreError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2)
+    for p in paths:
+        typer.echo(f"wrote {p}")

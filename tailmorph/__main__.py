@@ -1,0 +1,5 @@
+"""``python -m tailmorph``: the command line."""
+
+from .cli import app
+
+app()

@@ -1,0 +1,282 @@
+"""Read a results store into tidy DataFrames (the schema :mod:`tailmorph.stats` expects).
+
+Every function takes a store path (or an open :class:`~tailmorph.campaign.store.Store`).
+Only finished tasks appear unless ``include_pending=True``; failed solves are
+rows with ``success = False`` and their IPOPT status — it is the statistics
+that exclude them, not the loader.
+
+Tables
+------
+:func:`load` — one row per (configuration, target):
+
+====================  =======  ================================================
+column                dtype    meaning
+====================  =======  ================================================
+``config``            str      configuration id (``uniform-3``, ``variable-3``, or a given name)
+``n_links``           int      number of links n
+``lengths_mode``      str      ``uniform``, ``variable`` or ``explicit``
+``target``            int      target id
+``target_label``      str      target set label (``default``, ``user``)
+``success``           bool     some start converged (IPOPT ``Solve_Succeeded``)
+``status``            str      IPOPT status of the answer / best failed start, or ``Error: …``, or ``pending``
+``cost``              float    tracking error, rad²·s (NaN when failed)
+``tip_speed_max``     float    max tail-tip speed, m/s
+``max_total_effort``  float    max over time of uᵀu, (N·m)²
+``best_start``        str      start kind of the answer (None when failed)
+``iterations``        int      IPOPT iterations of the answer (all starts when failed)
+``n_starts``          int      starts tried
+``n_converged``       int      starts that converged
+``lengths``           list     link lengths of the answer, m, base to tip (optimised when variable)
+``build_seconds``     float    NLP build time in the worker, s (0 when the worker's cache had it)
+``solve_seconds``     float    IPOPT time over all starts, s
+``wall_seconds``      float    worker wall time of the task (solve + validation + metrics), s
+``max_state_error``   float    re-simulation gap of the answer (validation)
+``activity_<family>`` float    fraction of points where a constraint family is active
+``worker``            str      host:pid that solved it
+``finished_at``       str      UTC time the result was stored
+====================  =======  ================================================
+
+:func:`load_starts` — one row per (configuration, target, start): ``config,
+n_links, lengths_mode, target, start`` (0-based order tried), ``kind, status,
+success, cost, iterations, seconds, is_best``.
+
+:func:`load_effort` — long, one row per (configuration, target, joint) of the
+converged tasks: ``config, n_links, lengths_mode, target, joint`` (1 = base),
+``effort`` (N²·m²·s).
+
+:func:`load_lengths` — long, one row per (configuration, target, link):
+``config, n_links, lengths_mode, target, success, link`` (1 = base),
+``length`` (m).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .store import Store, open_store
+from .worker import decode_arrays
+
+KEY_COLUMNS = ["config", "n_links", "lengths_mode", "target"]
+RESULT_COLUMNS = KEY_COLUMNS + [
+    "target_label", "success", "status", "cost", "tip_speed_max", "max_total_effort", "best_start", "iterations",
+    "n_starts", "n_converged", "lengths", "build_seconds", "solve_seconds", "wall_seconds", "max_state_error",
+]
+ACTIVITY_FAMILIES = ("joint_angle", "joint_velocity", "torque", "torque_rate", "total_effort", "collision")
+
+
+def _with_store(store, fn):
+    s = open_store(store)
+    try:
+        return fn(s)
+    finally:
+        if s is not store:
+            s.close()
+
+
+def _loads(x):
+    return None if x is None else json.loads(x)
+
+
+def load(store: "str | Path | Store", include_pending: bool = False) -> pd.DataFrame:
+    """Results table, one row per (configuration, target), in spec order (see module docstring)."""
+
+    def read(s: Store) -> pd.DataFrame:
+        where = "" if include_pending else "WHERE t.state = 'done'"
+        df = pd.read_sql_query(
+            "SELECT t.*, COUNT(s.idx) AS n_starts, COALESCE(SUM(s.success), 0) AS n_converged "
+            "FROM tasks t LEFT JOIN starts s ON s.config = t.config AND s.target = t.target "
+            f"{where} GROUP BY t.config, t.target ORDER BY t.position",
+            s.con,
+        )
+        return _tidy(df)
+
+    return _with_store(store, read)
+
+
+def _tidy(df: pd.DataFrame) -> pd.DataFrame:
+    pending = df["state"] != "done"
+    problems = [json.loads(p) for p in df["problem_json"]]
+    out = df[["config", "n_links", "lengths_mode", "target"]].copy()
+    out["n_links"] = out["n_links"].astype(int)
+    out["target"] = out["target"].astype(int)
+    out["target_label"] = [p["target"].get("label", "") for p in problems]
+    out["success"] = df["success"].fillna(0).astype(bool)
+    out["status"] = df["status"].where(~pending, "pending")
+    for c in ("cost", "tip_speed_max", "max_total_effort", "build_seconds", "solve_seconds", "wall_seconds"):
+        out[c] = pd.to_numeric(df[c], errors="coerce").astype(float)
+    out.insert(out.columns.get_loc("build_seconds"), "best_start", df["best_start"])
+    out.insert(out.columns.get_loc("build_seconds"), "iterations", df["iterations"].fillna(0).astype(int))
+    out.insert(out.columns.get_loc("build_seconds"), "n_starts", df["n_starts"].astype(int))
+    out.insert(out.columns.get_loc("build_seconds"), "n_converged", df["n_converged"].astype(int))
+    lengths = [
+        _loads(l) if l is not None else list(p["design"]["lengths"]) for l, p in zip(df["lengths_json"], problems)
+    ]
+    out.insert(out.columns.get_loc("build_seconds"), "lengths", [[float(x) for x in l] for l in lengths])
+    val = [_loads(v) or {} for v in df["validation_json"]]
+    out["max_state_error"] = [float(v.get("max_state_error", np.nan)) for v in val]
+    metrics = [_loads(m) or {} for m in df["metrics_json"]]
+    for fam in ACTIVITY_FAMILIES:
+        out[f"activity_{fam}"] = [float((m.get("activity") or {}).get(fam, np.nan)) for m in metrics]
+    out["worker"] = df["worker"]
+    out["finished_at"] = df["finished_at"]
+    return out.reset_index(drop=True)
+
+
+def load_starts(store: "str | Path | Store") -> pd.DataFrame:
+    """Per-start table of the finished tasks (see module docstring)."""
+
+    def read(s: Store) -> pd.DataFrame:
+        df = pd.read_sql_query(
+            "SELECT t.config, t.n_links, t.lengths_mode, t.target, s.idx AS start, s.kind, s.status, s.success, "
+            "s.cost, s.iterations, s.seconds, (t.success = 1 AND s.kind = t.best_start) AS is_best "
+            "FROM starts s JOIN tasks t ON s.config = t.config AND s.target = t.target "
+            "ORDER BY t.position, s.idx",
+            s.con,
+        )
+        for c in ("success", "is_best"):
+            df[c] = df[c].fillna(0).astype(bool)
+        df["cost"] = pd.to_numeric(df["cost"], errors="coerce").astype(float)
+        return df
+
+    return _with_store(store, read)
+
+
+def load_effort(store: "str | Path | Store") -> pd.DataFrame:
+    """Long per-joint effort table of the converged tasks (see module docstring)."""
+
+    def read(s: Store) -> pd.DataFrame:
+        rows = s.con.execute(
+            "SELECT config, n_links, lengths_mode, target, metrics_json FROM tasks "
+            "WHERE state = 'done' AND success = 1 ORDER BY position"
+        ).fetchall()
+        out = []
+        for config, n, mode, target, mj in rows:
+            for j, e in enumerate(json.loads(mj)["joint_effort"], start=1):
+                out.append((config, int(n), mode, int(target), j, float(e)))
+        return pd.DataFrame(out, columns=KEY_COLUMNS + ["joint", "effort"]).astype(
+            {"n_links": int, "target": int, "joint": int, "effort": float}
+        )
+
+    return _with_store(store, read)
+
+
+def load_lengths(store: "str | Path | Store") -> pd.DataFrame:
+    """Long link-length table of the finished tasks (see module docstring)."""
+    res = load(store)
+    rows = [
+        (r.config, r.n_links, r.lengths_mode, r.target, r.success, i, float(l))
+        for r in res.itertuples()
+        for i, l in enumerate(r.lengths, start=1)
+    ]
+    return pd.DataFrame(rows, columns=KEY_COLUMNS + ["success", "link", "length"])
+
+
+def load_solution(store: "str | Path | Store", config: str, target: int) -> dict:
+    """One task's solution: grid arrays and what was solved.
+
+    Returns
+    -------
+    dict with ``config, target_id, success, status, cost, best_start, metrics,
+    validation, error, problem`` (:meth:`Problem.to_dict`; ``Problem.from_dict``
+    rebuilds it) and, as in :class:`~tailmorph.trajopt.solve.Solution`, the
+    arrays ``t`` (2N+1,) s, ``q, v, a`` (2N+1, nq) rad, rad/s, rad/s², ``u``
+    (2N+1, 2n) N·m, ``target`` (2N+1, 3) target roll/pitch/yaw, rad,
+    ``lengths`` (n,) m, and ``joint_names`` (list of nq str). ``q, v, a, u``
+    are None when the task failed (``t`` and ``target`` too after an
+    exception in the worker).
+    """
+
+    def read(s: Store) -> dict:
+        row = s.con.execute(
+            "SELECT state, success, status, cost, best_start, metrics_json, validation_json, problem_json, error "
+            "FROM tasks WHERE config = ? AND target = ?",
+            (config, int(target)),
+        ).fetchone()
+        if row is None:
+            configs = [c for (c,) in s.con.execute("SELECT DISTINCT config FROM tasks ORDER BY position")]
+            targets = [t for (t,) in s.con.execute("SELECT DISTINCT target FROM tasks ORDER BY target")]
+            raise KeyError(f"no task ({config!r}, {target}) in {s.path}; configs {configs}, targets {targets}")
+        state, success, status, cost, best, mj, vj, pj, error = row
+        if state != "done":
+            raise KeyError(f"task ({config!r}, {target}) in {s.path} has no result yet (pending)")
+        blob = s.trajectory(config, target)
+        arrays = decode_arrays(blob) if blob is not None else {}
+        problem = json.loads(pj)
+        from ..model.urdf import joint_names
+
+        out = {
+            "config": config,
+            "target_id": int(target),
+            "success": bool(success),
+            "status": status,
+            "cost": float("nan") if cost is None else float(cost),
+            "best_start": best,
+            "metrics": _loads(mj),
+            "validation": _loads(vj),
+            "error": error,
+            "problem": problem,
+        }
+        for k in ("t", "q", "v", "a", "u", "target"):
+            out[k] = arrays.get(k)
+        out["lengths"] = arrays.get("lengths", np.asarray(problem["design"]["lengths"], float))
+        out["joint_names"] = (
+            [str(x) for x in arrays["joint_names"]] if "joint_names" in arrays
+            else joint_names(len(problem["design"]["lengths"]))
+        )
+        return out
+
+    return _with_store(store, read)
+
+
+# ----------------------------------------------------------------- export
+TABLES = {"results": load, "starts": load_starts, "effort": load_effort, "lengths": load_lengths}
+
+
+def export(store: "str | Path | Store", out: str | Path, fmt: str = "parquet", table: str = "results") -> list[Path]:
+    """Write ``table`` (``results``, ``starts``, ``effort``, ``lengths`` or ``all``) as parquet or CSV.
+
+    With ``table="all"``, ``out`` is a folder receiving ``<table>.<fmt>`` for each
+    table. In CSV the ``lengths`` column is a JSON list (``"[0.5, 0.5, 0.5]"``);
+    :func:`read_table` reads either format back into the loaders' dtypes.
+    """
+    if fmt not in ("parquet", "csv"):
+        raise ValueError(f"format must be 'parquet' or 'csv', got {fmt!r}")
+    out = Path(out)
+    names = list(TABLES) if table == "all" else [table]
+    bad = [n for n in names if n not in TABLES]
+    if bad:
+        raise ValueError(f"unknown table {bad[0]!r}; choose from {list(TABLES)} or 'all'")
+    written = []
+    for name in names:
+        path = out / f"{name}.{fmt}" if table == "all" else out
+        path.parent.mkdir(parents=True, exist_ok=True)
+        df = TABLES[name](store)
+        if fmt == "parquet":
+            df.to_parquet(path, index=False)
+        else:
+            if "lengths" in df.columns and name == "results":
+                df = df.assign(lengths=[json.dumps(l) for l in df["lengths"]])
+            df.to_csv(path, index=False)
+        written.append(path)
+    return written
+
+
+def read_table(path: str | Path) -> pd.DataFrame:
+    """Read an exported table (parquet or CSV) with the loaders' dtypes (``lengths`` as lists)."""
+    path = Path(path)
+    if path.suffix == ".parquet":
+        df = pd.read_parquet(path)
+        if "lengths" in df.columns:
+            df["lengths"] = [list(map(float, l)) for l in df["lengths"]]
+        return df
+    df = pd.read_csv(path, keep_default_na=True)
+    if "lengths" in df.columns and df["lengths"].dtype == object:
+        df["lengths"] = [json.loads(l) for l in df["lengths"]]
+    for c in ("config", "lengths_mode", "status", "target_label", "best_start", "kind", "worker", "finished_at"):
+        if c in df.columns:
+            df[c] = df[c].astype(object).where(df[c].notna(), None)
+    return df

@@ -1,0 +1,306 @@
+"""Run a campaign: send pending tasks to workers, write results as they arrive.
+
+Engines
+-------
+* **local** (default): a ``concurrent.futures.ProcessPoolExecutor`` of
+  ``workers`` processes started with ``forkserver`` (``spawn`` where
+  forkserver does not exist), the forkserver preloading the solver modules.
+* **dask**: ``scheduler="tcp://HOST:PORT"`` (or a ``distributed.Client``)
+  submits every task to an existing Dask cluster; this module never starts
+  a scheduler of its own. The workers must be able to import ``tailmorph``.
+
+Tasks are submitted configuration-major (spec order), so each worker meets
+runs of the same configuration and reuses its cached NLP. Results stream back
+(``as_completed``) and the client — the store's only writer — commits each in
+its own transaction.
+
+Outcomes
+--------
+* A finished solve (converged or not) and an exception raised inside the
+  solve are **results**: stored rows with their IPOPT status (or
+  ``Error: …``), never dropped, never retried.
+* A lost task (a worker process died, ``BrokenProcessPool``; Dask's
+  ``KilledWorker``; a cancelled future) is not a result of the solve: it stays
+  ``pending`` and the next run retries it. The local pool is restarted up to
+  ``max_pool_restarts`` times per run for such tasks.
+* Ctrl-C (KeyboardInterrupt) or SIGKILL of the client loses at most the tasks
+  in flight; running the same spec on the same store resumes.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from .spec import CampaignSpec, load_spec
+from .store import Store
+from .worker import run_task
+
+PRELOAD = ["tailmorph.campaign.worker", "tailmorph.trajopt.solve"]
+
+
+@dataclass
+class CampaignSummary:
+    """What one :func:`run_campaign` call did.
+
+    Attributes
+    ----------
+    store : Path
+    spec_name, spec_hash : str
+    engine : str
+        ``"local"`` or ``"dask"``.
+    workers : int
+        Worker processes (local) or Dask workers at submission.
+    total : int
+        Tasks in the spec.
+    skipped : int
+        Tasks already in the store when the run started (resume).
+    ran : int
+        Results written by this run; ``succeeded + failed == ran``.
+    succeeded, failed : int
+    lost : int
+        Tasks whose worker died (still pending; rerun to retry).
+    pending : int
+        Tasks without a result after this run.
+    starts_solved : int
+        IPOPT solves (starts) of the results written by this run.
+    seconds : float
+        Wall time of the run, s.
+    interrupted : bool
+        Stopped by KeyboardInterrupt.
+    """
+
+    store: Path
+    spec_name: str
+    spec_hash: str
+    engine: str
+    workers: int
+    total: int
+    skipped: int
+    ran: int = 0
+    succeeded: int = 0
+    failed: int = 0
+    lost: int = 0
+    pending: int = 0
+    starts_solved: int = 0
+    seconds: float = 0.0
+    interrupted: bool = False
+
+    @property
+    def tasks_per_minute(self) -> float:
+        return 60.0 * self.ran / self.seconds if self.seconds > 0 else float("nan")
+
+    @property
+    def solves_per_minute(self) -> float:
+        """IPOPT solves (starts) per minute."""
+        return 60.0 * self.starts_solved / self.seconds if self.seconds > 0 else float("nan")
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["store"] = str(self.store)
+        d["tasks_per_minute"] = self.tasks_per_minute
+        d["solves_per_minute"] = self.solves_per_minute
+        return d
+
+    def __str__(self) -> str:
+        lines = [
+            f"campaign {self.spec_name} ({self.spec_hash[:12]}) -> {self.store}",
+            f"  {self.total} tasks: {self.skipped} already stored, {self.ran} run now "
+            f"({self.succeeded} converged, {self.failed} failed), {self.pending} pending",
+            f"  {self.engine} engine, {self.workers} worker(s), {self.seconds:.1f} s, "
+            f"{self.tasks_per_minute:.1f} tasks/min, {self.solves_per_minute:.1f} solves/min",
+        ]
+        if self.lost:
+            lines.append(f"  {self.lost} task(s) lost to dead workers: run again to retry them")
+        if self.interrupted:
+            lines.append("  interrupted: run the same command again to resume")
+        return "\n".join(lines)
+
+
+def default_workers() -> int:
+    """CPUs available to this process."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - macOS/Windows
+        return os.cpu_count() or 1
+
+
+def _mp_context():
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(PRELOAD)
+        return ctx
+    return mp.get_context("spawn")  # pragma: no cover - Windows
+
+
+def _payload(spec: CampaignSpec, task) -> dict:
+    return {"config": task.config, "target": task.target, "problem": spec.problem(task).to_dict()}
+
+
+def _progress(spec: CampaignSpec, done: int, failed: int, enabled: bool):
+    from tqdm.auto import tqdm
+
+    bar = tqdm(
+        total=spec.n_tasks,
+        initial=done,
+        desc=spec.name,
+        unit="task",
+        disable=not enabled,
+        dynamic_ncols=True,
+        smoothing=0.1,
+        postfix=f"{failed} failed",
+        bar_format="{desc}: {n_fmt}/{total_fmt} done{postfix} |{bar}| [{elapsed}<{remaining}, {rate_fmt}]",
+    )
+    return bar
+
+
+def _terminate(executor: ProcessPoolExecutor) -> None:
+    """Kill a pool's worker processes (Ctrl-C: do not wait for the solves in flight)."""
+    procs = list(getattr(executor, "_processes", {}).values())  # no public API before Python 3.14
+    executor.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+
+
+def _run_local(payloads: list[dict], workers: int, handle, max_restarts: int) -> list[dict]:
+    """Run ``payloads`` on a process pool; ``handle(rec)`` per result; returns lost payloads."""
+    todo = payloads
+    for _ in range(max_restarts + 1):
+        if not todo:
+            break
+        lost = []
+        ex = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=_mp_context())
+        try:
+            futures = {ex.submit(run_task, p): p for p in todo}
+            for fut in as_completed(futures):
+                try:
+                    rec = fut.result()
+                except BrokenProcessPool:
+                    lost.append(futures[fut])
+                    continue
+                handle(rec)
+        except BaseException:
+            _terminate(ex)
+            raise
+        ex.shutdown(wait=True)
+        todo = lost
+    return todo
+
+
+def _run_dask(payloads: list[dict], client, spec_hash: str, handle) -> list[dict]:
+    from distributed import as_completed as dask_as_completed
+
+    futures = {}
+    for p in payloads:
+        key = f"tailmorph-{spec_hash[:12]}-{p['config']}-{p['target']}"
+        futures[client.submit(run_task, p, key=key, pure=False)] = p
+    lost = []
+    try:
+        for fut in dask_as_completed(list(futures)):
+            if fut.status != "finished":  # KilledWorker, cancelled, ...: not a result of the solve
+                lost.append(futures[fut])
+                fut.release()
+                continue
+            handle(fut.result())
+            fut.release()
+    except BaseException:
+        client.cancel(list(futures))
+        raise
+    return lost
+
+
+def run_campaign(
+    spec: "CampaignSpec | str | Path",
+    store_path: str | Path,
+    workers: int | None = None,
+    scheduler=None,
+    progress: bool = True,
+    max_pool_restarts: int = 1,
+) -> CampaignSummary:
+    """Run (or resume) a campaign into a results store.
+
+    Parameters
+    ----------
+    spec : CampaignSpec, path or preset name
+        What to solve (see :mod:`tailmorph.campaign.spec`).
+    store_path : path
+        SQLite results store; created if missing. A store made for another spec
+        raises :class:`~tailmorph.campaign.store.SpecMismatch`.
+    workers : int, optional
+        Local worker processes (default: the CPUs available). Ignored with ``scheduler``.
+    scheduler : str or distributed.Client, optional
+        ``"tcp://HOST:PORT"`` of an existing Dask scheduler (or a connected client).
+    progress : bool
+        Show a tqdm bar (done/failed/total, rate, ETA) on stderr.
+    max_pool_restarts : int
+        Local engine: how many times to restart a broken pool for its lost tasks.
+
+    Returns
+    -------
+    CampaignSummary
+    """
+    spec = load_spec(spec)
+    t0 = time.perf_counter()
+    store = Store.create_or_open(store_path, spec)
+    try:
+        pending = store.pending()
+        todo = [_payload(spec, t) for t in spec.tasks() if (t.config, t.target) in pending]
+        before = store.counts()
+        engine = "local" if scheduler is None else "dask"
+        summary = CampaignSummary(
+            store=Path(store_path), spec_name=spec.name, spec_hash=spec.hash, engine=engine, workers=0,
+            total=spec.n_tasks, skipped=before["done"],
+        )
+        bar = _progress(spec, before["done"], before["failed"], progress)
+        failed_total = [before["failed"]]
+
+        def handle(rec: dict) -> None:
+            if not store.write_result(rec):
+                return
+            summary.ran += 1
+            summary.starts_solved += len(rec.get("starts") or [])
+            if rec["success"]:
+                summary.succeeded += 1
+            else:
+                summary.failed += 1
+                failed_total[0] += 1
+                bar.set_postfix_str(f"{failed_total[0]} failed", refresh=False)
+            bar.update(1)
+
+        lost: list[dict] = []
+        try:
+            if not todo:
+                pass
+            elif scheduler is None:
+                n = int(workers) if workers else default_workers()
+                if n < 1:
+                    raise ValueError(f"workers must be >= 1, got {workers}")
+                summary.workers = n
+                lost = _run_local(todo, n, handle, max_pool_restarts)
+            else:
+                from distributed import Client
+
+                own = not isinstance(scheduler, Client)
+                client = Client(scheduler) if own else scheduler
+                try:
+                    summary.workers = len(client.scheduler_info().get("workers", {}))
+                    lost = _run_dask(todo, client, spec.hash, handle)
+                finally:
+                    if own:
+                        client.close()
+        except KeyboardInterrupt:
+            summary.interrupted = True
+        finally:
+            bar.close()
+        summary.lost = len(lost)
+        summary.pending = store.counts()["pending"]
+        summary.seconds = time.perf_counter() - t0
+    finally:
+        store.close()
+    return summary

@@ -1,0 +1,332 @@
+"""The results store: one SQLite file, written by one writer (the client).
+
+Schema (``SCHEMA_VERSION`` 1)
+-----------------------------
+``meta(key TEXT PRIMARY KEY, value TEXT)``
+    ``schema_version``, ``spec_hash``, ``spec_json`` (:meth:`CampaignSpec.to_dict`),
+    ``spec_name``, ``created``, ``tailmorph_version``.
+``tasks`` — one row per (configuration, target), created ``pending`` when the
+    store is initialised, filled in once when its result arrives:
+    ``config TEXT, target INT`` (primary key), ``position INT`` (spec order),
+    ``n_links INT, lengths_mode TEXT, variable_lengths INT, problem_json TEXT``
+    (:meth:`Problem.to_dict`, the problem as solved), ``state TEXT``
+    (``pending``/``done``), ``success INT, status TEXT`` (IPOPT status, or
+    ``Error: …`` for an exception in the worker), ``cost REAL`` (rad²·s),
+    ``best_start TEXT, iterations INT, tip_speed_max REAL`` (m/s),
+    ``max_total_effort REAL`` ((N·m)²), ``lengths_json TEXT`` (m),
+    ``metrics_json TEXT, validation_json TEXT``, ``build_seconds REAL,
+    solve_seconds REAL, wall_seconds REAL`` (s), ``worker TEXT``
+    (host:pid), ``error TEXT`` (traceback), ``finished_at TEXT`` (UTC ISO).
+``starts(config, target, idx, kind, status, success, cost, iterations, seconds, seconds_function_evals)``
+    one row per start of a finished task; primary key (config, target, idx).
+``trajectories(config, target, npz BLOB)``
+    ``np.savez_compressed`` of t, q, v, a, u, target, lengths, joint_names
+    (q/v/a/u absent when the task failed).
+
+Durability: WAL journal, ``synchronous=NORMAL``; each result is one
+transaction (task row + its starts + its trajectory), and a task row is only
+updated while ``state = 'pending'``, so a result is stored at most once and a
+killed writer leaves either the whole result or nothing.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+from .spec import CampaignSpec, diff_specs
+
+SCHEMA_VERSION = "1"
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS tasks (
+    config TEXT NOT NULL,
+    target INTEGER NOT NULL,
+    position INTEGER NOT NULL,
+    n_links INTEGER NOT NULL,
+    lengths_mode TEXT NOT NULL,
+    variable_lengths INTEGER NOT NULL,
+    problem_json TEXT NOT NULL,
+    state TEXT NOT NULL DEFAULT 'pending',
+    success INTEGER,
+    status TEXT,
+    cost REAL,
+    best_start TEXT,
+    iterations INTEGER,
+    tip_speed_max REAL,
+    max_total_effort REAL,
+    lengths_json TEXT,
+    metrics_json TEXT,
+    validation_json TEXT,
+    build_seconds REAL,
+    solve_seconds REAL,
+    wall_seconds REAL,
+    worker TEXT,
+    error TEXT,
+    finished_at TEXT,
+    PRIMARY KEY (config, target)
+);
+CREATE INDEX IF NOT EXISTS tasks_state ON tasks(state);
+CREATE TABLE IF NOT EXISTS starts (
+    config TEXT NOT NULL,
+    target INTEGER NOT NULL,
+    idx INTEGER NOT NULL,
+    kind TEXT NOT NULL,
+    status TEXT,
+    success INTEGER,
+    cost REAL,
+    iterations INTEGER,
+    seconds REAL,
+    seconds_function_evals REAL,
+    PRIMARY KEY (config, target, idx)
+);
+CREATE TABLE IF NOT EXISTS trajectories (
+    config TEXT NOT NULL,
+    target INTEGER NOT NULL,
+    npz BLOB NOT NULL,
+    PRIMARY KEY (config, target)
+);
+"""
+
+
+class StoreError(RuntimeError):
+    """A store that cannot be used (missing, another spec, another schema)."""
+
+
+class SpecMismatch(StoreError):
+    """The store holds results of a different spec."""
+
+
+def _json(x) -> str | None:
+    return None if x is None else json.dumps(x)
+
+
+def _connect(path: Path, readonly: bool = False) -> sqlite3.Connection:
+    if readonly:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
+    else:
+        con = sqlite3.connect(str(path), timeout=30, isolation_level=None)  # explicit BEGIN/COMMIT
+        con.execute("PRAGMA journal_mode=WAL")
+        con.execute("PRAGMA synchronous=NORMAL")
+    con.execute("PRAGMA busy_timeout=30000")
+    return con
+
+
+class Store:
+    """A campaign results store (SQLite file at ``path``).
+
+    Open for writing with :meth:`create_or_open` (the runner) and for reading
+    with :meth:`open` (``load``, ``status``, ``export``).
+    """
+
+    def __init__(self, path: str | Path, con: sqlite3.Connection, writable: bool):
+        self.path = Path(path)
+        self.con = con
+        self.writable = writable
+
+    # ------------------------------------------------------------ opening
+    @classmethod
+    def open(cls, path: str | Path) -> "Store":
+        """Open an existing store read-only."""
+        path = Path(path)
+        if not path.exists():
+            raise StoreError(f"{path}: no such results store")
+        con = _connect(path, readonly=True)
+        store = cls(path, con, writable=False)
+        try:
+            version = store.meta().get("schema_version")
+        except sqlite3.DatabaseError as exc:
+            con.close()
+            raise StoreError(f"{path}: not a tailmorph results store ({exc})") from exc
+        if version != SCHEMA_VERSION:
+            con.close()
+            raise StoreError(f"{path}: store schema version {version!r}, this tailmorph reads {SCHEMA_VERSION!r}")
+        return store
+
+    @classmethod
+    def create_or_open(cls, path: str | Path, spec: CampaignSpec) -> "Store":
+        """Open ``path`` for writing results of ``spec``, creating it (with every task pending) if new.
+
+        Raises
+        ------
+        SpecMismatch
+            The store was created for a spec with a different hash.
+        """
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        con = _connect(path)
+        store = cls(path, con, writable=True)
+        try:
+            con.execute("BEGIN IMMEDIATE")
+            for stmt in _SCHEMA.strip().split(";"):
+                if stmt.strip():
+                    con.execute(stmt)
+            meta = store.meta()
+            if not meta:
+                store._init(spec)
+            else:
+                store._check(meta, spec)
+            con.execute("COMMIT")
+        except BaseException:
+            if con.in_transaction:
+                con.execute("ROLLBACK")
+            con.close()
+            raise
+        return store
+
+    def _init(self, spec: CampaignSpec) -> None:
+        from .. import __version__ as version
+
+        now = datetime.now(timezone.utc).isoformat(timespec="seconds")
+        rows = {
+            "schema_version": SCHEMA_VERSION,
+            "spec_hash": spec.hash,
+            "spec_json": json.dumps(spec.to_dict()),
+            "spec_name": spec.name,
+            "created": now,
+            "tailmorph_version": str(version),
+        }
+        self.con.executemany("INSERT INTO meta(key, value) VALUES (?, ?)", rows.items())
+        tasks = []
+        for task in spec.tasks():
+            c = spec.configuration(task.config)
+            tasks.append(
+                (task.config, task.target, task.position, c.n_links, c.lengths_mode, int(c.variable_lengths),
+                 json.dumps(spec.problem(task).to_dict()))
+            )
+        self.con.executemany(
+            "INSERT INTO tasks(config, target, position, n_links, lengths_mode, variable_lengths, problem_json) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?)",
+            tasks,
+        )
+
+    def _check(self, meta: dict, spec: CampaignSpec) -> None:
+        if meta.get("schema_version") != SCHEMA_VERSION:
+            raise StoreError(f"{self.path}: store schema version {meta.get('schema_version')!r}, expected {SCHEMA_VERSION!r}")
+        if meta.get("spec_hash") == spec.hash:
+            return
+        stored = json.loads(meta["spec_json"])
+        stored_solve = {k: v for k, v in stored.items() if k not in ("name", "description")}
+        diffs = diff_specs(stored_solve, spec.solve_dict()) or ["(hash differs)"]
+        raise SpecMismatch(
+            f"{self.path} holds results of campaign {meta.get('spec_name')!r} (spec hash {meta['spec_hash'][:12]}), "
+            f"but the spec given ({spec.name!r}, hash {spec.hash[:12]}) differs:\n  - "
+            + "\n  - ".join(diffs)
+            + "\nRefusing to mix results: use another --store, or run the store's own spec "
+            "(`tailmorph campaign status --store` shows it)."
+        )
+
+    def close(self) -> None:
+        self.con.close()
+
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # ------------------------------------------------------------- reading
+    def meta(self) -> dict:
+        try:
+            return dict(self.con.execute("SELECT key, value FROM meta").fetchall())
+        except sqlite3.OperationalError as exc:
+            if "no such table" in str(exc):
+                return {}
+            raise
+
+    def spec(self) -> CampaignSpec:
+        """The spec this store was created for."""
+        return CampaignSpec.from_dict(json.loads(self.meta()["spec_json"]))
+
+    @property
+    def spec_hash(self) -> str:
+        return self.meta()["spec_hash"]
+
+    def pending(self) -> set[tuple[str, int]]:
+        """(config, target) of tasks without a stored result."""
+        return {(c, int(t)) for c, t in self.con.execute("SELECT config, target FROM tasks WHERE state = 'pending'")}
+
+    def counts(self) -> dict:
+        """``{"total", "done", "succeeded", "failed", "pending"}`` over the whole store."""
+        total, done, ok = self.con.execute(
+            "SELECT COUNT(*), COALESCE(SUM(state = 'done'), 0), COALESCE(SUM(state = 'done' AND success = 1), 0) FROM tasks"
+        ).fetchone()
+        return {"total": total, "done": done, "succeeded": ok, "failed": done - ok, "pending": total - done}
+
+    def trajectory(self, config: str, target: int) -> bytes | None:
+        row = self.con.execute(
+            "SELECT npz FROM trajectories WHERE config = ? AND target = ?", (config, int(target))
+        ).fetchone()
+        return None if row is None else row[0]
+
+    # ------------------------------------------------------------- writing
+    def write_result(self, rec: dict) -> bool:
+        """Store one worker result (see :func:`~tailmorph.campaign.worker.run_task`) in one transaction.
+
+        Returns False (and changes nothing) if the task already has a result.
+        """
+        if not self.writable:
+            raise StoreError(f"{self.path} is open read-only")
+        metrics = rec.get("metrics") or {}
+        key = (rec["config"], int(rec["target"]))
+        self.con.execute("BEGIN IMMEDIATE")
+        try:
+            cur = self.con.execute(
+                "UPDATE tasks SET state = 'done', success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, "
+                "tip_speed_max = ?, max_total_effort = ?, lengths_json = ?, metrics_json = ?, validation_json = ?, "
+                "build_seconds = ?, solve_seconds = ?, wall_seconds = ?, worker = ?, error = ?, finished_at = ? "
+                "WHERE config = ? AND target = ? AND state = 'pending'",
+                (
+                    int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
+                    metrics.get("tip_speed_max"), metrics.get("max_total_effort"), _json(rec.get("lengths")),
+                    _json(rec.get("metrics")), _json(rec.get("validation")),
+                    rec.get("build_seconds"), rec.get("solve_seconds"), rec.get("wall_seconds"), rec.get("worker"),
+                    rec.get("error"), datetime.now(timezone.utc).isoformat(timespec="milliseconds"),
+                    *key,
+                ),
+            )
+            if cur.rowcount != 1:
+                self.con.execute("ROLLBACK")
+                return False
+            self.con.executemany(
+                "INSERT INTO starts(config, target, idx, kind, status, success, cost, iterations, seconds, "
+                "seconds_function_evals) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [
+                    (*key, i, s["kind"], s["status"], int(bool(s["success"])), s.get("cost"), s.get("iterations"),
+                     s.get("seconds"), s.get("seconds_function_evals"))
+                    for i, s in enumerate(rec.get("starts") or [])
+                ],
+            )
+            if rec.get("arrays") is not None:
+                self.con.execute("INSERT INTO trajectories(config, target, npz) VALUES (?, ?, ?)", (*key, rec["arrays"]))
+            self.con.execute("COMMIT")
+        except BaseException:
+            if self.con.in_transaction:
+                self.con.execute("ROLLBACK")
+            raise
+        return True
+
+
+def open_store(store: "str | Path | Store") -> Store:
+    """``store`` if it is a :class:`Store`, else :meth:`Store.open` of the path."""
+    return store if isinstance(store, Store) else Store.open(store)
+
+
+def wait_for(path: str | Path, done: int, timeout: float = 60.0, interval: float = 0.1) -> int:
+    """Poll ``path`` until at least ``done`` tasks are stored (for scripts and tests); returns the count."""
+    deadline = time.monotonic() + timeout
+    n = 0
+    while time.monotonic() < deadline:
+        try:
+            with Store.open(path) as s:
+                n = s.counts()["done"]
+        except (StoreError, sqlite3.OperationalError):
+            n = 0
+        if n >= done:
+            return n
+        time.sleep(interval)
+    raise TimeoutError(f"{path}: {n} < {done} tasks stored after {timeout} s")
