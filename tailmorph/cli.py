@@ -9,6 +9,7 @@ import typer
 
 from .model.config import BodyPlan, DesignError, TailDesign
 from .campaign.cli import app as campaign_app
+from .predict.cli import predict_command
 from .specimens.cli import app as specimens_app
 
 app = typer.Typer(
@@ -18,6 +19,7 @@ app = typer.Typer(
 )
 app.add_typer(specimens_app, name="specimens")
 app.add_typer(campaign_app, name="campaign")
+app.command("predict")(predict_command)
 
 
 def parse_lengths(text: str | None) -> list[float] | None:
@@ -169,6 +171,87 @@ def format_solution(sol) -> str:
     for s in sol.starts:
         lines.append(f"  {s.kind:<10}  {s.status[:28]:<28}  {s.cost:<12.6g}  {s.iterations:>5}  {s.seconds:7.2f}")
     return "\n".join(lines)
+
+
+DEFAULT_SPECIMENS = Path("data/specimens/synthetic_example_specimens.xlsx")
+
+
+@app.command()
+def report(
+    store: Optional[Path] = typer.Option(None, "--store", help="Campaign store (SQLite). Default: <out>/<preset>.sqlite."),
+    specimens: Path = typer.Option(DEFAULT_SPECIMENS, "--specimens", help="Specimen spreadsheet for the specimens report."),
+    out: Path = typer.Option(Path("reports"), "--out", "-o", help="Output folder for executed notebooks and HTML."),
+    preset: str = typer.Option("quick", "--preset", help="Campaign preset (or spec file) run first when the store is missing or incomplete."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes for the campaign (default: all cores)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address tcp://HOST:PORT for the campaign."),
+    prediction: Optional[Path] = typer.Option(None, "--prediction", help="prediction.json from 'tailmorph predict': also run the predict report."),
+) -> None:
+    """Run the report notebooks (papermill) and write .ipynb + HTML + index.html to OUT.
+
+    The campaign of --preset is run (or resumed) into --store first, so with no
+    store this produces everything from the shipped data.
+    """
+    from .campaign import load_spec, run_campaign
+    from .reports.runner import REPORT_NOTEBOOKS, run_reports
+
+    if not specimens.exists():
+        raise typer.BadParameter(f"{specimens} does not exist", param_hint="--specimens")
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        spec = load_spec(preset)
+    except (ValueError, FileNotFoundError) as exc:
+        raise typer.BadParameter(str(exc), param_hint="--preset")
+    store = store or out / f"{spec.name}.sqlite"
+    typer.echo(f"campaign {spec.name!r} -> {store} (resumes; finished tasks are skipped)")
+    run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=True)
+    notebooks = list(REPORT_NOTEBOOKS)
+    extra = {}
+    if prediction is not None:
+        notebooks.append("predict")
+        extra["prediction"] = str(prediction)
+    runs = run_reports(store, specimens, out, preset=spec.name, notebooks=notebooks, extra_parameters=extra)
+    for r in runs:
+        typer.echo(f"  {'ok    ' if r.ok else 'FAILED'} {r.name:<18} {r.seconds:6.1f} s  {r.html or ''}" + (f"  {r.error}" if r.error else ""))
+    typer.echo(f"index: {out / 'index.html'}")
+    if not all(r.ok for r in runs):
+        raise typer.Exit(code=1)
+
+
+@app.command()
+def demo(
+    out: Path = typer.Option(Path("reports"), "--out", "-o", help="Output folder."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes."),
+) -> None:
+    """The main job on the shipped data: model summary, quick campaign, every report (see README)."""
+    from .model.urdf import joint_names
+
+    design = TailDesign.uniform(3)
+    typer.echo(design.summary())
+    typer.echo("  joints: " + ", ".join(joint_names(3)))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "tail_3links.urdf").write_text(design.to_urdf())
+    report(store=None, specimens=DEFAULT_SPECIMENS, out=out, preset="quick", workers=workers, scheduler=None, prediction=None)
+
+
+@app.command()
+def animate(
+    solution: Path = typer.Argument(..., help="Solution JSON written by 'tailmorph solve --json'."),
+    output: Path = typer.Option(Path("motion.gif"), "-o", "--output", help="GIF to write."),
+    frames: int = typer.Option(63, "--frames", help="Number of frames."),
+    fps: int = typer.Option(25, "--fps", help="Frames per second."),
+) -> None:
+    """Animate a solution in 3D (torso box, tail links, target torso as a dashed ghost) as a GIF."""
+    from .reports.animation import animate as _animate
+    from .reports.animation import load_solution_json
+
+    if not solution.exists():
+        raise typer.BadParameter(f"{solution} does not exist", param_hint="SOLUTION")
+    try:
+        sol = load_solution_json(solution)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="SOLUTION")
+    path = _animate(sol, output, fps=fps, frames=frames)
+    typer.echo(f"wrote {path}")
 
 
 def main() -> None:  # pragma: no cover
