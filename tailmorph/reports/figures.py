@@ -193,7 +193,11 @@ def plot_lengths(lengths_by_n: dict, ax=None, palette=None):
         ax.plot(x, arr.mean(axis=0), "-o", color=colour, lw=2, label=f"n = {n}")
     ax.set_xlabel("link (1 = base)")
     ax.set_ylabel("optimised length [m]")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.legend(fontsize=8)
+    ax.figure.tight_layout()
     return ax
 
 
