@@ -274,9 +274,6 @@ def read_table(path: str | Path) -> pd.DataFrame:
             df["lengths"] = [list(map(float, l)) for l in df["lengths"]]
         return df
     df = pd.read_csv(path, keep_default_na=True)
-    if "lengths" in df.columns and df["lengths"].dtype == object:
-        df["lengths"] = [json.loads(l) for l in df["lengths"]]
-    for c in ("config", "lengths_mode", "status", "target_label", "best_start", "kind", "worker", "finished_at"):
-        if c in df.columns:
-            df[c] = df[c].astype(object).where(df[c].notna(), None)
+    if "lengths" in df.columns:
+        df["lengths"] = [json.loads(l) if isinstance(l, str) else l for l in df["lengths"]]
     return df

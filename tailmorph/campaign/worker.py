@@ -40,6 +40,12 @@ def decode_arrays(blob: bytes) -> dict:
         return {k: z[k] for k in z.files}
 
 
+def _error_status(exc: BaseException) -> str:
+    """``"Error: <Type>: <last line of the message>"`` (CasADi puts the cause on the last line)."""
+    lines = [l.strip() for l in str(exc).splitlines() if l.strip()]
+    return f"Error: {type(exc).__name__}: {lines[-1] if lines else ''}"[:300]
+
+
 def worker_id() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
@@ -91,7 +97,7 @@ def run_task(payload: dict) -> dict:
         rec = {
             **base,
             "success": False,
-            "status": f"Error: {type(exc).__name__}: {exc}".splitlines()[0][:300],
+            "status": _error_status(exc),
             "cost": None,
             "best_start": None,
             "iterations": 0,

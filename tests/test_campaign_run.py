@@ -1,0 +1,241 @@
+"""Campaigns end to end: real IPOPT, real SQLite files, a real Dask LocalCluster, a real SIGKILL.
+
+Everything runs the ``tiny`` preset (dt = 0.02 s, 25 intervals; uniform-1,
+uniform-2, variable-2 on targets 0 and 1; starts zero + line), or smaller.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from tailmorph.campaign import (
+    CampaignSpec,
+    Configuration,
+    SpecMismatch,
+    export,
+    load,
+    load_effort,
+    load_lengths,
+    load_solution,
+    load_spec,
+    load_starts,
+    read_table,
+    run_campaign,
+)
+from tailmorph.campaign.store import wait_for
+from tailmorph.cli import app
+from tailmorph.targets import default_targets
+from tailmorph.trajopt.problem import Grid, Problem, SolverOptions
+from tailmorph.trajopt.solve import solve
+
+TINY = load_spec("tiny")
+
+
+@pytest.fixture(scope="module")
+def local_store(tmp_path_factory):
+    path = tmp_path_factory.mktemp("local") / "tiny.sqlite"
+    summary = run_campaign("tiny", path, workers=2, progress=False)
+    return path, summary
+
+
+def snapshot(path: Path) -> dict:
+    """Every stored row of every table (bytes included), keyed by (config, target)."""
+    con = sqlite3.connect(path)
+    try:
+        tasks = {(r[0], r[1]): r for r in con.execute("SELECT * FROM tasks WHERE state = 'done'")}
+        starts = {}
+        for r in con.execute("SELECT * FROM starts ORDER BY config, target, idx"):
+            starts.setdefault((r[0], r[1]), []).append(r)
+        traj = {(r[0], r[1]): r[2] for r in con.execute("SELECT config, target, npz FROM trajectories")}
+    finally:
+        con.close()
+    return {k: (tasks[k], starts.get(k), traj.get(k)) for k in tasks}
+
+
+def test_local_pool_stores_every_task_once(local_store):
+    path, summary = local_store
+    assert (summary.total, summary.ran, summary.skipped, summary.pending, summary.lost) == (6, 6, 0, 0, 0)
+    assert summary.succeeded == 6 and summary.starts_solved == 12 and summary.workers == 2
+    df = load(path)
+    assert list(df[["config", "target"]].itertuples(index=False, name=None)) == [
+        (t.config, t.target) for t in TINY.tasks()
+    ]
+    assert df["success"].all() and (df["status"] == "Solve_Succeeded").all()
+    assert df["n_links"].tolist() == [1, 1, 2, 2, 2, 2]
+    assert df["lengths_mode"].tolist() == ["uniform"] * 4 + ["variable"] * 2
+    assert np.isfinite(df[["cost", "tip_speed_max", "max_total_effort", "solve_seconds"]].to_numpy()).all()
+    for lengths in df["lengths"]:
+        assert sum(lengths) == pytest.approx(1.5, rel=1e-9)
+    # the NLP is built at most once per (worker process, configuration); later tasks find it cached
+    assert df.groupby(["worker", "config"])["build_seconds"].apply(lambda s: (s > 0).sum()).le(1).all()
+    assert (df["build_seconds"] > 0).sum() <= 2 * 3
+
+
+def test_stored_result_equals_a_direct_solve(local_store):
+    path, _ = local_store
+    task = TINY.tasks()[3]  # uniform-2 on target 1
+    direct = solve(TINY.problem(task))
+    row = load(path).set_index(["config", "target"]).loc[(task.config, task.target)]
+    assert row["cost"] == pytest.approx(direct.cost, rel=1e-10)
+    assert row["best_start"] == direct.best_start
+    sol = load_solution(path, task.config, task.target)
+    assert sol["success"] and sol["target_id"] == 1 and sol["joint_names"] == direct.joint_names
+    np.testing.assert_allclose(sol["q"], direct.q, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(sol["u"], direct.u, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(sol["target"], direct.target, rtol=0, atol=0)
+    assert sol["t"].shape == (51,) and sol["v"].shape == sol["a"].shape == (51, 7)
+    assert Problem.from_dict(sol["problem"]) == Problem.from_dict(TINY.problem(task).to_dict())
+
+
+def test_tables_follow_the_stats_schema(local_store):
+    from tailmorph.stats import describe_by_links, paired_variable_vs_uniform
+    from tailmorph.stats._schema import EFFORT_COLUMNS, RESULTS_COLUMNS, check_results
+
+    path, _ = local_store
+    res, eff, st = load(path), load_effort(path), load_starts(path)
+    check_results(res, "cost")
+    assert set(RESULTS_COLUMNS) <= set(res.columns) and list(eff.columns) == list(EFFORT_COLUMNS)
+    assert len(eff) == 2 * 1 + 4 * 2 and eff["joint"].tolist()[:2] == [1, 1]
+    assert not describe_by_links(res[res.lengths_mode == "uniform"], "cost").empty
+    paired = paired_variable_vs_uniform(res, eff)
+    assert set(paired["metric"]) >= {"cost", "tip_speed_max", "effort"}
+    assert len(st) == 12 and st.groupby(["config", "target"])["is_best"].sum().eq(1).all()
+    assert set(st["kind"]) == {"zero", "line"}
+    lengths = load_lengths(path)
+    assert len(lengths) == 2 * 1 + 4 * 2 and lengths.groupby(["config", "target"])["length"].sum().round(9).eq(1.5).all()
+
+
+@pytest.mark.parametrize("fmt", ["parquet", "csv"])
+def test_export_round_trips(local_store, tmp_path, fmt):
+    path, _ = local_store
+    out = tmp_path / f"results.{fmt}"
+    result = CliRunner().invoke(app, ["campaign", "export", "--store", str(path), "--format", fmt, "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    back, ref = read_table(out), load(path)
+    pd.testing.assert_frame_equal(back, ref, check_dtype=False, rtol=1e-15, atol=0)
+    assert back["lengths"].tolist() == ref["lengths"].tolist()
+    written = export(path, tmp_path / "all", fmt=fmt, table="all")
+    assert sorted(p.name for p in written) == sorted(f"{t}.{fmt}" for t in ("results", "starts", "effort", "lengths"))
+    pd.testing.assert_frame_equal(read_table(tmp_path / "all" / f"effort.{fmt}"), load_effort(path), check_dtype=False)
+
+
+def test_rerun_skips_finished_tasks_and_status_reports(local_store):
+    path, _ = local_store
+    before = snapshot(path)
+    summary = run_campaign(TINY.with_(name="same spec, new name"), path, workers=1, progress=False)
+    assert (summary.ran, summary.skipped, summary.pending) == (0, 6, 0)
+    assert snapshot(path) == before
+    out = CliRunner().invoke(app, ["campaign", "status", "--store", str(path)])
+    assert out.exit_code == 0, out.output
+    assert "6/6 tasks done: 6 converged, 0 failed, 0 pending" in out.output
+    assert "variable-2" in out.output
+
+
+def test_mismatched_spec_is_refused(local_store):
+    path, _ = local_store
+    other = TINY.with_(grid=Grid(0.025, 0.5))
+    with pytest.raises(SpecMismatch, match=r"(?s)differs:.*grid: dt 0.02 -> 0.025.*Refusing to mix results"):
+        run_campaign(other, path, progress=False)
+    result = CliRunner().invoke(app, ["campaign", "run", "quick", "--store", str(path), "--no-progress"])
+    assert result.exit_code == 2
+    assert "Refusing to mix results" in result.output and "targets: store has 2 (0, 1), spec has 3 (0, 1, 2)" in result.output
+
+
+def test_dask_local_cluster_matches_the_local_pool(local_store, tmp_path):
+    from distributed import LocalCluster
+
+    path, _ = local_store
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        summary = run_campaign("tiny", tmp_path / "dask.sqlite", scheduler=cluster.scheduler_address, progress=False)
+    assert summary.engine == "dask" and summary.workers == 2 and (summary.ran, summary.pending) == (6, 0)
+    a = load(path).set_index(["config", "target"])
+    b = load(tmp_path / "dask.sqlite").set_index(["config", "target"])
+    assert a.index.equals(b.index)
+    np.testing.assert_allclose(b["cost"], a["cost"], rtol=1e-8, atol=0)
+    np.testing.assert_allclose(b["tip_speed_max"], a["tip_speed_max"], rtol=1e-6, atol=0)
+    assert (a["best_start"] == b["best_start"]).all() and (a["status"] == b["status"]).all()
+    assert b["worker"].nunique() == 2  # both Dask workers took tasks
+
+
+def test_failed_solves_are_rows_with_their_status(tmp_path):
+    spec = CampaignSpec(
+        name="failing",
+        configurations=(Configuration.uniform(1), Configuration.variable(2)),
+        targets=tuple(default_targets([0])),
+        starts=("zero", "line"),
+        grid=Grid(0.02, 0.5),
+        solver=SolverOptions(max_iter=2),  # IPOPT stops after 2 iterations: Maximum_Iterations_Exceeded
+    )
+    broken = spec.with_(name="broken", solver=SolverOptions(extra=(("no_such_option", 1),)), configurations=(Configuration.uniform(1),))
+    summary = run_campaign(spec, tmp_path / "f.sqlite", workers=2, progress=False)
+    assert (summary.ran, summary.failed, summary.succeeded, summary.pending) == (2, 2, 0, 0)
+    df = load(tmp_path / "f.sqlite")
+    assert len(df) == 2 and not df["success"].any()
+    assert (df["status"] == "Maximum_Iterations_Exceeded").all()
+    assert df["cost"].isna().all() and df["best_start"].isna().all() and (df["n_converged"] == 0).all()
+    starts = load_starts(tmp_path / "f.sqlite")
+    assert len(starts) == 4 and (starts["status"] == "Maximum_Iterations_Exceeded").all() and (starts["iterations"] == 2).all()
+    assert load_effort(tmp_path / "f.sqlite").empty
+    sol = load_solution(tmp_path / "f.sqlite", "variable-2", 0)
+    assert not sol["success"] and sol["q"] is None and sol["t"].shape == (51,)
+
+    # an exception inside the worker (CasADi rejects the IPOPT option) is a row too
+    summary = run_campaign(broken, tmp_path / "b.sqlite", workers=1, progress=False)
+    assert (summary.ran, summary.failed) == (1, 1)
+    row = load(tmp_path / "b.sqlite").iloc[0]
+    assert row["status"].startswith("Error: RuntimeError") and "no_such_option" in row["status"]
+    assert "Traceback" in load_solution(tmp_path / "b.sqlite", "uniform-1", 0)["error"]
+    out = CliRunner().invoke(app, ["campaign", "status", "--store", str(tmp_path / "b.sqlite")])
+    assert "failed tasks (1)" in out.output and "no_such_option" in out.output
+
+
+def test_sigkill_then_resume(local_store, tmp_path):
+    path = tmp_path / "killed.sqlite"
+    exe = Path(sys.executable).with_name("tailmorph")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "tailmorph"]
+    proc = subprocess.Popen(
+        cmd + ["campaign", "run", "tiny", "--store", str(path), "--workers", "1", "--no-progress"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+    )
+    try:
+        wait_for(path, 1, timeout=90)
+        os.kill(proc.pid, signal.SIGKILL)  # the client, mid-campaign
+        proc.wait(timeout=10)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)  # its orphaned pool workers (same session)
+        except ProcessLookupError:
+            pass
+    assert proc.returncode == -signal.SIGKILL
+    con = sqlite3.connect(path)
+    assert con.execute("PRAGMA integrity_check").fetchone() == ("ok",)
+    con.close()
+    before = snapshot(path)
+    assert 1 <= len(before) < 6, "the kill should land part way"
+
+    summary = run_campaign("tiny", path, workers=2, progress=False)
+    assert summary.skipped == len(before) and summary.ran == 6 - len(before) and summary.pending == 0
+    after = snapshot(path)
+    assert sorted(after) == sorted((t.config, t.target) for t in TINY.tasks())
+    for key, rows in before.items():
+        assert after[key] == rows  # finished results are untouched, bytes included
+    con = sqlite3.connect(path)
+    (dupes,) = con.execute("SELECT COUNT(*) FROM (SELECT config, target FROM tasks GROUP BY 1, 2 HAVING COUNT(*) > 1)").fetchone()
+    per_task = con.execute("SELECT COUNT(*) FROM starts GROUP BY config, target").fetchall()
+    n_traj = con.execute("SELECT COUNT(*) FROM trajectories").fetchone()[0]
+    con.close()
+    assert dupes == 0 and [n for (n,) in per_task] == [2] * 6 and n_traj == 6
+    ref = load(local_store[0]).set_index(["config", "target"])["cost"]
+    np.testing.assert_allclose(load(path).set_index(["config", "target"])["cost"], ref, rtol=1e-8)
