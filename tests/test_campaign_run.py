@@ -201,6 +201,11 @@ def test_failed_solves_are_rows_with_their_status(tmp_path):
     assert "failed tasks (1)" in out.output and "no_such_option" in out.output
 
 
+def _alive_in_group(pgid: int) -> list[str]:
+    out = subprocess.run(["ps", "-o", "pid=,stat=", "-g", str(pgid)], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if line.split() and not line.split()[1].startswith("Z")]
+
+
 def test_sigkill_then_resume(local_store, tmp_path):
     path = tmp_path / "killed.sqlite"
     exe = Path(sys.executable).with_name("tailmorph")
@@ -211,14 +216,19 @@ def test_sigkill_then_resume(local_store, tmp_path):
     )
     try:
         wait_for(path, 1, timeout=90)
-        os.kill(proc.pid, signal.SIGKILL)  # the client, mid-campaign
+        os.kill(proc.pid, signal.SIGKILL)  # the client only, mid-campaign
         proc.wait(timeout=10)
+        assert proc.returncode == -signal.SIGKILL
+        # its pool workers notice the dead client and exit (the watchdog), instead of idling forever
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and _alive_in_group(proc.pid):
+            time.sleep(0.2)
+        assert not _alive_in_group(proc.pid)
     finally:
         try:
-            os.killpg(proc.pid, signal.SIGKILL)  # its orphaned pool workers (same session)
-        except ProcessLookupError:
+            os.killpg(proc.pid, signal.SIGKILL)  # safety net: this test's own session only
+        except (ProcessLookupError, PermissionError):
             pass
-    assert proc.returncode == -signal.SIGKILL
     con = sqlite3.connect(path)
     assert con.execute("PRAGMA integrity_check").fetchone() == ("ok",)
     con.close()

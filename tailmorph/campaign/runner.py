@@ -24,7 +24,8 @@ Outcomes
   ``pending`` and the next run retries it. The local pool is restarted up to
   ``max_pool_restarts`` times per run for such tasks.
 * Ctrl-C (KeyboardInterrupt) or SIGKILL of the client loses at most the tasks
-  in flight; running the same spec on the same store resumes.
+  in flight; running the same spec on the same store resumes. Local workers
+  watch the client's pid and exit within a second of its death.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ from pathlib import Path
 
 from .spec import CampaignSpec, load_spec
 from .store import Store
-from .worker import run_task
+from .worker import run_task, watch_client
 
 PRELOAD = ["tailmorph.campaign.worker", "tailmorph.trajopt.solve"]
 
@@ -175,7 +176,9 @@ def _run_local(payloads: list[dict], workers: int, handle, max_restarts: int) ->
         if not todo:
             break
         lost = []
-        ex = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=_mp_context())
+        ex = ProcessPoolExecutor(
+            max_workers=min(workers, len(todo)), mp_context=_mp_context(), initializer=watch_client, initargs=(os.getpid(),)
+        )
         try:
             futures = {ex.submit(run_task, p): p for p in todo}
             for fut in as_completed(futures):

@@ -46,6 +46,27 @@ def _error_status(exc: BaseException) -> str:
     return f"Error: {type(exc).__name__}: {lines[-1] if lines else ''}"[:300]
 
 
+def watch_client(pid: int, interval: float = 1.0) -> None:
+    """Pool-worker initializer: exit this process as soon as the client ``pid`` is gone.
+
+    A killed client (SIGKILL, a crash) can no longer store results, so its
+    local workers stop instead of finishing their solve and idling forever.
+    """
+    import threading
+
+    def watch() -> None:
+        while True:
+            time.sleep(interval)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # pragma: no cover - pid reused by another user's process
+                os._exit(1)
+
+    threading.Thread(target=watch, name="tailmorph-watch-client", daemon=True).start()
+
+
 def worker_id() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
