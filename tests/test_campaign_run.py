@@ -6,7 +6,6 @@ uniform-2, variable-2 on targets 0 and 1; starts zero + line), or smaller.
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import sqlite3
