@@ -225,6 +225,7 @@ def run_campaign(
     scheduler=None,
     progress: bool = True,
     max_pool_restarts: int = 1,
+    extend: bool = False,
 ) -> CampaignSummary:
     """Run (or resume) a campaign into a results store.
 
@@ -243,6 +244,9 @@ def run_campaign(
         Show a tqdm bar (done/failed/total, rate, ETA) on stderr.
     max_pool_restarts : int
         Local engine: how many times to restart a broken pool for its lost tasks.
+    extend : bool
+        Accept a store made for a spec that this one only extends with new
+        configurations (see :meth:`Store.create_or_open`); only this spec's tasks are run.
 
     Returns
     -------
@@ -250,11 +254,19 @@ def run_campaign(
     """
     spec = load_spec(spec)
     t0 = time.perf_counter()
-    store = Store.create_or_open(store_path, spec)
+    store = Store.create_or_open(store_path, spec, extend=extend)
     try:
         pending = store.pending()
         todo = [_payload(spec, t) for t in spec.tasks() if (t.config, t.target) in pending]
         before = store.counts()
+        if extend:  # the store may hold other configurations: count only this spec's tasks
+            mine = {(t.config, t.target) for t in spec.tasks()}
+            done_mine = len(mine - pending)
+            failed_mine = sum(
+                1 for c, t, ok in store.con.execute("SELECT config, target, success FROM tasks WHERE state = 'done'")
+                if (c, int(t)) in mine and not ok
+            )
+            before = {**before, "done": done_mine, "failed": failed_mine}
         engine = "local" if scheduler is None else "dask"
         summary = CampaignSummary(
             store=Path(store_path), spec_name=spec.name, spec_hash=spec.hash, engine=engine, workers=0,

@@ -148,13 +148,20 @@ class Store:
         return store
 
     @classmethod
-    def create_or_open(cls, path: str | Path, spec: CampaignSpec) -> "Store":
+    def create_or_open(cls, path: str | Path, spec: CampaignSpec, extend: bool = False) -> "Store":
         """Open ``path`` for writing results of ``spec``, creating it (with every task pending) if new.
+
+        With ``extend=True`` a store made for another spec is accepted when the
+        two differ only by *added* configurations (same targets, starts, seed,
+        grid, limits, solver and collision options, and identical definitions of
+        the configurations they share): the stored spec becomes the union and the
+        new configurations' tasks are added as pending. ``tailmorph predict`` uses
+        this so that several specimens share one store.
 
         Raises
         ------
         SpecMismatch
-            The store was created for a spec with a different hash.
+            The store was created for a spec with a different hash (and cannot be extended).
         """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -169,7 +176,7 @@ class Store:
             if not meta:
                 store._init(spec)
             else:
-                store._check(meta, spec)
+                store._check(meta, spec, extend=extend)
             con.execute("COMMIT")
         except BaseException:
             if con.in_transaction:
@@ -204,13 +211,15 @@ class Store:
             tasks,
         )
 
-    def _check(self, meta: dict, spec: CampaignSpec) -> None:
+    def _check(self, meta: dict, spec: CampaignSpec, extend: bool = False) -> None:
         if meta.get("schema_version") != SCHEMA_VERSION:
             raise StoreError(f"{self.path}: store schema version {meta.get('schema_version')!r}, expected {SCHEMA_VERSION!r}")
         if meta.get("spec_hash") == spec.hash:
             return
         stored = json.loads(meta["spec_json"])
         stored_solve = {k: v for k, v in stored.items() if k not in ("name", "description")}
+        if extend and self._extend(stored, spec):
+            return
         diffs = diff_specs(stored_solve, spec.solve_dict()) or ["(hash differs)"]
         raise SpecMismatch(
             f"{self.path} holds results of campaign {meta.get('spec_name')!r} (spec hash {meta['spec_hash'][:12]}), "
@@ -219,6 +228,40 @@ class Store:
             + "\nRefusing to mix results: use another --store, or run the store's own spec "
             "(`tailmorph campaign status --store` shows it)."
         )
+
+    def _extend(self, stored: dict, spec: CampaignSpec) -> bool:
+        """Merge ``spec``'s new configurations into the stored spec; False if it is not a pure extension."""
+        new = spec.solve_dict()
+        for key in new:
+            if key != "configurations" and stored.get(key) != new[key]:
+                return False
+        have = {c["name"]: c for c in stored["configurations"]}
+        added = []
+        for c in new["configurations"]:
+            if c["name"] in have:
+                if have[c["name"]] != c:
+                    return False
+            else:
+                added.append(c["name"])
+        if not added:
+            return False
+        merged = CampaignSpec.from_dict(stored)
+        merged = merged.with_(configurations=merged.configurations + tuple(spec.configuration(n) for n in added))
+        start = self.con.execute("SELECT COALESCE(MAX(position), -1) + 1 FROM tasks").fetchone()[0]
+        rows = []
+        for name in added:
+            c = spec.configuration(name)
+            for t in spec.targets:
+                rows.append((name, int(t.target_id), start + len(rows), c.n_links, c.lengths_mode, int(c.variable_lengths),
+                             json.dumps(spec.problem_for(c, t).to_dict())))
+        self.con.executemany(
+            "INSERT INTO tasks(config, target, position, n_links, lengths_mode, variable_lengths, problem_json) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?)",
+            rows,
+        )
+        self.con.execute("UPDATE meta SET value = ? WHERE key = 'spec_hash'", (merged.hash,))
+        self.con.execute("UPDATE meta SET value = ? WHERE key = 'spec_json'", (json.dumps(merged.to_dict()),))
+        return True
 
     def close(self) -> None:
         self.con.close()

@@ -1,0 +1,113 @@
+"""tailmorph predict: skeleton → design, and the prediction campaign on a tiny grid (issue 8)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from tailmorph.campaign import CampaignSpec, Configuration, SpecMismatch, load, run_campaign
+from tailmorph.cli import app
+from tailmorph.model.config import BodyPlan
+from tailmorph.predict.design import PredictError, animal_body_plan, group_vertebrae, skeletal_design
+from tailmorph.targets import default_targets
+from tailmorph.trajopt.problem import Grid
+
+REPO = Path(__file__).resolve().parents[1]
+SYNTHETIC = REPO / "data" / "specimens" / "synthetic_example_specimens.xlsx"
+
+
+def test_grouping_equal_counts_larger_groups_proximal():
+    # 10 vertebrae into 4 links: sizes 3, 3, 2, 2.
+    assert group_vertebrae(10, 4) == [[1, 2, 3], [4, 5, 6], [7, 8], [9, 10]]
+    assert group_vertebrae(3, 3) == [[1], [2], [3]]
+    with pytest.raises(PredictError, match="more than the specimen's 3 vertebrae"):
+        group_vertebrae(3, 4)
+
+
+def test_lumped_lengths_are_group_sums_scaled_to_the_body():
+    mm = [10.0, 20.0, 30.0, 40.0, 50.0, 50.0]  # total 200 mm
+    sd = skeletal_design("X", mm, links=3)
+    # Groups (Ca1-2, Ca3-4, Ca5-6) sum to 30, 70, 100 mm → ×1.5 m / 200 mm.
+    assert sd.design.lengths == pytest.approx((0.225, 0.525, 0.75))
+    assert sd.grouping_labels() == ["Ca1–Ca2", "Ca3–Ca4", "Ca5–Ca6"]
+    assert sum(sd.design.link_masses) == pytest.approx(1.5)
+    pv = skeletal_design("X", mm, per_vertebra=True)
+    assert pv.n_links == 6 and pv.design.lengths[0] == pytest.approx(0.075)
+
+
+def test_lumped_link_under_minimum_names_the_option():
+    mm = [5.0, 5.0, 50.0, 50.0, 50.0, 5.0]
+    with pytest.raises(PredictError, match="--links.*--min-link-length"):
+        skeletal_design("X", mm, links=6)
+
+
+def test_animal_body_plan_uses_measured_length():
+    body = animal_body_plan([100.0, 200.0], body_mass=2.0, tail_mass=0.2, torso_box=(0.1, 0.3, 0.1))
+    assert body.tail_length == pytest.approx(0.3)
+    assert body.tail_box[0] == pytest.approx(0.02)
+    with pytest.raises(PredictError, match="tail_mass"):
+        animal_body_plan([100.0], body_mass=2.0, tail_mass=-1, torso_box=(0.1, 0.3, 0.1))
+
+
+def test_store_can_be_extended_but_not_changed(tmp_path):
+    base = dict(targets=tuple(default_targets([0])), starts=("zero",), grid=Grid(dt=0.05))
+    store = tmp_path / "s.sqlite"
+    a = CampaignSpec(name="a", configurations=(Configuration.uniform(1),), **base)
+    run_campaign(a, store, workers=1, progress=False)
+    first = load(store)
+    b = CampaignSpec(name="b", configurations=(Configuration.uniform(1), Configuration.explicit("specimen-x-k2", lengths=(1.0, 0.5))), **base)
+    with pytest.raises(SpecMismatch):
+        run_campaign(b, store, workers=1, progress=False)
+    s = run_campaign(b, store, workers=1, progress=False, extend=True)
+    assert s.skipped == 1 and s.ran == 1
+    both = load(store)
+    assert sorted(both.config) == ["specimen-x-k2", "uniform-1"]
+    # The earlier result is untouched.
+    assert both.loc[both.config == "uniform-1", "cost"].iloc[0] == first["cost"].iloc[0]
+    # Changing a shared setting is still refused.
+    c = CampaignSpec(name="c", configurations=(Configuration.uniform(1),), targets=base["targets"], starts=("line",), grid=base["grid"])
+    with pytest.raises(SpecMismatch, match="starts"):
+        run_campaign(c, store, workers=1, progress=False, extend=True)
+
+
+runner = CliRunner()
+
+
+def test_predict_cli_unknown_specimen_lists_available():
+    res = runner.invoke(app, ["predict", str(SYNTHETIC), "--specimen", "NOPE", "--links", "2"])
+    assert res.exit_code != 0
+    assert "available" in res.output and "SYN-001" in res.output
+
+
+def test_predict_cli_needs_exactly_one_mode():
+    res = runner.invoke(app, ["predict", str(SYNTHETIC), "--specimen", "SYN-001"])
+    assert res.exit_code != 0 and "--per-vertebra" in res.output
+
+
+def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
+    out = tmp_path / "pred"
+    args = ["predict", str(SYNTHETIC), "--links", "2", "--targets", "2", "--dt", "0.05", "--starts", "zero",
+            "-o", str(out), "--workers", "1"]
+    res = runner.invoke(app, [*args, "--specimen", "SYN-001"])
+    assert res.exit_code == 0, res.output
+    assert "SYNTHETIC" in res.output and "SYN-001" in res.output and "improv" in res.output
+    doc = json.loads((out / "prediction.json").read_text())
+    p = doc["predictions"][0]
+    assert p["converged"] == 2 and p["pairs"] == 2 and len(p["lengths"]) == 2 and len(p["grouping"]) == 2
+    assert np.isfinite(p["improvement_pct_mean"]) and p["rank_in_store"] == 1
+    # The URDFs load in Pinocchio with the design's masses.
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(Path(p["urdf"]).read_text())
+    assert model.nq == 3 + 2 * 2 and pin.computeTotalMass(model) == pytest.approx(6.5)
+    assert (out / "predict.html").exists()
+    # A second specimen into the same store: it is ranked among both.
+    res = runner.invoke(app, [*args, "--specimen", "SYN-010", "--no-report"])
+    assert res.exit_code == 0, res.output
+    doc2 = json.loads((out / "prediction.json").read_text())
+    assert doc2["predictions"][0]["specimens_in_store"] == 2
+    assert {r["config"] for r in doc2["ranking"]} == {"specimen-SYN-001-k2", "specimen-SYN-010-k2"}
