@@ -58,6 +58,7 @@ class NLPKey:
     checked_points: tuple[int, ...]
     expand: bool
     ipopt: tuple
+    form: str = "separated"
 
 
 @dataclass
@@ -85,21 +86,49 @@ class TranscribedNLP:
     def n_links(self) -> int:
         return self.key.n_links
 
+    @property
+    def n_grid_vars(self) -> int:
+        """Length of ``w`` without the lengths."""
+        if self.key.form == "compressed":
+            n_int = (self.n_points - 1) // 2
+            return n_int * (self.nz + self.nq + self.nu) + self.nz
+        return self.nz * self.n_points
+
     def pack(self, q, v, a, u, lengths) -> np.ndarray:
-        """Arrays (2N+1, nq|nu) and (n,) → w."""
+        """Arrays (2N+1, nq|nu) and (n,) → w (compressed form: midpoint q, v dropped)."""
         Z = np.hstack([q, v, a, u])
-        w = Z.ravel()
+        if self.key.form == "compressed":
+            nq = self.nq
+            knots, mids = Z[0:-1:2], Z[1::2, 2 * nq :]
+            w = np.concatenate([np.hstack([knots, mids]).ravel(), Z[-1]])
+        else:
+            w = Z.ravel()
         if self.key.variable_lengths:
             w = np.concatenate([w, np.asarray(lengths, float)])
         return w
 
     def unpack(self, w) -> dict:
-        """w → dict of q, v, a, u arrays (2N+1, ·) and lengths (n,) or None."""
+        """w → dict of q, v, a, u arrays (2N+1, ·) and lengths (n,) or None.
+
+        In the compressed form the midpoint q, v are recovered from the knots by
+        the Hermite interpolation that defines them.
+        """
         w = np.asarray(w, float).ravel()
-        Z = w[: self.nz * self.n_points].reshape(self.n_points, self.nz)
-        nq = self.nq
+        nq, nz, n_grid = self.nq, self.nz, self.n_grid_vars
+        if self.key.form == "compressed":
+            n_int = (self.n_points - 1) // 2
+            B = w[: n_grid - nz].reshape(n_int, nz + nq + self.nu)
+            K = np.vstack([B[:, :nz], w[n_grid - nz : n_grid][None, :]])
+            Z = np.empty((self.n_points, nz))
+            Z[0::2] = K
+            Z[1::2, 2 * nq :] = B[:, nz:]
+            h = self.key.grid.dt
+            x, f = K[:, : 2 * nq], K[:, nq : 3 * nq]
+            Z[1::2, : 2 * nq] = 0.5 * (x[:-1] + x[1:]) + h / 8.0 * (f[:-1] - f[1:])
+        else:
+            Z = w[:n_grid].reshape(self.n_points, nz)
         out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": Z[:, 2 * nq : 3 * nq], "u": Z[:, 3 * nq :]}
-        out["lengths"] = w[self.nz * self.n_points :] if self.key.variable_lengths else None
+        out["lengths"] = w[n_grid:] if self.key.variable_lengths else None
         return out
 
     def params(self, target_angles: np.ndarray, lengths) -> np.ndarray:
@@ -126,12 +155,35 @@ def nlp_key(problem: Problem) -> NLPKey:
         checked,
         bool(expand),
         tuple(sorted(problem.solver.ipopt_options().items(), key=lambda kv: kv[0])),
+        problem.solver.transcription,
     )
 
 
 def build_nlp(problem: Problem) -> TranscribedNLP:
     """The (cached) NLP for this problem's structure; targets and fixed lengths are parameters."""
-    return _build(nlp_key(problem))
+    nlp = _build(nlp_key(problem))
+    set_blas_threads(problem.solver.blas_threads)
+    return nlp
+
+
+def set_blas_threads(n_threads: int) -> bool:
+    """Set the thread count of the OpenBLAS that CasADi's IPOPT/MUMPS loaded (process-wide).
+
+    Returns False when that library is not loaded (nothing to do).
+    """
+    import ctypes
+
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = {line.split()[-1] for line in fh if "libcasadi-tp-openblas" in line}
+    except OSError:
+        return False
+    for path in paths:
+        try:
+            ctypes.CDLL(path).openblas_set_num_threads(int(n_threads))
+        except (OSError, AttributeError):
+            return False
+    return bool(paths)
 
 
 def _collision_for_key(key: NLPKey) -> ca.Function:
@@ -191,11 +243,22 @@ def _build(key: NLPKey) -> TranscribedNLP:
 
     # --- assemble ---
     Sym = ca.SX if key.expand else ca.MX
-    n_w = nz * n_pts + (n if key.variable_lengths else 0)
+    compressed = key.form == "compressed"
+    nm = nq + nu  # compressed midpoint block: [a, u]
+    n_grid = n_int * (nz + nm) + nz if compressed else nz * n_pts
+    n_w = n_grid + (n if key.variable_lengths else 0)
     w = Sym.sym("w", n_w)
     p = Sym.sym("p", 3 * n_pts + n)
-    Zs = ca.reshape(w[: nz * n_pts], nz, n_pts)
-    Lvar = w[nz * n_pts :] if key.variable_lengths else p[3 * n_pts :]
+    if compressed:
+        B = ca.reshape(w[: n_grid - nz], nz + nm, n_int)
+        K = ca.horzcat(B[:nz, :], w[n_grid - nz : n_grid])
+        Xk, Fk = K[: 2 * nq, :], K[nq : 3 * nq, :]
+        Xm = 0.5 * (Xk[:, :-1] + Xk[:, 1:]) + h / 8.0 * (Fk[:, :-1] - Fk[:, 1:])
+        Zm = ca.vertcat(Xm, B[nz:, :])
+        Zs = ca.horzcat(ca.reshape(ca.vertcat(K[:, :-1], Zm), nz, 2 * n_int), K[:, -1])
+    else:
+        Zs = ca.reshape(w[:n_grid], nz, n_pts)
+    Lvar = w[n_grid:] if key.variable_lengths else p[3 * n_pts :]
     target = ca.reshape(p[: 3 * n_pts], 3, n_pts)
 
     dyn_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
@@ -205,11 +268,23 @@ def _build(key: NLPKey) -> TranscribedNLP:
     err = torso - target
     cost = ca.sum2(ca.sum1(err * err) * ca.DM(weights).T)
 
+    if compressed:  # the midpoint defect holds by construction; keep Simpson's
+        defs_all = defs_all[2 * nq :, :]
+    n_def = (2 if compressed else 4) * nq * n_int
     g_parts = [ca.vec(dyn_all), ca.vec(eff_all), ca.vec(col_all), ca.vec(defs_all), ca.vec(rates_all)]
-    sizes = [nq * n_pts, n_pts, n_coll * n_pts, 4 * nq * n_int, 2 * nu * n_int]
+    sizes = [nq * n_pts, n_pts, n_coll * n_pts, n_def, 2 * nu * n_int]
     names = ["dynamics", "effort", "collision", "defects", "torque_rate"]
     lbg = [np.zeros(sizes[0]), np.full(sizes[1], -np.inf), np.full(sizes[2], -np.inf), np.zeros(sizes[3]), np.full(sizes[4], -lim.torque_rate)]
     ubg = [np.zeros(sizes[0]), np.full(sizes[1], lim.total_effort), np.zeros(sizes[2]), np.zeros(sizes[3]), np.full(sizes[4], lim.torque_rate)]
+    x_bound = np.concatenate(
+        [[lim.torso_range] * 3, [lim.joint_range] * (2 * n), [lim.torso_velocity] * 3, [lim.joint_velocity] * (2 * n)]
+    )
+    if compressed:  # midpoint states are expressions now: their bounds become constraints
+        g_parts.append(ca.vec(Xm))
+        sizes.append(2 * nq * n_int)
+        names.append("midpoint_state_bounds")
+        lbg.append(np.tile(-x_bound, n_int))
+        ubg.append(np.tile(x_bound, n_int))
     if key.variable_lengths:
         g_parts.append(ca.sum1(Lvar))
         sizes.append(1)
@@ -234,7 +309,11 @@ def _build(key: NLPKey) -> TranscribedNLP:
             [-lim.torque] * nu,
         ]
     )
-    lbx = np.tile(lo_z, n_pts)
+    if compressed:
+        lo_blk = np.concatenate([lo_z, lo_z[2 * nq :]])
+        lbx = np.concatenate([np.tile(lo_blk, n_int), lo_z])
+    else:
+        lbx = np.tile(lo_z, n_pts)
     ubx = -lbx.copy()
     lbx[: 2 * nq] = 0.0  # rest at t = 0: q_0 = v_0 = 0
     ubx[: 2 * nq] = 0.0

@@ -60,6 +60,21 @@ class SolverOptions:
     expand : bool or None
         Expand the NLP to CasADi SX (faster evaluation, slower build). ``None``
         (default) expands for n ≤ 12 links.
+    obj_scaling : float
+        IPOPT ``obj_scaling_factor`` (default 100). The tracking cost is
+        O(1e-2) rad²·s, so unscaled the dual residuals sit far below the
+        tolerances that steer IPOPT's barrier updates; ×100 cut iterations
+        3–4× at n ≥ 3 (``benchmarks/README.md``).
+    transcription : str
+        ``"separated"`` (default) or ``"compressed"`` Hermite–Simpson: the
+        compressed form drops the midpoint q, v from the decision vector (they
+        are the Hermite interpolant of the knots; their bounds become
+        constraints). Measured at n = 4: 10 % less linear algebra but 2× the
+        function-evaluation time and 2.7× the build, so not the default.
+    blas_threads : int
+        Threads of the OpenBLAS that CasADi's MUMPS links against (default 1).
+        The KKT blocks are small, so extra threads only spin against the other
+        worker on a 2-core machine (measured 25–40 % slower with 2).
     """
 
     tol: float = 1e-6
@@ -69,7 +84,14 @@ class SolverOptions:
     mu_strategy: str = "adaptive"
     accept_acceptable: bool = False
     expand: bool | None = None
+    obj_scaling: float = 100.0
+    blas_threads: int = 1
+    transcription: str = "separated"
     extra: tuple[tuple[str, object], ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.transcription not in ("compressed", "separated"):
+            raise ValueError(f"transcription must be 'compressed' or 'separated', got {self.transcription!r}")
 
     def ipopt_options(self) -> dict:
         opts = {
@@ -78,6 +100,7 @@ class SolverOptions:
             "max_wall_time": self.max_cpu_time,
             "linear_solver": self.linear_solver,
             "mu_strategy": self.mu_strategy,
+            "obj_scaling_factor": self.obj_scaling,
             "print_level": 0,
             "sb": "yes",
         }
@@ -85,7 +108,7 @@ class SolverOptions:
         return opts
 
     def to_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand")}
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription")}
         d["extra"] = dict(self.extra)
         return d
 
