@@ -174,6 +174,7 @@ def format_solution(sol) -> str:
 
 
 DEFAULT_SPECIMENS = Path("data/specimens/synthetic_example_specimens.xlsx")
+DEMO_SPECIMEN = "SYN-001"
 
 
 @app.command()
@@ -230,7 +231,24 @@ def demo(
     typer.echo("  joints: " + ", ".join(joint_names(3)))
     out.mkdir(parents=True, exist_ok=True)
     (out / "tail_3links.urdf").write_text(design.to_urdf())
-    report(store=None, specimens=DEFAULT_SPECIMENS, out=out, preset="quick", workers=workers, scheduler=None, prediction=None)
+    # A small prediction on the synthetic example, on the quick preset's grid and starts.
+    import warnings
+
+    from .predict.design import skeletal_design
+    from .predict.run import PredictionSettings, format_prediction, predict
+    from .specimens import is_synthetic, lengths_of, load_specimens
+    from .trajopt.problem import Grid
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        df = load_specimens(DEFAULT_SPECIMENS)
+    sd = skeletal_design(DEMO_SPECIMEN, lengths_of(df, DEMO_SPECIMEN), links=4)
+    settings = PredictionSettings(targets=3, starts=("zero", "line"), grid=Grid(dt=0.01))
+    pred_dir = out / "predict"
+    doc = predict([(sd, None)], pred_dir / "predict.sqlite", pred_dir, settings, workers=workers, synthetic=is_synthetic(df))
+    typer.echo(format_prediction(doc))
+    report(store=None, specimens=DEFAULT_SPECIMENS, out=out, preset="quick", workers=workers, scheduler=None,
+           prediction=pred_dir / "prediction.json")
 
 
 @app.command()

@@ -103,9 +103,12 @@ def run_reports(store: Path, specimens: Path, out_dir: Path, preset: str = "quic
     out_dir = Path(out_dir)
     params = {"store": str(store), "specimens": str(specimens), "out_dir": str(out_dir), "preset": preset}
     params.update(extra_parameters or {})
+    import papermill as pm
+
     runs = []
     for name in tqdm(list(notebooks), desc="reports", unit="notebook", disable=not progress):
-        runs.append(execute_notebook(name, params, out_dir))
+        declared = pm.inspect_notebook(str(notebook_dir() / f"{name}.ipynb"))
+        runs.append(execute_notebook(name, {k: v for k, v in params.items() if k in declared}, out_dir))
     banner = None
     if "synthetic" in Path(specimens).name.lower():
         banner = f"The specimen data ({Path(specimens).name}) are SYNTHETIC, generated for illustration: they are not measurements."
