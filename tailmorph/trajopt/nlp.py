@@ -26,6 +26,17 @@ Parameters ``p = [target (3·(2N+1), point-major roll, pitch, yaw), lengths (n)]
 for variable lengths the length parameter is ignored by the NLP.
 
 Cost: Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖² (rad²·s).
+
+``SolverOptions.transcription = "compressed"`` instead drops the midpoint q, v
+from ``w`` (``w = [z_0, m_0, z_2, m_2, …, z_2N]`` with m = [a, u] at the
+midpoint): they are the Hermite interpolant of the neighbouring knots, the
+midpoint defect is then identically zero and is dropped, and the midpoint
+state bounds become a ``midpoint_state_bounds`` constraint group. ``pack`` /
+``unpack`` hide the layout. Measured slower overall (``benchmarks/README.md``).
+
+Speed notes (issue 4, measured in ``benchmarks/README.md``): the IPOPT
+objective is scaled ×100 (``SolverOptions.obj_scaling``) and the OpenBLAS under
+MUMPS is limited to ``SolverOptions.blas_threads`` threads.
 """
 
 from __future__ import annotations
