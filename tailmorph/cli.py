@@ -36,6 +36,12 @@ def parse_lengths(text: str | None) -> list[float] | None:
     return out
 
 
+def check_output_path(path: Path | None, option: str) -> None:
+    """Refuse an output path whose folder does not exist (before any work is done)."""
+    if path is not None and not path.parent.exists():
+        raise typer.BadParameter(f"folder {path.parent} does not exist", param_hint=option)
+
+
 def design_from_options(links: Optional[int], lengths: Optional[str], body: BodyPlan | None = None) -> TailDesign:
     """Build a design from ``--links``/``--lengths``; errors name the option."""
     body = body or BodyPlan()
@@ -65,6 +71,7 @@ def urdf(
     """Write the URDF of a tail design."""
     design = design_from_options(links, lengths)
     text = design.to_urdf()
+    check_output_path(output, "--output")
     if output is None:
         typer.echo(text, nl=False)
     else:
@@ -104,6 +111,7 @@ def solve_command(
     tol: float = typer.Option(1e-6, "--tol", help="IPOPT tol."),
     max_iter: int = typer.Option(1000, "--max-iter", help="IPOPT max_iter per start."),
     seed: int = typer.Option(0, "--seed", help="Seed of the random starts."),
+    validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a converged solve to count."),
     json_out: Optional[Path] = typer.Option(None, "--json", help="Write the solution as JSON here."),
 ) -> None:
     """Solve one trajectory optimisation (multi-start IPOPT) and print a summary."""
@@ -136,9 +144,10 @@ def solve_command(
         raise typer.BadParameter(str(exc), param_hint="--targets-file" if targets_file else "--target")
     try:
         problem = Problem(design=design, target=tgt, variable_lengths=variable_lengths, grid=grid,
-                          solver=SolverOptions(tol=tol, max_iter=max_iter), starts=kinds, seed=seed)
+                          solver=SolverOptions(tol=tol, max_iter=max_iter, validation_tol=validation_tol), starts=kinds, seed=seed)
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--links")
+    check_output_path(json_out, "--json")
     sol = solve(problem)
     typer.echo(format_solution(sol))
     if json_out is not None:
@@ -204,7 +213,12 @@ def report(
         raise typer.BadParameter(str(exc), param_hint="--preset")
     store = store or out / f"{spec.name}.sqlite"
     typer.echo(f"campaign {spec.name!r} -> {store} (resumes; finished tasks are skipped)")
-    run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=True)
+    from .campaign import StoreError
+
+    try:
+        run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=True)
+    except StoreError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--store")
     notebooks = list(REPORT_NOTEBOOKS)
     extra = {}
     if prediction is not None:

@@ -16,7 +16,7 @@ changes. ``python -m tailmorph.targets`` regenerates it.
 
 Generator (seeded, documented choices): per axis, fundamental ω ~ U(0.25, 1)·2π/T
 (a quarter to one fundamental period in the window); coefficients
-a_j, b_j ~ N(0, (1/j²)²) (decaying spectrum; median peak angle ≈ 30°); a_0 = −Σ a_j so θ(0) = 0; then the
+a_j, b_j ~ N(0, (1/j²)²) (decaying spectrum; over the shipped set the peak |angle| of a target has median 47°, max 120°); a_0 = −Σ a_j so θ(0) = 0; then the
 series is scaled so that its peak rate is s·360°/s with s ~ U(0.4, 1.0),
 and shrunk further if needed so that |θ| ≤ 180°. Bounds are verified on
 ``dense_points`` (default 5001) samples with the analytic derivative.

@@ -30,7 +30,7 @@ def test_presets_have_the_documented_sizes():
     assert paper.n_tasks == 1200
     quick = load_spec("quick")
     assert [c.name for c in quick.configurations] == ["uniform-1", "uniform-2", "uniform-3", "variable-2", "variable-3"]
-    assert len(quick.targets) == 3 and quick.starts == ("zero", "line") and quick.grid.dt == 0.01
+    assert len(quick.targets) == 3 and quick.starts == ("zero", "line") and quick.grid.dt == 0.004
     tiny = load_spec("tiny")
     assert tiny.n_tasks == 6 and tiny.grid.intervals == 25
 

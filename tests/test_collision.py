@@ -54,8 +54,13 @@ def test_default_layout_is_as_documented():
     np.testing.assert_allclose(centres, TORSO_CENTRES, atol=1e-15)
     assert r == pytest.approx(R_TORSO, rel=1e-15)  # 0.2345 m
     assert geo.tail_sphere_radius(body) == pytest.approx(R_TAIL, rel=1e-15)  # 0.0707 m
-    # Shortest collision-free arc length at rest: r_torso + r_tail − 0.1 (rear centre to attachment).
-    assert geo.default_exempt_arc_length(body) == pytest.approx(R_TORSO + R_TAIL - 0.1, rel=1e-12)
+    # A tail sphere on the axis at rest arc length s is exempt from the rear torso sphere only
+    # while s < r_torso + r_tail − 0.1 (rear centre to attachment) = 0.2052 m.
+    cut = R_TORSO + R_TAIL - 0.1
+    assert (1, 0) not in geo.checked_pairs([cut - 1e-6], body)
+    assert (1, 0) in geo.checked_pairs([cut + 1e-6], body)
+    # ... and always checked against the four other torso spheres.
+    assert [c for j, c in geo.checked_pairs([0.01], body)] == [1, 2, 3, 4]
 
 
 def test_torso_spheres_cover_the_torso_box():
@@ -88,15 +93,17 @@ def test_rest_pose_feasible_30_links():
     design = TailDesign.uniform(n)
     L = np.asarray(design.lengths)
     geo, body = CollisionGeometry(), BodyPlan()
-    checked = geo.checked_points(L, body)
-    # 0.05 m links: points at arc length 0.05 … 0.20 m < 0.2052 m are exempt (documented rule).
-    assert checked == list(range(5, 31))
-    g = np.asarray(collision_function(n)(np.zeros(2 * n), L)).ravel()
-    assert g.size == 5 * len(checked)
+    pairs = geo.checked_pairs(np.cumsum(L), body)
+    # 0.05 m links: points at arc length 0.05 … 0.20 m < 0.2052 m are exempt from the rear sphere
+    # only (documented rule); every other pair is checked.
+    exempt = sorted(set((j, c) for j in range(1, n + 1) for c in range(5)) - set(pairs))
+    assert exempt == [(1, 0), (2, 0), (3, 0), (4, 0)]
+    g = np.asarray(collision_function(n, pairs=pairs)(np.zeros(2 * n), L)).ravel()
+    assert g.size == len(pairs) == 5 * n - 4
     assert np.all(g <= 0)
     pts = pin_tail_points(design, np.zeros(2 * n))
-    np.testing.assert_allclose(g, independent_g(pts, checked), atol=1e-12)
-    d = np.linalg.norm(pts[checked][:, None, :] - TORSO_CENTRES[None], axis=-1)
+    d = np.array([np.linalg.norm(pts[j] - TORSO_CENTRES[c]) for j, c in pairs])
+    np.testing.assert_allclose(g, (R_TORSO + R_TAIL) ** 2 - d**2, atol=1e-12)
     assert d.min() >= R_TORSO + R_TAIL
 
 

@@ -14,7 +14,10 @@ from tailmorph.cli import app
 from tailmorph.model.config import BodyPlan
 from tailmorph.predict.design import PredictError, animal_body_plan, group_vertebrae, skeletal_design
 from tailmorph.targets import default_targets
-from tailmorph.trajopt.problem import Grid
+from tailmorph.trajopt.problem import Grid, SolverOptions
+
+# Coarse test grids: re-simulation gaps up to ~0.1 rad are accepted (machinery only, not results).
+LOOSE = SolverOptions(validation_tol=1.0)
 
 REPO = Path(__file__).resolve().parents[1]
 SYNTHETIC = REPO / "data" / "specimens" / "synthetic_example_specimens.xlsx"
@@ -54,7 +57,7 @@ def test_animal_body_plan_uses_measured_length():
 
 
 def test_store_can_be_extended_but_not_changed(tmp_path):
-    base = dict(targets=tuple(default_targets([0])), starts=("zero",), grid=Grid(dt=0.05))
+    base = dict(targets=tuple(default_targets([0])), starts=("zero",), grid=Grid(dt=0.05), solver=LOOSE)
     store = tmp_path / "s.sqlite"
     a = CampaignSpec(name="a", configurations=(Configuration.uniform(1),), **base)
     run_campaign(a, store, workers=1, progress=False)
@@ -69,7 +72,7 @@ def test_store_can_be_extended_but_not_changed(tmp_path):
     # The earlier result is untouched.
     assert both.loc[both.config == "uniform-1", "cost"].iloc[0] == first["cost"].iloc[0]
     # Changing a shared setting is still refused.
-    c = CampaignSpec(name="c", configurations=(Configuration.uniform(1),), targets=base["targets"], starts=("line",), grid=base["grid"])
+    c = CampaignSpec(name="c", configurations=(Configuration.uniform(1),), targets=base["targets"], starts=("line",), grid=base["grid"], solver=LOOSE)
     with pytest.raises(SpecMismatch, match="starts"):
         run_campaign(c, store, workers=1, progress=False, extend=True)
 
@@ -90,7 +93,7 @@ def test_predict_cli_needs_exactly_one_mode():
 
 def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
     out = tmp_path / "pred"
-    args = ["predict", str(SYNTHETIC), "--links", "2", "--targets", "2", "--dt", "0.05", "--starts", "zero",
+    args = ["predict", str(SYNTHETIC), "--links", "2", "--targets", "2", "--dt", "0.05", "--starts", "zero", "--validation-tol", "1",
             "-o", str(out), "--workers", "1"]
     res = runner.invoke(app, [*args, "--specimen", "SYN-001"])
     assert res.exit_code == 0, res.output

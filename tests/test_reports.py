@@ -28,6 +28,8 @@ ids = [0, 1]
 [grid]
 dt = 0.02
 duration = 0.5
+[solver]
+validation_tol = 1.0   # coarse test grid: machinery only, not results
 """
 
 
@@ -98,7 +100,7 @@ def test_report_cli_resumes_store_and_rebuilds(tiny_store, tmp_path):
 
 def test_animate_cli(tmp_path):
     sol = tmp_path / "s.json"
-    res = CliRunner().invoke(app, ["solve", "--links", "2", "--starts", "zero", "--dt", "0.02", "--json", str(sol)])
+    res = CliRunner().invoke(app, ["solve", "--links", "2", "--starts", "zero", "--dt", "0.02", "--validation-tol", "1", "--json", str(sol)])
     assert res.exit_code == 0, res.output
     gif = tmp_path / "m.gif"
     res = CliRunner().invoke(app, ["animate", str(sol), "-o", str(gif), "--frames", "6"])

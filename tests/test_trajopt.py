@@ -19,6 +19,9 @@ from tailmorph.trajopt.problem import Grid, Problem, SolverOptions, default_prob
 from tailmorph.trajopt.solve import solve
 
 COARSE = Grid(dt=0.02, duration=0.5)
+# On the coarse grid multi-link re-simulation gaps reach 1e-2 rad, over the 1e-3 rad
+# required of results; tests that only exercise the machinery there accept up to 1 rad.
+LOOSE = SolverOptions(validation_tol=1.0)
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +32,7 @@ def one_link_default_grid():
 
 @pytest.fixture(scope="module")
 def two_link_variable_coarse():
-    return solve(default_problem(2, 1, variable_lengths=True, grid=COARSE, starts=("zero", "line")))
+    return solve(default_problem(2, 1, variable_lengths=True, grid=COARSE, starts=("zero", "line"), solver=LOOSE))
 
 
 def test_tiny_problem_converges_and_reports_every_start():
@@ -92,7 +95,7 @@ def test_variable_lengths_respect_sum_and_minimum(two_link_variable_coarse):
     # The optimiser moved away from the uniform initial guess.
     assert not np.allclose(sol.lengths, 0.75, atol=1e-3)
     # Variable lengths can imitate uniform ones: never worse than the uniform optimum (same starts).
-    uni = solve(default_problem(2, 1, grid=COARSE, starts=("zero", "line")), validate_solution=False)
+    uni = solve(default_problem(2, 1, grid=COARSE, starts=("zero", "line"), solver=LOOSE), validate_solution=False)
     assert sol.cost <= uni.cost * (1 + 1e-6)
 
 
@@ -171,3 +174,52 @@ def test_solve_cli_writes_json(tmp_path):
     assert "tracking error" in res.output
     d = json.loads(out.read_text())
     assert d["success"] is True and d["dt"] == 0.02 and d["links"] == 1
+
+
+def test_converged_but_inaccurate_solution_is_reported_as_failed():
+    # n = 3 on the coarse grid: IPOPT converges, but the re-simulated trajectory departs from the
+    # collocation one by more than 1e-3 rad (measured ~6e-3 rad on target 0), so it is not a result.
+    sol = solve(default_problem(3, 0, grid=COARSE, starts=("zero",)))
+    assert sol.starts[0].status == "Solve_Succeeded"
+    assert sol.validation.max_angle_error > sol.problem.solver.validation_tol
+    assert not sol.success and sol.status == "Validation_Failed"
+    # The same solve with a looser, explicit tolerance counts.
+    loose = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=LOOSE))
+    assert loose.success and loose.cost == pytest.approx(sol.cost, rel=1e-9)
+
+
+def test_torque_rates_match_the_derivative_of_the_interpolated_control(one_link_default_grid):
+    from tailmorph.transcription import hermite_simpson as hs
+
+    sol = one_link_default_grid
+    h = sol.problem.grid.dt
+    t_dense = np.linspace(0, sol.t[-1], 20001)
+    u_dense = hs.interpolate_control(sol.t, sol.u, t_dense)
+    rate_fd = np.abs(np.diff(u_dense, axis=0) / np.diff(t_dense)[:, None]).max()
+    # Independent of hs.control_rates: numerical derivative of the piecewise-quadratic control.
+    assert rate_fd <= sol.problem.limits.torque_rate * (1 + 1e-3)
+    r0, r1 = hs.control_rates(sol.u[0:-1:2], sol.u[1::2], sol.u[2::2], h)
+    assert max(np.abs(r0).max(), np.abs(r1).max()) == pytest.approx(rate_fd, rel=1e-2)
+
+
+@pytest.mark.parametrize("axis, joint", [(1, "torso_pitch"), (2, "torso_yaw")])
+def test_single_axis_target_is_tracked_by_that_torso_joint(axis, joint):
+    # Target columns are (roll, pitch, yaw); q columns are (yaw, pitch, roll, tail…). A one-axis
+    # target must move exactly the matching torso joint. (Roll is not used here: a single link
+    # has no roll DOF and the zero start is a stationary point for a pure-roll target.)
+    from tailmorph.targets import SampledTarget
+
+    t = np.linspace(0, 0.5, 51)
+    angle = np.radians(10) * np.sin(np.pi * t / 0.5) ** 2
+    values = np.zeros((t.size, 3))
+    values[:, axis] = angle
+    target = SampledTarget(0, tuple(t), tuple(map(tuple, values)), label=f"{joint}-only")
+    sol = solve(Problem(design=TailDesign.uniform(1), target=target, grid=COARSE, starts=("zero",)))
+    assert sol.success
+    names = sol.joint_names
+    q = sol.q[:, names.index(joint)]
+    assert np.abs(q).max() > np.radians(3)
+    assert np.corrcoef(q, sol.target[:, axis])[0, 1] > 0.9
+    others = [nm for nm in ("torso_roll", "torso_pitch", "torso_yaw") if nm != joint]
+    for nm in others:
+        assert np.abs(sol.q[:, names.index(nm)]).max() < 0.2 * np.abs(q).max(), nm

@@ -1,12 +1,11 @@
 """The optimum must not get worse as links are added (issue 4), checked with real IPOPT.
 
-A tail with n + 1 equal links can imitate one with n links, and a variable-length
-tail can take the uniform lengths, so on every target
-
-* best_uniform(n + 1) ≤ best_uniform(n)       and
-* best_variable(n) ≤ best_uniform(n),
-
-up to the solver tolerance. Multi-start from the zero guess alone does not always
+A variable-length tail can take the uniform lengths, so best_variable(n) ≤
+best_uniform(n) is a theorem (up to the solver tolerance). best_uniform(n + 1) ≤
+best_uniform(n) is what issue 4 asks for but *not* a theorem: n + 1 equal links
+cannot place their joints where n equal links have theirs, and holding a joint
+still costs torque from the shared budget uᵀu ≤ E. It is checked here as an
+empirical property on these targets (a regression check of the optimiser). Multi-start from the zero guess alone does not always
 find the better optimum, so each larger problem also gets the ``continuation``
 start (the smaller answer mapped onto the chain, ``tailmorph.trajopt.guesses``),
 as the benchmark does.

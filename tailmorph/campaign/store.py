@@ -142,6 +142,9 @@ class Store:
         except sqlite3.DatabaseError as exc:
             con.close()
             raise StoreError(f"{path}: not a tailmorph results store ({exc})") from exc
+        if version is None:
+            con.close()
+            raise StoreError(f"{path}: not a tailmorph results store (no tailmorph metadata)")
         if version != SCHEMA_VERSION:
             con.close()
             raise StoreError(f"{path}: store schema version {version!r}, this tailmorph reads {SCHEMA_VERSION!r}")
@@ -165,7 +168,15 @@ class Store:
         """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        con = _connect(path)
+        try:
+            con = _connect(path)
+            tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        except sqlite3.DatabaseError as exc:
+            raise StoreError(f"{path}: not a readable SQLite results store ({exc})") from exc
+        if tables and "meta" not in tables:
+            con.close()
+            raise StoreError(f"{path}: an SQLite database that is not a tailmorph results store (tables {sorted(tables)}); "
+                             "refusing to write into it: choose another --store")
         store = cls(path, con, writable=True)
         try:
             con.execute("BEGIN IMMEDIATE")

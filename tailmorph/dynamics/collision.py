@@ -10,19 +10,18 @@ Default layout (:class:`CollisionGeometry`):
 * **Tail**: one sphere at every tail joint and at the tip, radius = the
   half-diagonal of the tail cross-section (0.0707 m by default).
 * The joint at the torso (tail joint 1) is the attachment and is exempt.
-  Tail spheres whose arc length from the attachment is shorter than
-  ``exempt_arc_length`` are exempt too, because at rest they already lie inside
-  the rear torso sphere's bulge behind the rear face (the over-approximation,
-  not the torso, would make the rest pose infeasible). ``None`` (default) sets
-  it to the shortest arc length that is collision-free at rest,
-  ``r_torso + r_tail − (distance from the rear sphere centre to the attachment)``
-  (0.2345 + 0.0707 − 0.1 = 0.2052 m at the defaults). This only matters for
-  short links (e.g. one link per vertebra): an exempt sphere can reach the torso
-  only by curling the chain, and then the spheres further along the chain are
-  checked and catch it (no counter-example in a 20,000-pose random search,
-  ``tests/test_collision.py``). For variable lengths the exemption is decided
-  from the lower bound on link lengths (l ≥ 0.2 m exempts only spheres with arc
-  length below 0.2052 m, i.e. none beyond the first link's end when l_1 ≥ 0.21).
+* A (tail sphere, torso sphere) **pair** is exempt when it would already
+  overlap at rest: the spheres over-approximate the bodies, so near the
+  attachment a tail sphere sits inside the rear torso sphere's bulge behind the
+  rear face without touching the torso. With the defaults only the rear torso
+  sphere (centre y = −0.4 m) can be affected, and only for tail spheres with
+  rest arc length < 0.2345 + 0.0707 − 0.1 = 0.2052 m from the attachment;
+  such a sphere is still checked against the other four torso spheres, so
+  curling the tail into the torso is caught. The rest arc length used is the
+  shortest the sphere can have: the fixed design's for fixed lengths, and
+  j · ``min_link_length`` (the tip: the tail length) for variable lengths.
+  This rule leaves the rest pose feasible for every design (tested for n =
+  1…6 and 30 links).
 
 Each remaining pair must satisfy ‖c_tail − c_torso‖ ≥ r_tail + r_torso. The
 constraint function is written as ``g = (r₁ + r₂)² − ‖d‖² ≤ 0`` (smooth).
@@ -48,7 +47,12 @@ class CollisionGeometry:
 
     torso_spheres: int = 5
     tail_radius: float | None = None
-    exempt_arc_length: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.torso_spheres, (int, np.integer)) or isinstance(self.torso_spheres, bool) or self.torso_spheres < 1:
+            raise ValueError(f"collision.torso_spheres must be an integer >= 1, got {self.torso_spheres!r}")
+        if self.tail_radius is not None and not (isinstance(self.tail_radius, (int, float)) and self.tail_radius > 0):
+            raise ValueError(f"collision.tail_radius must be a number > 0 (or unset), got {self.tail_radius!r}")
 
     def torso_centres_radius(self, body: BodyPlan) -> tuple[np.ndarray, float]:
         """((K, 3) centres in the torso frame, m; common radius, m)."""
@@ -66,54 +70,63 @@ class CollisionGeometry:
             return float(self.tail_radius)
         return math.hypot(body.tail_box[0] / 2, body.tail_box[2] / 2)
 
-    def default_exempt_arc_length(self, body: BodyPlan) -> float:
-        if self.exempt_arc_length is not None:
-            return float(self.exempt_arc_length)
-        centres, r_t = self.torso_centres_radius(body)
-        gap = float(np.min(np.linalg.norm(centres - body.attachment, axis=1)))
-        return max(0.0, r_t + self.tail_sphere_radius(body) - gap)
+    def checked_pairs(self, min_arc_lengths, body: BodyPlan) -> tuple[tuple[int, int], ...]:
+        """(tail point j, torso sphere c) pairs that are constrained.
 
-    def checked_points(self, lengths_for_exemption: np.ndarray, body: BodyPlan) -> list[int]:
-        """Indices (into tail points 1…n; n = tip) of tail spheres that are constrained.
-
-        Point j (1-based, j = 1…n) is the proximal end of link j+1 or, for
-        j = n, the tip; its rest arc length is ``sum(lengths[:j])``.
+        Tail point j = 1…n is the proximal end of link j + 1 or, for j = n, the
+        tip; ``min_arc_lengths[j-1]`` is its shortest possible rest arc length
+        from the attachment, m. A pair is exempt when the two spheres would
+        overlap at that rest position.
         """
-        arc = np.cumsum(np.asarray(lengths_for_exemption, dtype=float))
-        s_min = self.default_exempt_arc_length(body)
-        return [j for j in range(1, len(arc) + 1) if arc[j - 1] >= s_min - 1e-12]
+        centres, r_t = self.torso_centres_radius(body)
+        rr = r_t + self.tail_sphere_radius(body)
+        out = []
+        for j, s in enumerate(np.asarray(min_arc_lengths, dtype=float), start=1):
+            rest = body.attachment + np.array([0.0, -s, 0.0])
+            for c, centre in enumerate(centres):
+                if np.linalg.norm(rest - centre) >= rr - 1e-12:
+                    out.append((j, c))
+        return tuple(out)
 
     def to_dict(self) -> dict:
         return {
             "torso_spheres": self.torso_spheres,
             "tail_radius": self.tail_radius,
-            "exempt_arc_length": self.exempt_arc_length,
         }
+
+
+def min_arc_lengths(lengths, variable_lengths: bool = False, min_link_length: float = 0.2, tail_length: float | None = None) -> np.ndarray:
+    """(n,) shortest rest arc lengths of tail points 1…n (see :meth:`CollisionGeometry.checked_pairs`)."""
+    lengths = np.asarray(lengths, dtype=float)
+    if not variable_lengths:
+        return np.cumsum(lengths)
+    n = lengths.size
+    total = float(lengths.sum()) if tail_length is None else float(tail_length)
+    arcs = min_link_length * np.arange(1, n + 1, dtype=float)
+    arcs[-1] = total
+    return arcs
 
 
 def collision_function(
     n_links: int,
     body: BodyPlan = BodyPlan(),
     geometry: CollisionGeometry = CollisionGeometry(),
-    lengths_for_exemption=None,
+    pairs=None,
 ) -> ca.Function:
     """``collision(q_tail, lengths) -> g``: (n_pairs,) values, m²; feasible iff every g ≤ 0.
 
-    ``lengths_for_exemption`` (n,) decides which spheres are exempt (default:
-    the uniform design). Pairs are ordered tail point major, torso sphere minor.
+    ``pairs``: (tail point, torso sphere) pairs to constrain; default: those of
+    the uniform design (:meth:`CollisionGeometry.checked_pairs`). Pairs are in
+    the given order (tail point major by default).
     """
-    if lengths_for_exemption is None:
-        lengths_for_exemption = np.full(n_links, body.tail_length / n_links)
+    if pairs is None:
+        pairs = geometry.checked_pairs(min_arc_lengths(np.full(n_links, body.tail_length / n_links)), body)
     pts_fn = tail_points(n_links, body)
     qt = ca.SX.sym("q_tail", 2 * n_links)
     L = ca.SX.sym("lengths", n_links)
     P = pts_fn(qt, L)
     centres, r_t = geometry.torso_centres_radius(body)
     rr = (r_t + geometry.tail_sphere_radius(body)) ** 2
-    g = []
-    for j in geometry.checked_points(lengths_for_exemption, body):
-        for c in centres:
-            d = P[:, j] - ca.DM(c)
-            g.append(rr - ca.dot(d, d))
+    g = [rr - ca.sumsqr(P[:, j] - ca.DM(centres[c])) for j, c in pairs]
     g = ca.vertcat(*g) if g else ca.SX.zeros(0, 1)
     return ca.Function("collision", [qt, L], [g], ["q_tail", "lengths"], ["g"])

@@ -30,6 +30,7 @@ def predict_command(
     torso: Optional[str] = typer.Option(None, "--torso", help="Torso box X,Y,Z (width,length,height), m."),
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
     body_file: Optional[Path] = typer.Option(None, "--body-file", help="TOML with BodyPlan fields (torso_mass, torso_box, tail_mass, tail_box)."),
+    validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a solve to count."),
     min_link_length: float = typer.Option(Limits().min_link_length, "--min-link-length", help="Shortest allowed lumped link, m."),
     report: bool = typer.Option(True, "--report/--no-report", help="Execute the predict notebook into OUT."),
 ) -> None:
@@ -79,7 +80,10 @@ def predict_command(
         tag = None
         try:
             if body_file is not None:
-                body = BodyPlan.from_dict(tomllib.loads(body_file.read_text()))
+                try:
+                    body = BodyPlan.from_dict(tomllib.loads(body_file.read_text()))
+                except (OSError, tomllib.TOMLDecodeError, DesignError, TypeError) as exc:
+                    raise typer.BadParameter(f"{body_file}: {exc}", param_hint="--body-file")
                 tag = sid
             elif own_body:
                 if body_mass is None or tail_mass is None or torso is None:
@@ -91,9 +95,18 @@ def predict_command(
         except (PredictError, DesignError, ValueError) as exc:
             raise typer.BadParameter(str(exc), param_hint="--links" if "link" in str(exc) else "--body-mass")
     store = store or out / "predict.sqlite"
-    settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits)
+    from ..campaign import StoreError
+    from ..trajopt.problem import SolverOptions
+
+    try:
+        solver = SolverOptions(validation_tol=validation_tol)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--validation-tol")
+    settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver)
     try:
         doc = predict(designs, store, out, settings, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))
+    except StoreError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--store")
     except PredictError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2)

@@ -12,9 +12,12 @@ Reported per specimen (:func:`summarise`):
 * tracking error of the measured morphology and of the uniform tail: median and IQR, rad²·s;
 * paired improvement over uniform on the targets both solved:
   mean of 100·(cost_uniform − cost_specimen)/cost_uniform (%, > 0 = the measured
-  tail tracks better), and a paired t-test on the costs (scipy ``ttest_rel``; df = pairs − 1);
+  tail tracks better), and a paired t-test on the costs, ``ttest_rel(uniform,
+  specimen)`` (df = pairs − 1), so t > 0 also means the measured tail is better;
 * max tip speed (median, m/s) and per-joint effort (mean over targets, N²·m²·s);
-* rank among every specimen predicted in the same store (by mean improvement; 1 = best).
+* rank among the specimens predicted in the same store *with the same mode,
+  link count and body plan* (by mean improvement; 1 = best; only comparable
+  predictions are ranked together).
 """
 
 from __future__ import annotations
@@ -104,7 +107,7 @@ def summarise(results: pd.DataFrame, effort: pd.DataFrame, config: str, uniform_
     if len(pairs) >= 2:
         ca, cb = a.loc[pairs, "cost"].to_numpy(float), b.loc[pairs, "cost"].to_numpy(float)
         out["improvement_pct_mean"] = float(np.mean(100 * (cb - ca) / cb))
-        t = sps.ttest_rel(ca, cb)
+        t = sps.ttest_rel(cb, ca)  # t > 0: the measured morphology tracks better
         out["t"], out["df"], out["pval"] = float(t.statistic), int(len(pairs) - 1), float(t.pvalue)
     else:
         ca = a.loc[pairs, "cost"].to_numpy(float)
@@ -117,8 +120,20 @@ def summarise(results: pd.DataFrame, effort: pd.DataFrame, config: str, uniform_
     return out
 
 
+def _peer_group(config: str) -> str:
+    """Predictions are comparable when mode, link count and body tag agree: ``specimen-<id>-<mode><n>[-body-<tag>]``."""
+    m = re.match(r"specimen-.+?-(pv|k)(\d+)(-body-.+)?$", config)
+    if not m:
+        return config
+    return f"{m.group(1)}{m.group(2)}{'-own-body' if m.group(3) else ''}"
+
+
 def rank_in_store(results: pd.DataFrame, effort: pd.DataFrame) -> pd.DataFrame:
-    """Every specimen configuration in the store with its mean improvement over its uniform tail, ranked (1 = best)."""
+    """Specimen configurations in the store with their mean improvement over their uniform tail.
+
+    Columns: config, n_links, peer_group (mode + n + body kind), improvement_pct_mean,
+    cost_median, rank (1 = best within its peer group; <NA> when it has no paired targets).
+    """
     rows = []
     for cfg in sorted(c for c in results.config.unique() if str(c).startswith("specimen-")):
         n = int(results.loc[results.config == cfg, "n_links"].iloc[0])
@@ -127,11 +142,14 @@ def rank_in_store(results: pd.DataFrame, effort: pd.DataFrame) -> pd.DataFrame:
         if uni not in set(results.config):
             continue
         s = summarise(results, effort, cfg, uni)
-        rows.append({"config": cfg, "n_links": n, "improvement_pct_mean": s["improvement_pct_mean"], "cost_median": s["cost_median"]})
+        rows.append({"config": cfg, "n_links": n, "peer_group": _peer_group(cfg),
+                     "improvement_pct_mean": s["improvement_pct_mean"], "cost_median": s["cost_median"]})
     df = pd.DataFrame(rows)
     if len(df):
-        df["rank"] = df["improvement_pct_mean"].rank(ascending=False, method="min").astype("Int64")
-        df = df.sort_values("rank")
+        df["rank"] = (df.groupby("peer_group")["improvement_pct_mean"]
+                      .rank(ascending=False, method="min", na_option="keep").astype("Int64"))
+        df["peers"] = df.groupby("peer_group")["config"].transform("size")
+        df = df.sort_values(["peer_group", "rank"])
     return df
 
 
@@ -174,13 +192,23 @@ def predict(
     ranking = rank_in_store(results, effort)
     for p in preds:
         r = ranking[ranking.config == p["config"]]
-        p["rank_in_store"] = int(r["rank"].iloc[0]) if len(r) else None
-        p["specimens_in_store"] = int(len(ranking))
+        p["rank_in_store"] = None if not len(r) or pd.isna(r["rank"].iloc[0]) else int(r["rank"].iloc[0])
+        p["specimens_in_store"] = int(r["peers"].iloc[0]) if len(r) else 0
+    ranking = ranking.astype(object).where(ranking.notna(), None)
     doc = {"store": str(store), "synthetic": bool(synthetic), "targets": settings.targets,
            "grid": settings.grid.to_dict(), "starts": list(settings.starts), "predictions": preds,
            "ranking": ranking.to_dict(orient="records")}
-    (out_dir / "prediction.json").write_text(json.dumps(doc, indent=1, default=float))
+    (out_dir / "prediction.json").write_text(json.dumps(doc, indent=1, default=_json_default))
     return doc
+
+
+def _json_default(x):
+    if x is pd.NA:
+        return None
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return str(x)
 
 
 def format_prediction(doc: dict) -> str:
@@ -188,6 +216,8 @@ def format_prediction(doc: dict) -> str:
     lines = []
     if doc.get("synthetic"):
         lines.append("NOTE: the specimen data are SYNTHETIC (generated, not measured).")
+    lines.append("tracking error in rad²·s; improv.% = mean paired 100·(uniform − specimen)/uniform and t > 0: the measured tail is better;")
+    lines.append("rank = among the specimens in this store with the same mode, link count and body plan (1 = best)")
     lines.append(f"{'specimen':<22}{'links':>6}{'cost median [IQR]':>26}{'uniform median [IQR]':>26}{'improv.%':>10}{'t':>8}{'p':>10}{'tip m/s':>9}{'rank':>7}")
     for p in doc["predictions"]:
         cost = f"{p['cost_median']:.4g} [{p['cost_iqr']:.3g}]"

@@ -111,6 +111,7 @@ def simulate(problem: Problem, t: np.ndarray, u_grid: np.ndarray, lengths=None, 
 
 def _within_limits(problem: Problem, g: dict) -> bool:
     from ..dynamics.collision import collision_function
+    from .nlp import collision_pairs
 
     lim, n = problem.limits, problem.n_links
     q, v, u = g["q"], g["v"], g["u"]
@@ -124,7 +125,7 @@ def _within_limits(problem: Problem, g: dict) -> bool:
     r0, r1 = hs.control_rates(u[0:-1:2], u[1::2], u[2::2], h)
     if max(np.abs(r0).max(), np.abs(r1).max()) > lim.torque_rate:
         return False
-    coll = collision_function(n, problem.design.body, problem.collision, problem.design.lengths)
+    coll = collision_function(n, problem.design.body, problem.collision, pairs=collision_pairs(problem))
     if coll.size1_out(0):
         G = np.array(coll.map(q.shape[0])(q[:, 3:].T, np.tile(np.asarray(problem.design.lengths)[:, None], q.shape[0])))
         if G.max() > 0:

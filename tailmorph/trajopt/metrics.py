@@ -21,7 +21,7 @@ import pandas as pd
 from ..dynamics.collision import collision_function
 from ..dynamics.symbolic import tip_kinematics
 from ..transcription import hermite_simpson as hs
-from .nlp import TORSO_SELECT
+from .nlp import TORSO_SELECT, collision_pairs
 from .problem import Problem
 
 ACTIVE_TOL = 1e-3
@@ -79,7 +79,7 @@ def activity_series(problem: Problem, t, q, v, u, lengths) -> pd.DataFrame:
     rate[0:-1:2] = np.abs(r0).max(axis=1)
     rate[2::2] = np.fmax(rate[2::2], np.abs(r1).max(axis=1))
     rows["torque_rate"] = rate / lim.torque_rate
-    coll = collision_function(n, problem.design.body, problem.collision, np.asarray(lengths))
+    coll = collision_function(n, problem.design.body, problem.collision, pairs=collision_pairs(problem))
     if coll.size1_out(0):
         G = np.array(coll.map(len(t))(q[:, 3:].T, np.tile(np.asarray(lengths)[:, None], len(t))))
         centres, r_t = problem.collision.torso_centres_radius(problem.design.body)

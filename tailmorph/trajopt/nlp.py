@@ -48,7 +48,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..dynamics.collision import CollisionGeometry, collision_function
+from ..dynamics.collision import CollisionGeometry, collision_function, min_arc_lengths
 from ..dynamics.symbolic import inverse_dynamics
 from ..model.config import BodyPlan, Limits
 from ..transcription import hermite_simpson as hs
@@ -66,7 +66,7 @@ class NLPKey:
     body: BodyPlan
     limits: Limits
     collision: CollisionGeometry
-    checked_points: tuple[int, ...]
+    collision_pairs: tuple[tuple[int, int], ...]
     expand: bool
     ipopt: tuple
     form: str = "separated"
@@ -150,11 +150,7 @@ class TranscribedNLP:
 def nlp_key(problem: Problem) -> NLPKey:
     n = problem.n_links
     body = problem.design.body
-    if problem.variable_lengths:
-        exemption_lengths = np.full(n, problem.limits.min_link_length)
-    else:
-        exemption_lengths = np.asarray(problem.design.lengths)
-    checked = tuple(problem.collision.checked_points(exemption_lengths, body))
+    checked = collision_pairs(problem)
     expand = problem.solver.expand if problem.solver.expand is not None else n <= 12
     return NLPKey(
         n,
@@ -197,22 +193,15 @@ def set_blas_threads(n_threads: int) -> bool:
     return bool(paths)
 
 
-def _collision_for_key(key: NLPKey) -> ca.Function:
-    """Collision function whose exemption matches ``key.checked_points``."""
-    n = key.n_links
-    fn = collision_function(n, key.body, key.collision, lengths_for_exemption=np.full(n, key.body.tail_length / n))
-    if tuple(key.collision.checked_points(np.full(n, key.body.tail_length / n), key.body)) == key.checked_points:
-        return fn
-    # Rebuild for the exact checked set (non-uniform fixed designs).
-    from ..dynamics.symbolic import tail_points
+def collision_pairs(problem: Problem) -> tuple[tuple[int, int], ...]:
+    """The (tail point, torso sphere) pairs this problem constrains (see :mod:`tailmorph.dynamics.collision`)."""
+    arcs = min_arc_lengths(problem.design.lengths, problem.variable_lengths, problem.limits.min_link_length,
+                           problem.design.body.tail_length)
+    return problem.collision.checked_pairs(arcs, problem.design.body)
 
-    qt = ca.SX.sym("q_tail", 2 * n)
-    L = ca.SX.sym("lengths", n)
-    P = tail_points(n, key.body)(qt, L)
-    centres, r_t = key.collision.torso_centres_radius(key.body)
-    rr = (r_t + key.collision.tail_sphere_radius(key.body)) ** 2
-    g = [rr - ca.sumsqr(P[:, j] - ca.DM(c)) for j in key.checked_points for c in centres]
-    return ca.Function("collision", [qt, L], [ca.vertcat(*g) if g else ca.SX.zeros(0, 1)], ["q_tail", "lengths"], ["g"])
+
+def _collision_for_key(key: NLPKey) -> ca.Function:
+    return collision_function(key.n_links, key.body, key.collision, pairs=key.collision_pairs)
 
 
 @lru_cache(maxsize=32)

@@ -75,6 +75,10 @@ class SolverOptions:
         Threads of the OpenBLAS that CasADi's MUMPS links against (default 1).
         The KKT blocks are small, so extra threads only spin against the other
         worker on a 2-core machine (measured 25–40 % slower with 2).
+    validation_tol : float
+        Largest allowed gap, rad, between re-simulated and collocation torso/tail
+        angles (default 1e-3). A converged solution over it is reported as failed
+        with status ``Validation_Failed``: its grid is too coarse for its motion.
     """
 
     tol: float = 1e-6
@@ -87,9 +91,23 @@ class SolverOptions:
     obj_scaling: float = 100.0
     blas_threads: int = 1
     transcription: str = "separated"
+    validation_tol: float = 1e-3
     extra: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self) -> None:
+        numbers = {"tol": (float, int), "max_cpu_time": (float, int), "obj_scaling": (float, int), "validation_tol": (float, int)}
+        for name, types in numbers.items():
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, types) or not v > 0:
+                raise ValueError(f"solver.{name} must be a number > 0, got {v!r}")
+        for name in ("max_iter", "blas_threads"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"solver.{name} must be an integer >= 1, got {v!r}")
+        if self.mu_strategy not in ("adaptive", "monotone"):
+            raise ValueError(f"solver.mu_strategy must be 'adaptive' or 'monotone', got {self.mu_strategy!r}")
+        if not isinstance(self.linear_solver, str):
+            raise ValueError(f"solver.linear_solver must be a string, got {self.linear_solver!r}")
         if self.transcription not in ("compressed", "separated"):
             raise ValueError(f"transcription must be 'compressed' or 'separated', got {self.transcription!r}")
 
@@ -108,7 +126,7 @@ class SolverOptions:
         return opts
 
     def to_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription")}
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "validation_tol")}
         d["extra"] = dict(self.extra)
         return d
 

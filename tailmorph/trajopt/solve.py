@@ -6,7 +6,10 @@ and wall time are recorded. The answer is the lowest-cost **converged** start
 (IPOPT ``Solve_Succeeded``, or also ``Solved_To_Acceptable_Level`` when
 ``SolverOptions.accept_acceptable``). A start that did not converge is never
 the answer; if none converged the solution has ``success = False``, the
-status of the best failed start, and no metrics or validation.
+status of the best failed start, and no metrics or validation. A converged
+answer whose re-simulated angles differ from the collocation angles by more
+than ``SolverOptions.validation_tol`` (rad) is reported as failed too, with
+status ``Validation_Failed``.
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ from .problem import Problem
 from .validation import Validation, validate
 
 CONVERGED = ("Solve_Succeeded",)
+#: Status of a converged start whose re-simulation differs by more than ``SolverOptions.validation_tol``.
+VALIDATION_FAILED = "Validation_Failed"
 ACCEPTABLE = ("Solved_To_Acceptable_Level",)
 
 
@@ -58,7 +63,9 @@ class Solution:
     status : str
         IPOPT status of the answer (or of the lowest-cost failed start).
     cost : float
-        Tracking error of the answer, rad²·s (NaN when failed).
+        Tracking error of the answer, rad²·s (NaN when no start converged). A
+        ``Validation_Failed`` solution keeps its cost, grid and metrics for
+        inspection but has ``success = False``.
     best_start : str or None
     starts : list of StartRecord
     t : (2N+1,) collocation times, s
@@ -249,10 +256,16 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     q, v, a, u = parts["q"], parts["v"], parts["a"], parts["u"]
     metrics = compute_metrics(problem, t, q, v, u, target, lengths)
     validation = validate(problem, t, q, v, u, lengths) if validate_solution else None
+    status = next(r.status for r in records if r.kind == kind)
+    success = True
+    if validation is not None and not validation.max_angle_error <= problem.solver.validation_tol:
+        # Converged, but the collocation trajectory is not what the model does: not a result.
+        success = False
+        status = "Validation_Failed"
     return Solution(
         problem=problem,
-        success=True,
-        status=next(r.status for r in records if r.kind == kind),
+        success=success,
+        status=status,
         cost=cost,
         best_start=kind,
         starts=records,
