@@ -252,13 +252,16 @@ def load_targets_csv(
     duration: float = DEFAULT_DURATION,
     target_id: int = 0,
     time_tolerance: float = 1e-6,
+    rate_bound: float = RATE_BOUND,
 ) -> SampledTarget:
     """Read a user target from CSV with columns ``t, roll, pitch, yaw``.
 
     Units are ``"deg"`` or ``"rad"``: given by ``units``, or by a first comment
     line ``# units: deg``, or by column names like ``roll_deg``/``roll [rad]``.
     Time must start at 0, increase strictly and end at ``duration`` (± ``time_tolerance`` s).
-    Angles must satisfy θ(0) = 0 (within 1e-6 rad) and |θ| ≤ 180°.
+    Angles must satisfy θ(0) = 0 (within 1e-6 rad), and the interpolating
+    spline |θ| ≤ 180° and |θ̇| ≤ ``rate_bound`` (default 360°/s), checked on
+    5001 points.
     """
     import pandas as pd
 
@@ -316,7 +319,20 @@ def load_targets_csv(
         raise TargetError(f"{path}: row {r + 2}, column {AXES[c]!r}: |angle| exceeds 180°")
     t = t.copy()
     t[-1] = duration
-    return SampledTarget(target_id, tuple(t), tuple(tuple(v) for v in vals), label=path.name)
+    target = SampledTarget(target_id, tuple(t), tuple(tuple(v) for v in vals), label=path.name)
+    # The bounds of MODEL_SPEC §3 must hold on the interpolating spline, not only at the samples.
+    dense = np.linspace(0.0, duration, 5001)
+    ang, rate = np.abs(target.angles(dense)), np.abs(target.rates(dense))
+    if ang.max() > ANGLE_BOUND:
+        i, c = np.unravel_index(int(np.argmax(ang)), ang.shape)
+        raise TargetError(f"{path}: column {AXES[c]!r}: the interpolated target exceeds 180° near t = {dense[i]:.3f} s")
+    if rate.max() > rate_bound:
+        i, c = np.unravel_index(int(np.argmax(rate)), rate.shape)
+        raise TargetError(
+            f"{path}: column {AXES[c]!r}: the target turns at {np.degrees(rate.max()):.0f}°/s near t = {dense[i]:.3f} s, "
+            f"over the {np.degrees(rate_bound):.0f}°/s bound (pass rate_bound= to allow it)"
+        )
+    return target
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -77,6 +77,7 @@ def test_csv_target_in_degrees_is_resampled(tmp_path):
         ("t,roll,pitch,yaw\n0,0,0,0\n0.25,4,0,0\n0.5,0,0,0\n", "exceeds 180"),
         ("t,roll,pitch,yaw\n0,0,0,0\n0.25,x,0,0\n0.5,0,0,0\n", "row 3"),
         ("t,roll,pitch,yaw\n0,0.1,0,0\n0.5,0,0,0\n", "start at zero"),
+        ("t,roll,pitch,yaw\n0,0,0,0\n0.25,3,0,0\n0.5,0,0,0\n", "°/s"),
     ],
 )
 def test_csv_target_errors_name_the_problem(tmp_path, text, fragment):

@@ -20,6 +20,7 @@ every section optional except ``configurations`` and ``targets``::
     [[configurations.designs]]        # explicit designs (fixed lengths unless variable_lengths)
     name = "specimen-XYZ-4"           # required, unique, the config id in the results
     lengths = [0.5, 0.4, 0.35, 0.25]  # m, base to tip; or proportions = [...] (scaled to the tail length)
+                                      # or urdf = "tail.urdf" (a tailmorph URDF: lengths and body plan read from it)
     body = { tail_mass = 1.2 }        # optional, on top of the campaign [body]
     lengths_mode = "explicit"         # optional label; default "uniform"/"variable"/"explicit"
 
@@ -416,11 +417,25 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
     for i, d in enumerate(conf.get("designs", [])):
         where = f"[[configurations.designs]] #{i + 1}"
         d = dict(d)
-        allowed = {"name", "lengths", "proportions", "body", "variable_lengths", "lengths_mode"}
+        allowed = {"name", "lengths", "proportions", "urdf", "body", "variable_lengths", "lengths_mode"}
         if set(d) - allowed:
             raise SpecError(f"{where}: unknown key(s) {sorted(set(d) - allowed)}; known: {sorted(allowed)}")
         if "name" not in d:
             raise SpecError(f"{where}: 'name' is required (it is the configuration id in the results)")
+        if "urdf" in d:
+            if {"lengths", "proportions", "body"} & set(d):
+                raise SpecError(f"{where}: 'urdf' gives lengths and body plan; do not combine it with lengths, proportions or body")
+            from ..model.urdf import design_from_urdf
+
+            path = Path(base) / d["urdf"]
+            try:
+                design = design_from_urdf(path.read_text(), source=str(path))
+            except OSError as exc:
+                raise SpecError(f"{where} ({d['name']!r}): cannot read {path} ({exc})") from exc
+            except DesignError as exc:
+                raise SpecError(f"{where} ({d['name']!r}): {exc}") from exc
+            configs.append(Configuration(d["name"], design, bool(d.get("variable_lengths", False)), d.get("lengths_mode", "")))
+            continue
         try:
             dbody = BodyPlan.from_dict({**body.to_dict(), **d.get("body", {})}) if d.get("body") else body
             configs.append(

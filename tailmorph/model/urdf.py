@@ -24,6 +24,8 @@ from __future__ import annotations
 
 from xml.sax.saxutils import escape
 
+import numpy as np
+
 from .config import Limits, TailDesign, box_inertia
 
 TORSO_JOINTS = ("torso_yaw", "torso_pitch", "torso_roll")
@@ -111,3 +113,58 @@ def design_to_urdf(design: TailDesign, limits: Limits | None = None, name: str |
     )
     parts.append("</robot>\n")
     return "".join(parts)
+
+
+def design_from_urdf(text: str, source: str = "URDF") -> TailDesign:
+    """Read a tail design back from a URDF with tailmorph's naming (see the module docstring).
+
+    Link lengths come from the ``tail_<i>`` box sizes (Y), masses from their
+    ``<mass>``, the torso from the ``torso`` link, the attachment from the
+    ``tail_1_pitch`` joint origin. The tail must have uniform linear density
+    (masses ∝ lengths within 1e-6), as the model assumes. Errors name ``source``.
+    """
+    import xml.etree.ElementTree as ET
+
+    from .config import BodyPlan, DesignError
+
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise DesignError(f"{source}: not valid XML ({exc})") from exc
+    links = {l.get("name"): l for l in root.findall("link")}
+    joints = {j.get("name"): j for j in root.findall("joint")}
+
+    def box_and_mass(name):
+        link = links.get(name)
+        if link is None:
+            raise DesignError(f"{source}: no link named {name!r} (tailmorph URDFs name links torso, tail_1 … tail_n)")
+        box = link.find("visual/geometry/box")
+        if box is None:
+            box = link.find("collision/geometry/box")
+        mass = link.find("inertial/mass")
+        if box is None or mass is None:
+            raise DesignError(f"{source}: link {name!r} needs a <box> geometry and an <inertial><mass>")
+        return tuple(float(v) for v in box.get("size").split()), float(mass.get("value"))
+
+    torso_box, torso_mass = box_and_mass("torso")
+    n = 0
+    while f"tail_{n + 1}" in links:
+        n += 1
+    if n == 0:
+        raise DesignError(f"{source}: no tail links (expected tail_1 … tail_n)")
+    boxes, masses = zip(*(box_and_mass(f"tail_{i}") for i in range(1, n + 1)))
+    lengths = [b[1] for b in boxes]
+    density = np.asarray(masses) / np.asarray(lengths)
+    if np.ptp(density) > 1e-6 * density.mean():
+        raise DesignError(f"{source}: tail link masses are not proportional to their lengths (non-uniform density)")
+    j1 = joints.get("tail_1_pitch")
+    origin = j1.find("origin") if j1 is not None else None
+    attachment = tuple(float(v) for v in origin.get("xyz").split()) if origin is not None else None
+    body = BodyPlan(
+        torso_mass=torso_mass,
+        torso_box=torso_box,
+        tail_mass=float(sum(masses)),
+        tail_box=(boxes[0][0], float(sum(lengths)), boxes[0][2]),
+        tail_attachment=None if attachment is None or np.allclose(attachment, (0, -torso_box[1] / 2, 0)) else attachment,
+    )
+    return TailDesign(lengths=tuple(lengths), body=body)

@@ -48,6 +48,17 @@ def check_results(results: pd.DataFrame, metric: str | None = None) -> None:
         raise ValueError(
             f"results has {int(dup.sum())} duplicated (config, target) row(s); expected one row per pair"
         )
+    # Statistics group by (lengths_mode, n_links): two configurations there (e.g. two body
+    # plans) would be pooled silently. Refuse; the caller selects the rows to compare.
+    per_group = results.groupby(["lengths_mode", "n_links"])["config"].nunique()
+    clash = per_group[per_group > 1]
+    if len(clash):
+        (mode, n), _ = next(iter(clash.items()))
+        names = sorted(results.loc[(results.lengths_mode == mode) & (results.n_links == n), "config"].unique())
+        raise ValueError(
+            f"configurations {names} share lengths_mode={mode!r} and n_links={n}; statistics would pool them. "
+            "Select one configuration per (lengths_mode, n_links) first"
+        )
 
 
 def successful(results: pd.DataFrame, metric: str | None = None) -> tuple[pd.DataFrame, int]:

@@ -7,7 +7,9 @@ Each guess is a dict of arrays on the collocation grid: ``q, v, a`` (2N+1, nq),
 * ``feasible`` — small smooth torques u_k(t) = A sin(2π t / T + φ_k) (φ_k spread
   over the joints), forward-simulated with Pinocchio's ABA (scipy DOP853), so
   the guess satisfies the dynamics; A starts at 1 N·m and is halved until every
-  bound, the torque rate, the effort and the collision constraints hold.
+  bound, the torque rate, the effort and the collision constraints hold (after
+  12 halvings it falls back to the zero guess and the start is recorded as
+  ``feasible(zero-fallback)``).
 * ``line`` — torso angles on a straight line from rest to the target's final
   orientation (constant rate), tail at rest.
 * ``random1…3`` — smooth random torques (each a sum of three random sinusoids,
@@ -145,7 +147,9 @@ def feasible_guess(problem: Problem, t: np.ndarray) -> dict:
         if _within_limits(problem, g):
             return g
         amplitude *= 0.5
-    return zero_guess(problem, t)
+    g = zero_guess(problem, t)
+    g["fallback"] = "zero"  # no amplitude passed the checks: recorded as "feasible(zero-fallback)"
+    return g
 
 
 def continuation_guess(problem: Problem, t: np.ndarray, previous: dict, previous_lengths) -> dict:

@@ -210,6 +210,8 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
         t0 = time.perf_counter()
         try:
             guess = make_guess(kind, problem, t, warm_start)
+            if guess.get("fallback"):
+                kind = f"{kind}({guess['fallback']}-fallback)"
             w0 = nlp.pack(guess["q"], guess["v"], guess["a"], guess["u"], guess["lengths"])
             res = nlp.solver(x0=w0, p=params, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
             stats = nlp.solver.stats()
