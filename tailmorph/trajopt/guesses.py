@@ -17,7 +17,8 @@ Each guess is a dict of arrays on the collocation grid: ``q, v, a`` (2N+1, nq),
   bound, scaled to respect the total effort), forward-simulated like
   ``feasible`` so the guess obeys the dynamics; states are clipped to their
   bounds. (Random *states* that ignore the dynamics were measured first: on
-  n = 1 they ran to IPOPT's iteration limit on 5 of 6 tries.) Seeded by
+  n = 1, targets 0-1, they failed on 6 of 6 tries: 5 hit the iteration limit,
+  1 was declared infeasible.) Seeded by
   (problem seed, target id, start index): reproducible.
 * ``continuation`` — a solution of another chain (usually n − 1 links) mapped
   onto this one: torso trajectory copied, each old tail joint's angle, rate,
