@@ -245,7 +245,7 @@ def demo(
     typer.echo("  joints: " + ", ".join(joint_names(3)))
     out.mkdir(parents=True, exist_ok=True)
     (out / "tail_3links.urdf").write_text(design.to_urdf())
-    # A small prediction on the synthetic example, on the quick preset's grid and starts.
+    # A small prediction on the synthetic example: 3 targets, the study's grid, the zero start.
     import warnings
 
     from .predict.design import skeletal_design
@@ -257,7 +257,7 @@ def demo(
         warnings.simplefilter("ignore")
         df = load_specimens(DEFAULT_SPECIMENS)
     sd = skeletal_design(DEMO_SPECIMEN, lengths_of(df, DEMO_SPECIMEN), links=4)
-    settings = PredictionSettings(targets=3, starts=("zero", "line"), grid=Grid(dt=0.01))
+    settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid())
     pred_dir = out / "predict"
     doc = predict([(sd, None)], pred_dir / "predict.sqlite", pred_dir, settings, workers=workers, synthetic=is_synthetic(df))
     typer.echo(format_prediction(doc))
