@@ -91,3 +91,15 @@ def test_stats_refuse_to_pool_two_configurations():
                              cost=0.01 * (t + 1), tip_speed_max=1.0, max_total_effort=50.0))
     with pytest.raises(ValueError, match="would pool them"):
         anova_by_links(pd.DataFrame(rows))
+
+
+def test_load_with_pending_tasks(tmp_path):
+    # A store whose tasks have not run yet (e.g. a campaign killed before any result).
+    from tailmorph.campaign import Store, load
+
+    spec = load_spec("tiny")
+    Store.create_or_open(tmp_path / "p.sqlite", spec).close()
+    df = load(tmp_path / "p.sqlite", include_pending=True)
+    assert len(df) == spec.n_tasks and (df["status"] == "pending").all() and not df["success"].any()
+    assert df["lengths"].map(len).tolist() == [c.n_links for c in spec.configurations for _ in spec.targets]
+    assert len(load(tmp_path / "p.sqlite")) == 0

@@ -78,7 +78,7 @@ def _with_store(store, fn):
 
 
 def _loads(x):
-    return None if x is None else json.loads(x)
+    return json.loads(x) if isinstance(x, (str, bytes)) else None
 
 
 def load(store: "str | Path | Store", include_pending: bool = False) -> pd.DataFrame:
@@ -113,7 +113,7 @@ def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     out.insert(out.columns.get_loc("build_seconds"), "n_starts", df["n_starts"].astype(int))
     out.insert(out.columns.get_loc("build_seconds"), "n_converged", df["n_converged"].astype(int))
     lengths = [
-        _loads(l) if l is not None else list(p["design"]["lengths"]) for l, p in zip(df["lengths_json"], problems)
+        _loads(l) if isinstance(l, (str, bytes)) else list(p["design"]["lengths"]) for l, p in zip(df["lengths_json"], problems)
     ]
     out.insert(out.columns.get_loc("build_seconds"), "lengths", [[float(x) for x in l] for l in lengths])
     val = [_loads(v) or {} for v in df["validation_json"]]
