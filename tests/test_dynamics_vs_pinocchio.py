@@ -102,7 +102,8 @@ class Case:
         self.q, self.v, self.a, self.u = _states(self.model.nq, 2 * n, seed=10 * n + len(kind))
 
 
-CASES = [(n, kind) for n in N_LINKS for kind in ("uniform", "nonuniform")] + [(3, "custom_body"), (6, "custom_body")]
+# Plus per-vertebra chain lengths (predict --per-vertebra): the O(n) ABA must hold there too.
+CASES = [(n, kind) for n in N_LINKS for kind in ("uniform", "nonuniform")] + [(3, "custom_body"), (6, "custom_body"), (20, "nonuniform"), (30, "uniform")]
 
 
 @pytest.fixture(scope="module", params=CASES, ids=[f"n{n}-{k}" for n, k in CASES])

@@ -187,21 +187,81 @@ def mass_matrix(n_links: int, body: BodyPlan = BodyPlan()) -> ca.Function:
     return ca.Function("crba", [q, L], [M], ["q", "lengths"], ["M"])
 
 
+def _skew(p):
+    return ca.vertcat(ca.horzcat(0, -p[2], p[1]), ca.horzcat(p[2], 0, -p[0]), ca.horzcat(-p[1], p[0], 0))
+
+
+def _motion_cross(m):
+    """Spatial motion cross-product matrix of m = [ω; v] (Featherstone's crm)."""
+    W, V = _skew(m[:3]), _skew(m[3:])
+    return ca.vertcat(ca.horzcat(W, ca.SX.zeros(3, 3)), ca.horzcat(V, W))
+
+
+def _plucker(E, r):
+    """Motion transform parent → child: child axes ``E`` (child = E·parent), origin at ``r`` (parent coords)."""
+    return ca.vertcat(ca.horzcat(E, ca.SX.zeros(3, 3)), ca.horzcat(-E @ _skew(r), E))
+
+
+def _spatial_inertia(jt):
+    """6×6 spatial inertia of a joint's body about the joint origin, [ω; v] ordering."""
+    C = _skew(jt.com)
+    m = jt.mass
+    I_o = ca.diag(jt.inertia_diag) + m * (C @ C.T)
+    return ca.vertcat(ca.horzcat(I_o, m * C), ca.horzcat(m * C.T, m * ca.SX.eye(3)))
+
+
+def _aba_expr(joints, q, v, tau):
+    """Featherstone's articulated-body algorithm for the serial chain: O(n) operations.
+
+    Generalised force ``tau`` (nq,) → accelerations (nq,). No gravity (MODEL_SPEC §2).
+    At torso pitch ±90° the Euler-angle chain is singular (yaw and roll axes align)
+    and the yaw pivot's articulated inertia D → 0.
+    """
+    nq = len(joints)
+    X, S, vel, bias, IA, pA = [], [], [], [], [], []
+    v_parent = ca.SX.zeros(6)
+    for j, jt in enumerate(joints):
+        Xj = _plucker(_rot(jt.axis, q[j]).T, jt.offset)
+        Sj = ca.vertcat(_unit(jt.axis), ca.DM.zeros(3))
+        vj = Xj @ v_parent + Sj * v[j]
+        massless = isinstance(jt.mass, (int, float)) and jt.mass == 0
+        Ij = ca.SX.zeros(6, 6) if massless else _spatial_inertia(jt)
+        X.append(Xj), S.append(Sj), vel.append(vj)
+        bias.append(_motion_cross(vj) @ (Sj * v[j]))
+        IA.append(Ij)
+        pA.append(ca.SX.zeros(6) if massless else -_motion_cross(vj).T @ (Ij @ vj))
+        v_parent = vj
+    U, D, uu = [None] * nq, [None] * nq, [None] * nq
+    for j in reversed(range(nq)):
+        U[j] = IA[j] @ S[j]
+        D[j] = ca.dot(S[j], U[j])
+        uu[j] = tau[j] - ca.dot(S[j], pA[j])
+        if j > 0:
+            Ia = IA[j] - (U[j] @ U[j].T) / D[j]
+            pa = pA[j] + Ia @ bias[j] + U[j] * (uu[j] / D[j])
+            IA[j - 1] = IA[j - 1] + X[j].T @ Ia @ X[j]
+            pA[j - 1] = pA[j - 1] + X[j].T @ pa
+    acc, a_parent = [None] * nq, ca.SX.zeros(6)
+    for j in range(nq):
+        a_prime = X[j] @ a_parent + bias[j]
+        acc[j] = (uu[j] - ca.dot(U[j], a_prime)) / D[j]
+        a_parent = a_prime + S[j] * acc[j]
+    return ca.vertcat(*acc)
+
+
 @lru_cache(maxsize=64)
 def forward_dynamics(n_links: int, body: BodyPlan = BodyPlan()) -> ca.Function:
-    """``aba(q, v, u, lengths) -> a``: (nq,) accelerations with zero torso torque and tail torques ``u``.
+    """``aba(q, v, u, lengths) -> a``: (nq,) accelerations, rad/s², with zero torso torque and tail torques ``u`` (N·m).
 
-    Solves M(q) a = [0₃; u] − h(q, v) symbolically. Fine for a few links; the
-    optimiser uses the implicit (RNEA) form and validation uses Pinocchio's ABA.
+    Featherstone's articulated-body algorithm (:func:`_aba_expr`), O(n) in the
+    number of links, so it stays small enough to differentiate twice for
+    per-vertebra chains (n = 20–30). Used by the explicit-dynamics transcription
+    (``SolverOptions.dynamics = "explicit"``); validation uses Pinocchio's ABA.
     """
-    q, v, a, u, L = _symbols(n_links)
+    q, v, _, u, L = _symbols(n_links)
     joints, _ = _chain(n_links, body, L)
-    nq = q.shape[0]
-    tau_a = _rnea_expr(joints, q, v, a)
-    M = ca.jacobian(tau_a, a)
-    h = ca.substitute(tau_a, a, ca.SX.zeros(nq))
-    acc = ca.solve(M, ca.vertcat(ca.SX.zeros(3), u) - h)
-    return ca.Function("aba", [q, v, u, L], [acc], ["q", "v", "u", "lengths"], ["a"])
+    tau = ca.vertcat(ca.SX.zeros(3), u)
+    return ca.Function("aba", [q, v, u, L], [_aba_expr(joints, q, v, tau)], ["q", "v", "u", "lengths"], ["a"])
 
 
 @lru_cache(maxsize=64)

@@ -49,7 +49,7 @@ import casadi as ca
 import numpy as np
 
 from ..dynamics.collision import CollisionGeometry, collision_function, min_arc_lengths
-from ..dynamics.symbolic import inverse_dynamics
+from ..dynamics.symbolic import forward_dynamics, inverse_dynamics
 from ..model.config import BodyPlan, Limits
 from ..transcription import hermite_simpson as hs
 from .problem import Grid, Problem
@@ -70,6 +70,7 @@ class NLPKey:
     expand: bool
     ipopt: tuple
     form: str = "separated"
+    dynamics: str = "implicit"
 
 
 @dataclass
@@ -88,29 +89,39 @@ class TranscribedNLP:
     build_seconds: float
     constraint_groups: dict = field(default_factory=dict)
     point_constraints: ca.Function | None = None
+    accelerations: ca.Function | None = None
+
+    @property
+    def explicit(self) -> bool:
+        return self.key.dynamics == "explicit"
 
     @property
     def nz(self) -> int:
-        return 3 * self.nq + self.nu
+        """Decision variables per collocation point: [q, v, a, u] (implicit) or [q, v, u] (explicit)."""
+        return (2 if self.explicit else 3) * self.nq + self.nu
 
     @property
     def n_links(self) -> int:
         return self.key.n_links
 
     @property
+    def n_mid(self) -> int:
+        """Compressed form: variables kept per midpoint, [a, u] (implicit) or [u] (explicit)."""
+        return self.nu if self.explicit else self.nq + self.nu
+
+    @property
     def n_grid_vars(self) -> int:
         """Length of ``w`` without the lengths."""
         if self.key.form == "compressed":
             n_int = (self.n_points - 1) // 2
-            return n_int * (self.nz + self.nq + self.nu) + self.nz
+            return n_int * (self.nz + self.n_mid) + self.nz
         return self.nz * self.n_points
 
     def pack(self, q, v, a, u, lengths) -> np.ndarray:
-        """Arrays (2N+1, nq|nu) and (n,) → w (compressed form: midpoint q, v dropped)."""
-        Z = np.hstack([q, v, a, u])
+        """Arrays (2N+1, nq|nu) and (n,) → w (compressed form: midpoint q, v dropped; explicit: a dropped)."""
+        Z = np.hstack([q, v, u] if self.explicit else [q, v, a, u])
         if self.key.form == "compressed":
-            nq = self.nq
-            knots, mids = Z[0:-1:2], Z[1::2, 2 * nq :]
+            knots, mids = Z[0:-1:2], Z[1::2, 2 * self.nq :]
             w = np.concatenate([np.hstack([knots, mids]).ravel(), Z[-1]])
         else:
             w = Z.ravel()
@@ -118,27 +129,41 @@ class TranscribedNLP:
             w = np.concatenate([w, np.asarray(lengths, float)])
         return w
 
-    def unpack(self, w) -> dict:
+    def _accelerations(self, Z: np.ndarray, lengths) -> np.ndarray:
+        """Explicit form: (m, nz) points → (m, nq) accelerations from the articulated-body algorithm."""
+        L = np.asarray(lengths, float)
+        return np.asarray(self.accelerations.map(Z.shape[0])(Z.T, np.repeat(L[:, None], Z.shape[0], axis=1))).T
+
+    def unpack(self, w, lengths=None) -> dict:
         """w → dict of q, v, a, u arrays (2N+1, ·) and lengths (n,) or None.
 
         In the compressed form the midpoint q, v are recovered from the knots by
-        the Hermite interpolation that defines them.
+        the Hermite interpolation that defines them. In the explicit form the
+        accelerations are evaluated from the states and torques; fixed designs
+        must pass their ``lengths`` (m) for that.
         """
         w = np.asarray(w, float).ravel()
         nq, nz, n_grid = self.nq, self.nz, self.n_grid_vars
+        L = w[n_grid:] if self.key.variable_lengths else lengths
+        if self.explicit and L is None:
+            raise ValueError("unpack of an explicit-dynamics NLP needs the design's lengths")
         if self.key.form == "compressed":
             n_int = (self.n_points - 1) // 2
-            B = w[: n_grid - nz].reshape(n_int, nz + nq + self.nu)
+            B = w[: n_grid - nz].reshape(n_int, nz + self.n_mid)
             K = np.vstack([B[:, :nz], w[n_grid - nz : n_grid][None, :]])
             Z = np.empty((self.n_points, nz))
             Z[0::2] = K
             Z[1::2, 2 * nq :] = B[:, nz:]
             h = self.key.grid.dt
-            x, f = K[:, : 2 * nq], K[:, nq : 3 * nq]
+            a_knots = self._accelerations(K, L) if self.explicit else K[:, 2 * nq : 3 * nq]
+            x, f = K[:, : 2 * nq], np.hstack([K[:, nq : 2 * nq], a_knots])
             Z[1::2, : 2 * nq] = 0.5 * (x[:-1] + x[1:]) + h / 8.0 * (f[:-1] - f[1:])
         else:
             Z = w[:n_grid].reshape(self.n_points, nz)
-        out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": Z[:, 2 * nq : 3 * nq], "u": Z[:, 3 * nq :]}
+        if self.explicit:
+            out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": self._accelerations(Z, L), "u": Z[:, 2 * nq :]}
+        else:
+            out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": Z[:, 2 * nq : 3 * nq], "u": Z[:, 3 * nq :]}
         out["lengths"] = w[n_grid:] if self.key.variable_lengths else None
         return out
 
@@ -163,6 +188,7 @@ def nlp_key(problem: Problem) -> NLPKey:
         bool(expand),
         tuple(sorted(problem.solver.ipopt_options().items(), key=lambda kv: kv[0])),
         problem.solver.transcription,
+        problem.solver.dynamics,
     )
 
 
@@ -209,26 +235,32 @@ def _build(key: NLPKey) -> TranscribedNLP:
     t0 = time.perf_counter()
     n, lim, body = key.n_links, key.limits, key.body
     nq, nu = 3 + 2 * n, 2 * n
-    nz = 3 * nq + nu
     n_int = key.grid.intervals
     h = key.grid.dt
     n_pts = 2 * n_int + 1
 
     # --- per-point and per-interval functions (SX) ---
-    rnea = inverse_dynamics(n, body)
+    explicit = key.dynamics == "explicit"
+    nz = (2 if explicit else 3) * nq + nu
     coll = _collision_for_key(key)
     z = ca.SX.sym("z", nz)
     L = ca.SX.sym("L", n)
-    q, v, a, u = z[:nq], z[nq : 2 * nq], z[2 * nq : 3 * nq], z[3 * nq :]
-    dyn = rnea(q, v, a, L) - ca.vertcat(ca.SX.zeros(3), u)
+    q, v = z[:nq], z[nq : 2 * nq]
+    u = z[2 * nq :] if explicit else z[3 * nq :]
+    if explicit:  # first output: the accelerations a = aba(q, v, u)
+        first, first_name = forward_dynamics(n, body)(q, v, u, L), "accelerations"
+    else:  # first output: the inverse-dynamics residual
+        first, first_name = inverse_dynamics(n, body)(q, v, z[2 * nq : 3 * nq], L) - ca.vertcat(ca.SX.zeros(3), u), "dynamics"
     point = ca.Function(
         "point_constraints",
         [z, L],
-        [dyn, ca.dot(u, u), coll(q[3:], L)],
+        [first, ca.dot(u, u), coll(q[3:], L)],
         ["z", "lengths"],
-        ["dynamics", "effort", "collision"],
+        [first_name, "effort", "collision"],
     )
-    zk, zm, zk1 = ca.SX.sym("zk", nz), ca.SX.sym("zm", nz), ca.SX.sym("zk1", nz)
+    accelerations = ca.Function("accelerations", [z, L], [first], ["z", "lengths"], ["a"]) if explicit else None
+    nzf = 3 * nq + nu  # the interval function always sees full points [q, v, a, u]
+    zk, zm, zk1 = ca.SX.sym("zk", nzf), ca.SX.sym("zm", nzf), ca.SX.sym("zk1", nzf)
 
     def xf(zz):
         return ca.vertcat(zz[:nq], zz[nq : 2 * nq]), ca.vertcat(zz[nq : 2 * nq], zz[2 * nq : 3 * nq])
@@ -244,38 +276,66 @@ def _build(key: NLPKey) -> TranscribedNLP:
     # --- assemble ---
     Sym = ca.SX if key.expand else ca.MX
     compressed = key.form == "compressed"
-    nm = nq + nu  # compressed midpoint block: [a, u]
+    nm = nu if explicit else nq + nu  # compressed midpoint block: [u] or [a, u]
     n_grid = n_int * (nz + nm) + nz if compressed else nz * n_pts
     n_w = n_grid + (n if key.variable_lengths else 0)
     w = Sym.sym("w", n_w)
     p = Sym.sym("p", 3 * n_pts + n)
-    if compressed:
-        B = ca.reshape(w[: n_grid - nz], nz + nm, n_int)
-        K = ca.horzcat(B[:nz, :], w[n_grid - nz : n_grid])
-        Xk, Fk = K[: 2 * nq, :], K[nq : 3 * nq, :]
-        Xm = 0.5 * (Xk[:, :-1] + Xk[:, 1:]) + h / 8.0 * (Fk[:, :-1] - Fk[:, 1:])
-        Zm = ca.vertcat(Xm, B[nz:, :])
-        Zs = ca.horzcat(ca.reshape(ca.vertcat(K[:, :-1], Zm), nz, 2 * n_int), K[:, -1])
-    else:
-        Zs = ca.reshape(w[:n_grid], nz, n_pts)
     Lvar = w[n_grid:] if key.variable_lengths else p[3 * n_pts :]
     target = ca.reshape(p[: 3 * n_pts], 3, n_pts)
 
-    dyn_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
-    defs_all, rates_all = interval.map(n_int)(Zs[:, 0:-1:2], Zs[:, 1::2], Zs[:, 2::2])
+    def interleave(knots, mids):
+        """(r, N+1) knot and (r, N) midpoint columns → (r, 2N+1) in time order."""
+        r = knots.size1()
+        return ca.horzcat(ca.reshape(ca.vertcat(knots[:, :-1], mids), r, 2 * mids.size2()), knots[:, -1])
+
+    def full(Z, acc):
+        """Points [q, v, u] plus their accelerations → [q, v, a, u] (explicit form)."""
+        return ca.vertcat(Z[: 2 * nq, :], acc, Z[2 * nq :, :]) if explicit else Z
+
+    if compressed:
+        B = ca.reshape(w[: n_grid - nz], nz + nm, n_int)
+        K = ca.horzcat(B[:nz, :], w[n_grid - nz : n_grid])
+        if explicit:
+            first_K, eff_K, col_K = point.map(n_int + 1)(K, ca.repmat(Lvar, 1, n_int + 1))
+            Fk = ca.vertcat(K[nq : 2 * nq, :], first_K)
+        else:
+            Fk = K[nq : 3 * nq, :]
+        Xk = K[: 2 * nq, :]
+        Xm = 0.5 * (Xk[:, :-1] + Xk[:, 1:]) + h / 8.0 * (Fk[:, :-1] - Fk[:, 1:])
+        Zm = ca.vertcat(Xm, B[nz:, :])
+        if explicit:
+            first_m, eff_m, col_m = point.map(n_int)(Zm, ca.repmat(Lvar, 1, n_int))
+            first_all, eff_all, col_all = interleave(first_K, first_m), interleave(eff_K, eff_m), interleave(col_K, col_m)
+            Zs = interleave(K, Zm)
+        else:
+            Zs = interleave(K, Zm)
+            first_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
+    else:
+        Zs = ca.reshape(w[:n_grid], nz, n_pts)
+        first_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
+    Zf = full(Zs, first_all)
+
+    defs_all, rates_all = interval.map(n_int)(Zf[:, 0:-1:2], Zf[:, 1::2], Zf[:, 2::2])
     weights = hs.quadrature_weights(n_int, h)
-    torso = ca.vertcat(*[Zs[i, :] for i in TORSO_SELECT])
+    torso = ca.vertcat(*[Zf[i, :] for i in TORSO_SELECT])
     err = torso - target
     cost = ca.sum2(ca.sum1(err * err) * ca.DM(weights).T)
 
     if compressed:  # the midpoint defect holds by construction; keep Simpson's
         defs_all = defs_all[2 * nq :, :]
     n_def = (2 if compressed else 4) * nq * n_int
-    g_parts = [ca.vec(dyn_all), ca.vec(eff_all), ca.vec(col_all), ca.vec(defs_all), ca.vec(rates_all)]
-    sizes = [nq * n_pts, n_pts, n_coll * n_pts, n_def, 2 * nu * n_int]
-    names = ["dynamics", "effort", "collision", "defects", "torque_rate"]
-    lbg = [np.zeros(sizes[0]), np.full(sizes[1], -np.inf), np.full(sizes[2], -np.inf), np.zeros(sizes[3]), np.full(sizes[4], -lim.torque_rate)]
-    ubg = [np.zeros(sizes[0]), np.full(sizes[1], lim.total_effort), np.zeros(sizes[2]), np.zeros(sizes[3]), np.full(sizes[4], lim.torque_rate)]
+    g_parts = [ca.vec(eff_all), ca.vec(col_all), ca.vec(defs_all), ca.vec(rates_all)]
+    sizes = [n_pts, n_coll * n_pts, n_def, 2 * nu * n_int]
+    names = ["effort", "collision", "defects", "torque_rate"]
+    lbg = [np.full(sizes[0], -np.inf), np.full(sizes[1], -np.inf), np.zeros(sizes[2]), np.full(sizes[3], -lim.torque_rate)]
+    ubg = [np.full(sizes[0], lim.total_effort), np.zeros(sizes[1]), np.zeros(sizes[2]), np.full(sizes[3], lim.torque_rate)]
+    if not explicit:
+        g_parts.insert(0, ca.vec(first_all))
+        sizes.insert(0, nq * n_pts)
+        names.insert(0, "dynamics")
+        lbg.insert(0, np.zeros(nq * n_pts))
+        ubg.insert(0, np.zeros(nq * n_pts))
     x_bound = np.concatenate(
         [[lim.torso_range] * 3, [lim.joint_range] * (2 * n), [lim.torso_velocity] * 3, [lim.joint_velocity] * (2 * n)]
     )
@@ -305,7 +365,7 @@ def _build(key: NLPKey) -> TranscribedNLP:
             [-lim.joint_range] * (2 * n),
             [-lim.torso_velocity] * 3,
             [-lim.joint_velocity] * (2 * n),
-            [-big] * nq,
+            [] if explicit else [-big] * nq,
             [-lim.torque] * nu,
         ]
     )
@@ -340,6 +400,7 @@ def _build(key: NLPKey) -> TranscribedNLP:
         build_seconds=time.perf_counter() - t0,
         constraint_groups=groups,
         point_constraints=point,
+        accelerations=accelerations,
     )
 
 

@@ -91,6 +91,7 @@ class SolverOptions:
     obj_scaling: float = 100.0
     blas_threads: int = 1
     transcription: str = "separated"
+    dynamics: str = "implicit"
     validation_tol: float = 1e-3
     extra: tuple[tuple[str, object], ...] = ()
 
@@ -110,6 +111,8 @@ class SolverOptions:
             raise ValueError(f"solver.linear_solver must be a string, got {self.linear_solver!r}")
         if self.transcription not in ("compressed", "separated"):
             raise ValueError(f"transcription must be 'compressed' or 'separated', got {self.transcription!r}")
+        if self.dynamics not in ("implicit", "explicit"):
+            raise ValueError(f"solver.dynamics must be 'implicit' or 'explicit', got {self.dynamics!r}")
 
     def ipopt_options(self) -> dict:
         opts = {
@@ -126,7 +129,7 @@ class SolverOptions:
         return opts
 
     def to_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "validation_tol")}
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_tol")}
         d["extra"] = dict(self.extra)
         return d
 

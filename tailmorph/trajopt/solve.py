@@ -252,7 +252,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             iterations=total_iter,
         )
     cost, kind, w, iters = best
-    parts = nlp.unpack(w)
+    parts = nlp.unpack(w, lengths0)
     lengths = parts["lengths"] if parts["lengths"] is not None else lengths0
     lengths = np.asarray(lengths) * (problem.design.body.tail_length / float(np.sum(lengths)))  # remove IPOPT round-off
     q, v, a, u = parts["q"], parts["v"], parts["a"], parts["u"]

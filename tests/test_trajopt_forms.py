@@ -1,0 +1,79 @@
+"""The transcription variants are the same NLP: implicit vs explicit dynamics, separated vs compressed.
+
+Each variant removes variables by substitution (explicit: the accelerations,
+via the articulated-body algorithm; compressed: the midpoint states, via the
+Hermite interpolant), so from the same start IPOPT must reach the same optimum.
+Coarse grid (dt = 0.02 s) and n = 2 keep it fast; accuracy is not the point here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tailmorph.model.config import TailDesign
+from tailmorph.trajopt.nlp import build_nlp
+from tailmorph.trajopt.problem import Grid, Problem, SolverOptions, default_problem
+from tailmorph.trajopt.solve import solve
+
+COARSE = Grid(dt=0.02, duration=0.5)
+
+
+def _problem(variable: bool, **solver) -> Problem:
+    return default_problem(2, 1, variable_lengths=variable, grid=COARSE, starts=("zero",), solver=SolverOptions(validation_tol=1.0, **solver))
+
+
+@pytest.fixture(scope="module", params=[False, True], ids=["uniform", "variable"])
+def reference(request):
+    return request.param, solve(_problem(request.param), validate_solution=False)
+
+
+@pytest.mark.parametrize(
+    "form",
+    [{"dynamics": "explicit"}, {"dynamics": "explicit", "transcription": "compressed"}, {"transcription": "compressed"}],
+    ids=["explicit", "explicit-compressed", "compressed"],
+)
+def test_variant_reaches_the_same_optimum(reference, form):
+    variable, ref = reference
+    assert ref.success
+    sol = solve(_problem(variable, **form), validate_solution=False)
+    assert sol.success, sol.status
+    assert sol.cost == pytest.approx(ref.cost, rel=1e-5)
+    # Same trajectory: accelerations of the explicit form are evaluated, not optimised.
+    for name in ("q", "v", "a", "u"):
+        scale = max(1.0, float(np.abs(getattr(ref, name)).max()))
+        np.testing.assert_allclose(getattr(sol, name), getattr(ref, name), atol=2e-3 * scale, err_msg=name)
+    np.testing.assert_allclose(sol.lengths, ref.lengths, atol=1e-4)
+
+
+@pytest.mark.parametrize("form", ["separated", "compressed"])
+@pytest.mark.parametrize("variable", [False, True])
+def test_explicit_pack_unpack_round_trip(form, variable):
+    p = Problem(design=TailDesign.uniform(2), target=default_problem(2, 0).target, grid=COARSE, variable_lengths=variable,
+                solver=SolverOptions(dynamics="explicit", transcription=form))
+    nlp = build_nlp(p)
+    rng = np.random.default_rng(0)
+    n_pts, nq, nu = nlp.n_points, nlp.nq, nlp.nu
+    q, v, u = rng.normal(size=(n_pts, nq)) * 0.1, rng.normal(size=(n_pts, nq)) * 0.1, rng.normal(size=(n_pts, nu))
+    lengths = np.array([0.6, 0.9])
+    w = nlp.pack(q, v, None, u, lengths)
+    assert w.size == nlp.lbx.size
+    back = nlp.unpack(w, lengths)
+    knots = slice(0, None, 2) if form == "compressed" else slice(None)
+    np.testing.assert_array_equal(back["q"][knots], q[knots])
+    np.testing.assert_array_equal(back["u"], u)
+    # The accelerations are the articulated-body algorithm's for the unpacked states.
+    a_ref = np.asarray(nlp.accelerations(np.concatenate([back["q"][3], back["v"][3], u[3]]), lengths)).ravel()
+    np.testing.assert_allclose(back["a"][3], a_ref, rtol=1e-12, atol=1e-12)
+
+
+def test_explicit_unpack_of_a_fixed_design_needs_lengths():
+    nlp = build_nlp(Problem(design=TailDesign.uniform(1), target=default_problem(1, 0).target, grid=COARSE,
+                            solver=SolverOptions(dynamics="explicit")))
+    with pytest.raises(ValueError, match="lengths"):
+        nlp.unpack(np.zeros(nlp.lbx.size))
+
+
+def test_unknown_dynamics_is_rejected():
+    with pytest.raises(ValueError, match="solver.dynamics"):
+        SolverOptions(dynamics="semi")
