@@ -79,6 +79,7 @@ def parse_args(argv=None):
     ap.add_argument("--duration", type=float, default=0.5, help="horizon, s (default 0.5)")
     ap.add_argument("--max-seconds", type=float, default=600.0, help="IPOPT wall limit per start, s (default 600)")
     ap.add_argument("--continuation", action="store_true", help="add continuation starts (n−1 → n, uniform → variable)")
+    ap.add_argument("--dynamics", choices=("implicit", "explicit"), default="implicit", help="SolverOptions.dynamics (default implicit)")
     ap.add_argument("--rtol", type=float, default=1e-4, help="relative tolerance of the monotonicity check (default 1e-4)")
     args = ap.parse_args(argv)
     if args.targets < 1:
@@ -90,7 +91,7 @@ def parse_args(argv=None):
 
 def run_config(n, variable, args, warm_starts):
     """Solve the first K targets for one configuration; returns (records, best per target, solutions)."""
-    solver = SolverOptions(max_cpu_time=args.max_seconds)
+    solver = SolverOptions(max_cpu_time=args.max_seconds, dynamics=args.dynamics)
     grid = Grid(dt=args.dt, duration=args.duration)
     rows, best, sols, build = [], {}, {}, 0.0
     for tid in range(args.targets):
@@ -140,7 +141,7 @@ def main(argv=None) -> int:
         print(f"# done {'variable' if variable else 'uniform'} n={n} ({time.perf_counter() - t_all:.0f} s)", file=sys.stderr, flush=True)
 
     hdr = f"{'config':<12}{'s/start':>9}{'iters':>7}{'ok':>7}{'cost':>12}{'fe s':>8}{'la s':>8}{'build s':>9}{'mono':>7}  won"
-    print(f"# dt={args.dt} duration={args.duration} targets={args.targets} starts={','.join(args.starts)}"
+    print(f"# dt={args.dt} duration={args.duration} targets={args.targets} starts={','.join(args.starts)} dynamics={args.dynamics}"
           f"{' +continuation' if args.continuation else ''}")
     print(hdr)
     medians = {}

@@ -112,6 +112,8 @@ def solve_command(
     max_iter: int = typer.Option(1000, "--max-iter", help="IPOPT max_iter per start."),
     seed: int = typer.Option(0, "--seed", help="Seed of the random starts."),
     validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a converged solve to count."),
+    validation_mode: str = typer.Option("open_loop", "--validation-mode", help="Gap that --validation-tol bounds: open_loop (from rest, whole horizon) or local (each interval from its knot)."),
+    dynamics: str = typer.Option("implicit", "--dynamics", help="implicit (RNEA constraints, default) or explicit (ABA accelerations)."),
     json_out: Optional[Path] = typer.Option(None, "--json", help="Write the solution as JSON here."),
 ) -> None:
     """Solve one trajectory optimisation (multi-start IPOPT) and print a summary."""
@@ -144,9 +146,11 @@ def solve_command(
         raise typer.BadParameter(str(exc), param_hint="--targets-file" if targets_file else "--target")
     try:
         problem = Problem(design=design, target=tgt, variable_lengths=variable_lengths, grid=grid,
-                          solver=SolverOptions(tol=tol, max_iter=max_iter, validation_tol=validation_tol), starts=kinds, seed=seed)
+                          solver=SolverOptions(tol=tol, max_iter=max_iter, validation_tol=validation_tol,
+                                                validation_mode=validation_mode, dynamics=dynamics), starts=kinds, seed=seed)
     except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--links")
+        hint = "--tol/--max-iter/--validation-tol/--validation-mode/--dynamics" if str(exc).startswith("solver") else "--links"
+        raise typer.BadParameter(str(exc), param_hint=hint)
     check_output_path(json_out, "--json")
     sol = solve(problem)
     typer.echo(format_solution(sol))
@@ -174,6 +178,7 @@ def format_solution(sol) -> str:
         ]
         if val is not None:
             lines.append(f"  validation          re-simulated state error {val.max_state_error:.2e}, "
+                         f"per-interval angle error {val.max_local_angle_error:.2e} rad, "
                          f"max |angular momentum| {val.max_angular_momentum:.2e} kg·m²/s")
     lines.append(f"  build {sol.build_seconds:.2f} s, solve {sol.solve_seconds:.2f} s (all starts)")
     lines.append("  start       status                        cost          iter   seconds")

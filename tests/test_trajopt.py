@@ -60,6 +60,23 @@ def test_resimulation_matches_collocation_on_default_grid(one_link_default_grid)
     # No external moment about the pivot: total angular momentum stays ~0 (kg·m²/s).
     assert val.max_angular_momentum_simulated < 1e-6
     assert val.max_angular_momentum < 1e-3
+    # Each interval alone (one-interval shooting) is at least as accurate as the open-loop run.
+    assert 0.0 <= val.max_local_angle_error <= val.max_angle_error + 1e-9
+
+
+def test_local_error_locates_a_bad_interval(one_link_default_grid):
+    from tailmorph.dynamics.reference import PinocchioModel
+    from tailmorph.trajopt.validation import local_angle_error
+
+    sol = one_link_default_grid
+    pm = PinocchioModel.from_design(sol.problem.design, sol.problem.limits)
+    data = pm.create_data()
+    clean = local_angle_error(pm, data, sol.t, sol.q, sol.v, sol.u)
+    q = sol.q.copy()
+    q[61, 3] += 0.01  # one midpoint's tail pitch, 0.01 rad off its interval's motion
+    dirty = local_angle_error(pm, data, sol.t, q, sol.v, sol.u)
+    assert clean < 1e-4
+    assert dirty == pytest.approx(0.01, abs=clean + 1e-6)
 
 
 def test_total_effort_binds_and_is_never_exceeded(one_link_default_grid):
@@ -159,6 +176,8 @@ runner = CliRunner()
         (["--links", "1", "--dt", "0.003"], "--dt"),
         (["--lengths", "1,x"], "--lengths"),
         (["--links", "1", "--targets-file", "/nonexistent.csv"], "--targets-file"),
+        (["--links", "1", "--validation-mode", "closed"], "--validation-mode"),
+        (["--links", "1", "--dynamics", "semi"], "--dynamics"),
     ],
 )
 def test_solve_cli_rejects_bad_input(args, hint):
@@ -186,6 +205,20 @@ def test_converged_but_inaccurate_solution_is_reported_as_failed():
     # The same solve with a looser, explicit tolerance counts.
     loose = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=LOOSE))
     assert loose.success and loose.cost == pytest.approx(sol.cost, rel=1e-9)
+
+
+def test_validation_mode_selects_which_gap_is_bounded():
+    # Coarse n = 3: the open-loop gap exceeds the per-interval gap; a tolerance between the two
+    # fails the solve open loop and passes it locally, with the same cost.
+    ref = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=LOOSE))
+    local, open_loop = ref.validation.max_local_angle_error, ref.validation.max_angle_error
+    assert 0 < local < open_loop
+    tol = float(np.sqrt(local * open_loop))
+    strict = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=SolverOptions(validation_tol=tol)))
+    assert strict.status == "Validation_Failed"
+    per_interval = solve(default_problem(3, 0, grid=COARSE, starts=("zero",),
+                                         solver=SolverOptions(validation_tol=tol, validation_mode="local")))
+    assert per_interval.success and per_interval.cost == pytest.approx(ref.cost, rel=1e-9)
 
 
 def test_torque_rates_match_the_derivative_of_the_interpolated_control(one_link_default_grid):

@@ -31,6 +31,8 @@ column                dtype    meaning
 ``solve_seconds``     float    IPOPT time over all starts, s
 ``wall_seconds``      float    worker wall time of the task (solve + validation + metrics), s
 ``max_state_error``   float    re-simulation gap of the answer (validation)
+``max_angle_error``   float    its angle part, rad (what ``validation_tol`` bounds)
+``max_local_angle_error`` float  per-interval (one-interval shooting) angle gap, rad
 ``activity_<family>`` float    fraction of points where a constraint family is active
 ``worker``            str      host:pid that solved it
 ``finished_at``       str      UTC time the result was stored
@@ -64,6 +66,7 @@ KEY_COLUMNS = ["config", "n_links", "lengths_mode", "target"]
 RESULT_COLUMNS = KEY_COLUMNS + [
     "target_label", "success", "status", "cost", "tip_speed_max", "max_total_effort", "best_start", "iterations",
     "n_starts", "n_converged", "lengths", "build_seconds", "solve_seconds", "wall_seconds", "max_state_error",
+    "max_angle_error", "max_local_angle_error",
 ]
 ACTIVITY_FAMILIES = ("joint_angle", "joint_velocity", "torque", "torque_rate", "total_effort", "collision")
 
@@ -118,6 +121,8 @@ def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     out.insert(out.columns.get_loc("build_seconds"), "lengths", [[float(x) for x in l] for l in lengths])
     val = [_loads(v) or {} for v in df["validation_json"]]
     out["max_state_error"] = [float(v.get("max_state_error", np.nan)) for v in val]
+    out["max_angle_error"] = [float(v.get("max_angle_error", np.nan)) for v in val]
+    out["max_local_angle_error"] = [float(v.get("max_local_angle_error", np.nan)) for v in val]
     metrics = [_loads(m) or {} for m in df["metrics_json"]]
     for fam in ACTIVITY_FAMILIES:
         out[f"activity_{fam}"] = [float((m.get("activity") or {}).get(fam, np.nan)) for m in metrics]

@@ -31,6 +31,8 @@ def predict_command(
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
     body_file: Optional[Path] = typer.Option(None, "--body-file", help="TOML with BodyPlan fields (torso_mass, torso_box, tail_mass, tail_box)."),
     validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a solve to count."),
+    validation_mode: str = typer.Option("open_loop", "--validation-mode", help="Gap that --validation-tol bounds: open_loop (from rest, whole horizon) or local (each interval from its knot)."),
+    max_seconds: float = typer.Option(600.0, "--max-seconds", help="IPOPT wall limit per start, s (raise it for per-vertebra chains)."),
     min_link_length: float = typer.Option(Limits().min_link_length, "--min-link-length", help="Shortest allowed lumped link, m."),
     report: bool = typer.Option(True, "--report/--no-report", help="Execute the predict notebook into OUT."),
 ) -> None:
@@ -99,9 +101,9 @@ def predict_command(
     from ..trajopt.problem import SolverOptions
 
     try:
-        solver = SolverOptions(validation_tol=validation_tol)
+        solver = SolverOptions(validation_tol=validation_tol, validation_mode=validation_mode, max_cpu_time=max_seconds)
     except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--validation-tol")
+        raise typer.BadParameter(str(exc), param_hint="--validation-tol/--validation-mode/--max-seconds")
     settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver)
     try:
         doc = predict(designs, store, out, settings, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))

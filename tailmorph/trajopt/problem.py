@@ -75,10 +75,27 @@ class SolverOptions:
         Threads of the OpenBLAS that CasADi's MUMPS links against (default 1).
         The KKT blocks are small, so extra threads only spin against the other
         worker on a 2-core machine (measured 25–40 % slower with 2).
+    dynamics : str
+        ``"implicit"`` (default): accelerations are variables and inverse
+        dynamics (RNEA) is a constraint at every point. ``"explicit"``: the
+        accelerations are the articulated-body algorithm's, ``a = aba(q, v, u)``;
+        the KKT system is a third of the size per interval (linear algebra per
+        iteration −60 % at n = 4) but its second derivatives cost 3–4× more to
+        evaluate and ABA is singular at torso pitch ±90°; measured slower at
+        n = 2 and faster at n = 4 (``benchmarks/README.md``), so not the default.
+    validation_mode : str
+        Which re-simulation gap ``validation_tol`` bounds. ``"open_loop"``
+        (default, MODEL_SPEC §4 read literally): the torques applied from rest
+        over the whole horizon. ``"local"``: each interval re-simulated alone
+        from its collocation knot state. Chains of 4+ links amplify any small
+        difference open loop (measured: variable n = 4, target 0, open-loop gap
+        0.29 rad with a local gap of 1.4e-4 rad), so "local" is the transcription
+        check and "open_loop" also tests the chain's sensitivity. Both gaps are
+        reported in every :class:`~tailmorph.trajopt.validation.Validation`.
     validation_tol : float
         Largest allowed gap, rad, between re-simulated and collocation torso/tail
         angles (default 1e-3). A converged solution over it is reported as failed
-        with status ``Validation_Failed``: its grid is too coarse for its motion.
+        with status ``Validation_Failed``.
     """
 
     tol: float = 1e-6
@@ -92,6 +109,7 @@ class SolverOptions:
     blas_threads: int = 1
     transcription: str = "separated"
     dynamics: str = "implicit"
+    validation_mode: str = "open_loop"
     validation_tol: float = 1e-3
     extra: tuple[tuple[str, object], ...] = ()
 
@@ -111,6 +129,8 @@ class SolverOptions:
             raise ValueError(f"solver.linear_solver must be a string, got {self.linear_solver!r}")
         if self.transcription not in ("compressed", "separated"):
             raise ValueError(f"transcription must be 'compressed' or 'separated', got {self.transcription!r}")
+        if self.validation_mode not in ("open_loop", "local"):
+            raise ValueError(f"solver.validation_mode must be 'open_loop' or 'local', got {self.validation_mode!r}")
         if self.dynamics not in ("implicit", "explicit"):
             raise ValueError(f"solver.dynamics must be 'implicit' or 'explicit', got {self.dynamics!r}")
 
@@ -129,7 +149,7 @@ class SolverOptions:
         return opts
 
     def to_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_tol")}
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_mode", "validation_tol")}
         d["extra"] = dict(self.extra)
         return d
 

@@ -170,6 +170,13 @@ class Solution:
         return pd.DataFrame(cols)
 
 
+def _validation_gap(validation, problem: Problem) -> float:
+    """The re-simulation angle gap, rad, that ``SolverOptions.validation_mode`` selects."""
+    if problem.solver.validation_mode == "local":
+        return validation.max_local_angle_error
+    return validation.max_angle_error
+
+
 def _converged(status: str, problem: Problem) -> bool:
     return status in CONVERGED or (problem.solver.accept_acceptable and status in ACCEPTABLE)
 
@@ -260,7 +267,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     validation = validate(problem, t, q, v, u, lengths) if validate_solution else None
     status = next(r.status for r in records if r.kind == kind)
     success = True
-    if validation is not None and not validation.max_angle_error <= problem.solver.validation_tol:
+    if validation is not None and not _validation_gap(validation, problem) <= problem.solver.validation_tol:
         # Converged, but the collocation trajectory is not what the model does: not a result.
         success = False
         status = "Validation_Failed"

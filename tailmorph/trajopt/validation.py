@@ -5,6 +5,12 @@
    integrated from rest with scipy's adaptive DOP853 (rtol = atol = 1e-10).
    The largest deviation of the simulated (q, v) from the collocation (q, v)
    over all collocation points is reported.
+   Open loop over 0.5 s, this gap also measures how strongly the chain
+   amplifies small differences (for 4–6 links the re-simulation can drift by
+   radians from a trajectory whose every interval is accurate), so a second,
+   **local** figure is reported: each interval re-simulated alone from the
+   collocation state at its first knot, compared at its midpoint and end
+   (one-interval shooting). That is the transcription's own error.
 2. **Angular momentum**: no external moment acts about the pivot, so the total
    angular momentum about it stays zero. Its largest norm over the collocation
    states and over the simulated states is reported (Pinocchio, kg·m²/s).
@@ -16,7 +22,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from scipy.integrate import solve_ivp
+
 from ..dynamics.reference import PinocchioModel
+from ..transcription import hermite_simpson as hs
 from ..model.config import TailDesign
 from .guesses import simulate
 from .problem import Problem
@@ -36,12 +45,17 @@ class Validation:
         max ‖h‖ over collocation states, kg·m²/s.
     max_angular_momentum_simulated : float
         max ‖h‖ over simulated states, kg·m²/s.
+    max_local_angle_error : float
+        max angle gap, rad, when each interval is re-simulated alone from its
+        collocation knot state (NaN when not computed). Small here but large in
+        ``max_angle_error`` means the chain amplifies, not that the grid is coarse.
     """
 
     max_state_error: float
     max_angle_error: float
     max_angular_momentum: float
     max_angular_momentum_simulated: float
+    max_local_angle_error: float = float("nan")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -61,4 +75,29 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
         max_angle_error=ang,
         max_angular_momentum=h_col,
         max_angular_momentum_simulated=h_sim,
+        max_local_angle_error=local_angle_error(pm, data, t, q, v, u),
     )
+
+
+def local_angle_error(pm: PinocchioModel, data, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray,
+                      rtol: float = 1e-10, atol: float = 1e-10) -> float:
+    """One-interval shooting: max angle gap, rad, at each interval's midpoint and end.
+
+    Every interval [t_2k, t_2k+2] is integrated (Pinocchio ABA, DOP853) from the
+    collocation state (q, v) at its first knot under the piecewise-quadratic
+    torques ``u`` (2N+1, 2n), and compared with the collocation q at t_2k+1, t_2k+2.
+    """
+    nq = q.shape[1]
+
+    def rhs(time, x):
+        uk = hs.interpolate_control(t, u, np.array([time]))[0]
+        return np.concatenate([x[nq:], pm.aba(data, x[:nq], x[nq:], uk)])
+
+    worst = 0.0
+    for k in range(0, len(t) - 1, 2):
+        x0 = np.concatenate([q[k], v[k]])
+        sol = solve_ivp(rhs, (t[k], t[k + 2]), x0, method="DOP853", t_eval=t[k + 1 : k + 3], rtol=rtol, atol=atol)
+        if not sol.success:
+            return float("nan")
+        worst = max(worst, float(np.abs(sol.y[:nq].T - q[k + 1 : k + 3]).max()))
+    return worst
