@@ -152,6 +152,34 @@ def test_mismatched_spec_is_refused(local_store):
     assert "Refusing to mix results" in result.output and "targets: store has 2 (0, 1), spec has 3 (0, 1, 2)" in result.output
 
 
+def test_store_from_before_new_solver_options_still_resumes(local_store, tmp_path):
+    # A store written before SolverOptions gained `dynamics` and `validation_mode` holds a spec
+    # without them; their defaults are the old behaviour, so the same spec must resume, not mismatch.
+    import hashlib
+    import json
+    import shutil
+
+    path = tmp_path / "old.sqlite"
+    shutil.copy(local_store[0], path)
+    con = sqlite3.connect(path)
+    spec = json.loads(con.execute("SELECT value FROM meta WHERE key = 'spec_json'").fetchone()[0])
+    for name in ("dynamics", "validation_mode"):
+        del spec["solver"][name]
+    solve_dict = {k: v for k, v in spec.items() if k not in ("name", "description")}
+    old_hash = hashlib.sha256(json.dumps(solve_dict, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    with con:
+        con.execute("UPDATE meta SET value = ? WHERE key = 'spec_json'", (json.dumps(spec),))
+        con.execute("UPDATE meta SET value = ? WHERE key = 'spec_hash'", (old_hash,))
+    con.close()
+    before = snapshot(path)
+    summary = run_campaign(TINY, path, workers=1, progress=False)
+    assert (summary.ran, summary.skipped) == (0, 6)
+    assert snapshot(path) == before
+    # A real difference in the new options is still refused.
+    with pytest.raises(SpecMismatch, match="dynamics"):
+        run_campaign(TINY.with_(solver=SolverOptions(validation_tol=1.0, dynamics="explicit")), path, progress=False)
+
+
 def test_dask_local_cluster_matches_the_local_pool(local_store, tmp_path):
     from distributed import LocalCluster
 

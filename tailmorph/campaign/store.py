@@ -228,6 +228,11 @@ class Store:
         if meta.get("spec_hash") == spec.hash:
             return
         stored = json.loads(meta["spec_json"])
+        try:  # written by an older tailmorph: options added since then read back as their defaults
+            if CampaignSpec.from_dict(stored).hash == spec.hash:
+                return
+        except (KeyError, TypeError, ValueError):
+            pass
         stored_solve = {k: v for k, v in stored.items() if k not in ("name", "description")}
         if extend and self._extend(stored, spec):
             return
