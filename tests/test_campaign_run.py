@@ -276,3 +276,57 @@ def test_sigkill_then_resume(local_store, tmp_path):
     assert dupes == 0 and [n for (n,) in per_task] == [2] * 6 and n_traj == 6
     ref = load(local_store[0]).set_index(["config", "target"])["cost"]
     np.testing.assert_allclose(load(path).set_index(["config", "target"])["cost"], ref, rtol=1e-8)
+
+
+def test_violation_rules():
+    from tailmorph.campaign.repair import _violations
+
+    body = "{}"
+    df = pd.DataFrame(
+        [
+            ("uniform-1", 0, 1, "uniform", True, 1.0, body),
+            ("uniform-2", 0, 2, "uniform", True, 1.5, body),  # worse than n = 1: violation
+            ("variable-2", 0, 2, "variable", True, 1.4, body),  # better than uniform-2, compared with it only
+            ("uniform-1", 1, 1, "uniform", True, 1.0, body),
+            ("uniform-2", 1, 2, "uniform", False, float("nan"), body),  # failed where n = 1 converged
+            ("variable-2", 1, 2, "variable", True, 1.00005, body),  # within rtol of nothing: its source failed
+        ],
+        columns=["config", "target", "n_links", "lengths_mode", "success", "cost", "body"],
+    )
+    found = {(v.target, v.source, v.config) for v in _violations(df, rtol=1e-4, atol=1e-8)}
+    assert found == {(0, "uniform-1", "uniform-2"), (1, "uniform-1", "uniform-2")}
+
+
+def test_repair_replaces_a_failed_larger_chain_by_a_continuation_solve(local_store, tmp_path):
+    import shutil
+
+    from tailmorph.campaign import find_violations
+
+    path = tmp_path / "repair.sqlite"
+    shutil.copy(local_store[0], path)
+    assert find_violations(path) == []
+    # Make uniform-2, target 0 a failed solve (as when every start of a larger chain fails).
+    con = sqlite3.connect(path)
+    with con:
+        con.execute("UPDATE tasks SET success = 0, status = 'Maximum_Iterations_Exceeded', cost = NULL "
+                    "WHERE config = 'uniform-2' AND target = 0")
+    con.close()
+    (v,) = find_violations(path)
+    assert (v.target, v.source, v.config, v.cost) == (0, "uniform-1", "uniform-2", None)
+    n_starts_before = len(load_starts(path).query("config == 'uniform-2' and target == 0"))
+
+    result = CliRunner().invoke(app, ["campaign", "repair", "--store", str(path), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    assert "1 of 1 violations repaired" in result.output
+    df = load(path).set_index(["config", "target"])
+    row = df.loc[("uniform-2", 0)]
+    assert bool(row["success"]) and row["best_start"] == "continuation(uniform-1)"
+    assert row["cost"] <= df.loc[("uniform-1", 0), "cost"] * (1 + 1e-4) + 1e-8
+    starts = load_starts(path).query("config == 'uniform-2' and target == 0")
+    assert len(starts) == n_starts_before + 1 and starts["kind"].iloc[-1] == "continuation"
+    sol = load_solution(path, "uniform-2", 0)
+    assert sol["cost"] == pytest.approx(row["cost"]) and sol["q"].shape[1] == 7
+    # Nothing left to repair; a second pass changes nothing.
+    assert find_violations(path) == []
+    again = CliRunner().invoke(app, ["campaign", "repair", "--store", str(path), "--no-progress"])
+    assert "nothing to repair" in again.output

@@ -14,6 +14,7 @@ Examples
 >>> df = load("results.sqlite")                               # one row per (config, target)
 """
 
+from .repair import find_violations, repair_monotonicity
 from .load import export, load, load_effort, load_lengths, load_solution, load_starts, read_table
 from .runner import CampaignSummary, default_workers, run_campaign
 from .spec import CampaignSpec, Configuration, SpecError, Task, list_presets, load_spec
@@ -38,5 +39,7 @@ __all__ = [
     "load_lengths",
     "load_solution",
     "export",
+    "find_violations",
+    "repair_monotonicity",
     "read_table",
 ]

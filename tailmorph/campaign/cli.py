@@ -43,6 +43,30 @@ def run_command(
         raise typer.Exit(code=130)
 
 
+@app.command("repair")
+def repair_command(
+    store: Path = typer.Option(..., "--store", "-s", help="SQLite results store of a finished campaign."),
+    rtol: float = typer.Option(1e-4, "--rtol", help="Relative slack of the monotonicity check."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show the progress bar."),
+) -> None:
+    """Re-solve, from continuation starts, every target where n + 1 links (or variable lengths) did worse."""
+    from .repair import repair_monotonicity
+    from .store import StoreError
+
+    if not rtol >= 0:
+        raise typer.BadParameter(f"must be >= 0, got {rtol}", param_hint="--rtol")
+    try:
+        table = repair_monotonicity(store, rtol=rtol, progress=progress)
+    except StoreError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2)
+    if table.empty:
+        typer.echo("monotonicity holds on every target: nothing to repair")
+        return
+    typer.echo(table.to_string(index=False))
+    typer.echo(f"{int(table['replaced'].sum())} of {len(table)} violations repaired by a continuation start")
+
+
 @app.command("status")
 def status_command(
     store: Path = typer.Option(..., "--store", "-s", help="SQLite results store."),

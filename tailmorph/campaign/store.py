@@ -370,6 +370,55 @@ class Store:
         return True
 
 
+    def replace_result(self, rec: dict) -> None:
+        """Replace a finished task's result by a better one found later (see :mod:`.repair`), in one transaction.
+
+        The task's columns and trajectory take ``rec``'s values; ``rec["starts"]``
+        are appended after the task's existing start rows, so every start ever
+        tried stays on record. ``rec`` has the fields of a worker result.
+        """
+        if not self.writable:
+            raise StoreError(f"{self.path} is open read-only")
+        metrics = rec.get("metrics") or {}
+        key = (rec["config"], int(rec["target"]))
+        self.con.execute("BEGIN IMMEDIATE")
+        try:
+            cur = self.con.execute(
+                "UPDATE tasks SET success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, "
+                "tip_speed_max = ?, max_total_effort = ?, lengths_json = ?, metrics_json = ?, validation_json = ?, "
+                "solve_seconds = COALESCE(solve_seconds, 0) + ?, worker = ?, error = NULL, finished_at = ? "
+                "WHERE config = ? AND target = ? AND state = 'done'",
+                (
+                    int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
+                    metrics.get("tip_speed_max"), metrics.get("max_total_effort"), _json(rec.get("lengths")),
+                    _json(rec.get("metrics")), _json(rec.get("validation")), rec.get("solve_seconds") or 0.0,
+                    rec.get("worker"), datetime.now(timezone.utc).isoformat(timespec="milliseconds"), *key,
+                ),
+            )
+            if cur.rowcount != 1:
+                raise StoreError(f"{self.path}: task {key} has no finished result to replace")
+            (start,) = self.con.execute(
+                "SELECT COALESCE(MAX(idx) + 1, 0) FROM starts WHERE config = ? AND target = ?", key
+            ).fetchone()
+            self.con.executemany(
+                "INSERT INTO starts(config, target, idx, kind, status, success, cost, iterations, seconds, "
+                "seconds_function_evals) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [
+                    (*key, start + i, s["kind"], s["status"], int(bool(s["success"])), s.get("cost"), s.get("iterations"),
+                     s.get("seconds"), s.get("seconds_function_evals"))
+                    for i, s in enumerate(rec.get("starts") or [])
+                ],
+            )
+            self.con.execute("DELETE FROM trajectories WHERE config = ? AND target = ?", key)
+            if rec.get("arrays") is not None:
+                self.con.execute("INSERT INTO trajectories(config, target, npz) VALUES (?, ?, ?)", (*key, rec["arrays"]))
+            self.con.execute("COMMIT")
+        except BaseException:
+            if self.con.in_transaction:
+                self.con.execute("ROLLBACK")
+            raise
+
+
 def open_store(store: "str | Path | Store") -> Store:
     """``store`` if it is a :class:`Store`, else :meth:`Store.open` of the path."""
     return store if isinstance(store, Store) else Store.open(store)
