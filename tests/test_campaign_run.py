@@ -290,8 +290,10 @@ def test_violation_rules():
             ("uniform-1", 1, 1, "uniform", True, 1.0, body),
             ("uniform-2", 1, 2, "uniform", False, float("nan"), body),  # failed where n = 1 converged
             ("variable-2", 1, 2, "variable", True, 1.00005, body),  # within rtol of nothing: its source failed
+            ("mine-2", 0, 2, "explicit", True, 9.0, body),  # unequal fixed lengths: never paired
+            ("other-body-2", 0, 2, "uniform", True, 9.0, '{"torso_mass": 4}'),  # no n = 1 of its body
         ],
-        columns=["config", "target", "n_links", "lengths_mode", "success", "cost", "body"],
+        columns=["config", "target", "n_links", "kind", "success", "cost", "body"],
     )
     found = {(v.target, v.source, v.config) for v in _violations(df, rtol=1e-4, atol=1e-8)}
     assert found == {(0, "uniform-1", "uniform-2"), (1, "uniform-1", "uniform-2")}
@@ -323,7 +325,8 @@ def test_repair_replaces_a_failed_larger_chain_by_a_continuation_solve(local_sto
     assert bool(row["success"]) and row["best_start"] == "continuation(uniform-1)"
     assert row["cost"] <= df.loc[("uniform-1", 0), "cost"] * (1 + 1e-4) + 1e-8
     starts = load_starts(path).query("config == 'uniform-2' and target == 0")
-    assert len(starts) == n_starts_before + 1 and starts["kind"].iloc[-1] == "continuation"
+    assert len(starts) == n_starts_before + 1 and starts["kind"].iloc[-1] == "continuation(uniform-1)"
+    assert starts["is_best"].iloc[-1] and starts["is_best"].sum() == 1
     sol = load_solution(path, "uniform-2", 0)
     assert sol["cost"] == pytest.approx(row["cost"]) and sol["q"].shape[1] == 7
     # Nothing left to repair; a second pass changes nothing.

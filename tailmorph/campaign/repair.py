@@ -1,25 +1,35 @@
 """Monotonicity repair: continuation starts where adding a link made the optimum worse (issue 4).
 
-A tail with n + 1 equal links can imitate one with n links, and a variable-length
-tail can take the uniform lengths, so within solver tolerance
+Issue 4 asks that, on every target (same body plan, limits and grid),
 
 * best cost(uniform n + 1) ≤ best cost(uniform n), and
-* best cost(variable n)    ≤ best cost(uniform n)
+* best cost(variable n)    ≤ best cost(uniform n),
 
-on every target (same body plan, limits and grid). Independent multi-starts do
-not guarantee it: a larger chain may settle in a worse local optimum. After a
+within solver tolerance. The second is a theorem (the variable-length problem
+contains the uniform lengths). The first is one only for n = 1 → 2 (two equal
+links with the second joint held straight are the one-link tail); for n ≥ 2 the
+joints of n and n + 1 equal links sit at different places along the tail, so it
+is an *expected* property, not a guaranteed one. Independent multi-starts can
+break either when the larger problem settles in a worse local optimum. After a
 campaign, :func:`repair_monotonicity` finds every (target, pair) that breaks it
 (or where the larger chain failed and the smaller one converged), re-solves the
 larger problem from a ``continuation`` start — the smaller chain's stored
-solution mapped onto it — and, when that start converges to a lower cost,
-replaces the stored result. The repaired row's ``best_start`` names its source,
-e.g. ``continuation(uniform-2)``, and its ``starts`` rows gain the new start, so
-which start won stays on record. Chains are repaired in increasing n, so a
-repaired n feeds n + 1.
+solution mapped onto it — and replaces the stored result only when that start
+converges to a *lower* cost, so a repair never makes a result worse; a
+remaining violation of the n → n + 1 rule may be the true optimum. The
+repaired row's ``best_start`` names its source, e.g. ``continuation(uniform-2)``,
+and its ``starts`` rows gain that start under the same name, so which start won
+stays on record. Chains are repaired in increasing n, so a repaired n feeds
+n + 1.
+
+Pairs are formed from what was solved (``problem_json``), not from labels:
+"uniform" = fixed, equal lengths; "variable" = lengths optimised. Two
+configurations of the same kind, n and body plan are ambiguous and are skipped.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -57,15 +67,26 @@ def _done_tasks(store: Store) -> pd.DataFrame:
     problems = [json.loads(p) for p in df["problem_json"]]
     # Configurations are comparable when everything but the tail's link count/lengths agrees.
     df["body"] = [json.dumps(p["design"]["body"], sort_keys=True) for p in problems]
+    df["kind"] = [_kind(p) for p in problems]
     df["success"] = df["success"].astype(bool)
     return df.drop(columns="problem_json")
 
 
+def _kind(problem: dict) -> str:
+    """"variable", "uniform" (fixed equal lengths) or "explicit" (fixed, unequal), from the problem as solved."""
+    if problem.get("variable_lengths"):
+        return "variable"
+    lengths = np.asarray(problem["design"]["lengths"], float)
+    return "uniform" if np.allclose(lengths, lengths[0], rtol=1e-9, atol=0) else "explicit"
+
+
 def _pairs(df: pd.DataFrame) -> list[tuple[str, str]]:
     """(source, config) pairs in repair order: uniform n−1 → uniform n, uniform n → variable n."""
-    configs = df.drop_duplicates("config")[["config", "n_links", "lengths_mode", "body"]]
-    uniform = {(r.body, r.n_links): r.config for r in configs.itertuples() if r.lengths_mode == "uniform"}
-    variable = {(r.body, r.n_links): r.config for r in configs.itertuples() if r.lengths_mode == "variable"}
+    configs = df.drop_duplicates("config")[["config", "n_links", "kind", "body"]]
+    groups = configs.groupby(["kind", "body", "n_links"])["config"].agg(list)
+    unique = {k: v[0] for k, v in groups.items() if len(v) == 1}  # ambiguous keys are skipped
+    uniform = {(b, n): c for (k, b, n), c in unique.items() if k == "uniform"}
+    variable = {(b, n): c for (k, b, n), c in unique.items() if k == "variable"}
     pairs = []
     for body, n in sorted(uniform, key=lambda k: (k[0], k[1])):
         if (body, n - 1) in uniform:
@@ -133,7 +154,16 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
             cur = load_solution(path, v.config, v.target)
             problem = Problem.from_dict(cur["problem"]).with_(starts=("continuation",))
             warm = {"grid": {k: src[k] for k in ("q", "v", "a", "u")}, "lengths": src["lengths"]}
-            sol = solve(problem, warm_start=warm)
+            try:
+                sol = solve(problem, warm_start=warm)
+            except Exception as exc:  # keep going; the table says what happened
+                records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": f"Error: {exc}"[:200],
+                                "continuation_cost": None, "replaced": False})
+                bar.update(1)
+                continue
+            starts = [  # name the source, as best_start will
+                dataclasses.replace(r, kind=f"continuation({v.source})") if r.kind == "continuation" else r for r in sol.starts
+            ]
             better = sol.success and (v.cost is None or sol.cost < v.cost)
             if better:
                 arrays = {"t": sol.t, "q": sol.q, "v": sol.v, "a": sol.a, "u": sol.u, "target": sol.target,
@@ -146,7 +176,7 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
                             "iterations": int(sol.iterations), "lengths": [float(x) for x in sol.lengths],
                             "metrics": sol.metrics.to_dict() if sol.metrics else None,
                             "validation": sol.validation.to_dict() if sol.validation else None,
-                            "starts": [s.to_dict() for s in sol.starts], "solve_seconds": float(sol.solve_seconds),
+                            "starts": [r.to_dict() for r in starts], "solve_seconds": float(sol.solve_seconds),
                             "worker": worker_id(), "arrays": encode_arrays(arrays),
                         }
                     )

@@ -229,6 +229,7 @@ class Store:
             return
         stored = json.loads(meta["spec_json"])
         try:  # written by an older tailmorph: options added since then read back as their defaults
+            stored = CampaignSpec.from_dict(stored).to_dict()
             if CampaignSpec.from_dict(stored).hash == spec.hash:
                 return
         except (KeyError, TypeError, ValueError):

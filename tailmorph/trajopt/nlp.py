@@ -1,7 +1,7 @@
 """The collocation NLP of MODEL_SPEC §4, built once per structure and reused.
 
 Decision vector ``w`` (time-major, so the KKT matrix is banded; the lengths,
-when they are variables, form a dense border at the end)::
+when they are variables, form a dense border at the end), default form::
 
     w = [z_0, z_1, …, z_2N, (lengths)]       z_j = [q_j, v_j, a_j, u_j]
 
@@ -26,6 +26,13 @@ Parameters ``p = [target (3·(2N+1), point-major roll, pitch, yaw), lengths (n)]
 for variable lengths the length parameter is ignored by the NLP.
 
 Cost: Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖² (rad²·s).
+
+``SolverOptions.dynamics = "explicit"`` drops the accelerations from ``w``
+(``z_j = [q_j, v_j, u_j]``): they are ``a_j = aba(q_j, v_j, u_j, L)``
+(:func:`~tailmorph.dynamics.symbolic.forward_dynamics`, O(n)), there is no
+dynamics constraint group, and in the compressed form the midpoint block is
+``[u]``. The interval defects are the same functions of the full points
+``[q, v, a, u]``. Measured in ``benchmarks/README.md``; implicit stays the default.
 
 ``SolverOptions.transcription = "compressed"`` instead drops the midpoint q, v
 from ``w`` (``w = [z_0, m_0, z_2, m_2, …, z_2N]`` with m = [a, u] at the
