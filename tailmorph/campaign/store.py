@@ -34,6 +34,7 @@ from __future__ import annotations
 import json
 import sqlite3
 import time
+from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -103,6 +104,26 @@ class SpecMismatch(StoreError):
 
 def _json(x) -> str | None:
     return None if x is None else json.dumps(x)
+
+
+def _result_values(rec: dict) -> tuple:
+    """success … validation_json column values of a worker result, in the order both writers use."""
+    metrics = rec.get("metrics") or {}
+    return (
+        int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
+        metrics.get("tip_speed_max"), metrics.get("max_total_effort"), _json(rec.get("lengths")),
+        _json(rec.get("metrics")), _json(rec.get("validation")),
+    )
+
+
+_RESULT_COLUMNS = (
+    "success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, tip_speed_max = ?, max_total_effort = ?, "
+    "lengths_json = ?, metrics_json = ?, validation_json = ?"
+)
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
 
 
 def _connect(path: Path, readonly: bool = False) -> sqlite3.Connection:
@@ -331,45 +352,49 @@ class Store:
         """
         if not self.writable:
             raise StoreError(f"{self.path} is open read-only")
-        metrics = rec.get("metrics") or {}
         key = (rec["config"], int(rec["target"]))
-        self.con.execute("BEGIN IMMEDIATE")
-        try:
+        with self._transaction():
             cur = self.con.execute(
-                "UPDATE tasks SET state = 'done', success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, "
-                "tip_speed_max = ?, max_total_effort = ?, lengths_json = ?, metrics_json = ?, validation_json = ?, "
+                f"UPDATE tasks SET state = 'done', {_RESULT_COLUMNS}, "
                 "build_seconds = ?, solve_seconds = ?, wall_seconds = ?, worker = ?, error = ?, finished_at = ? "
                 "WHERE config = ? AND target = ? AND state = 'pending'",
                 (
-                    int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
-                    metrics.get("tip_speed_max"), metrics.get("max_total_effort"), _json(rec.get("lengths")),
-                    _json(rec.get("metrics")), _json(rec.get("validation")),
+                    *_result_values(rec),
                     rec.get("build_seconds"), rec.get("solve_seconds"), rec.get("wall_seconds"), rec.get("worker"),
-                    rec.get("error"), datetime.now(timezone.utc).isoformat(timespec="milliseconds"),
-                    *key,
+                    rec.get("error"), _now(), *key,
                 ),
             )
             if cur.rowcount != 1:
                 self.con.execute("ROLLBACK")
                 return False
-            self.con.executemany(
-                "INSERT INTO starts(config, target, idx, kind, status, success, cost, iterations, seconds, "
-                "seconds_function_evals) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                [
-                    (*key, i, s["kind"], s["status"], int(bool(s["success"])), s.get("cost"), s.get("iterations"),
-                     s.get("seconds"), s.get("seconds_function_evals"))
-                    for i, s in enumerate(rec.get("starts") or [])
-                ],
-            )
+            self._insert_starts(key, rec.get("starts") or [], first=0)
             if rec.get("arrays") is not None:
                 self.con.execute("INSERT INTO trajectories(config, target, npz) VALUES (?, ?, ?)", (*key, rec["arrays"]))
-            self.con.execute("COMMIT")
+        return True
+
+    @contextmanager
+    def _transaction(self):
+        """One write transaction: committed on success (unless already rolled back), rolled back on any error."""
+        self.con.execute("BEGIN IMMEDIATE")
+        try:
+            yield
+            if self.con.in_transaction:
+                self.con.execute("COMMIT")
         except BaseException:
             if self.con.in_transaction:
                 self.con.execute("ROLLBACK")
             raise
-        return True
 
+    def _insert_starts(self, key: tuple, starts: list, first: int) -> None:
+        self.con.executemany(
+            "INSERT INTO starts(config, target, idx, kind, status, success, cost, iterations, seconds, "
+            "seconds_function_evals) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            [
+                (*key, first + i, s["kind"], s["status"], int(bool(s["success"])), s.get("cost"), s.get("iterations"),
+                 s.get("seconds"), s.get("seconds_function_evals"))
+                for i, s in enumerate(starts)
+            ],
+        )
 
     def replace_result(self, rec: dict) -> None:
         """Replace a finished task's result by a better one found later (see :mod:`.repair`), in one transaction.
@@ -380,44 +405,23 @@ class Store:
         """
         if not self.writable:
             raise StoreError(f"{self.path} is open read-only")
-        metrics = rec.get("metrics") or {}
         key = (rec["config"], int(rec["target"]))
-        self.con.execute("BEGIN IMMEDIATE")
-        try:
+        with self._transaction():
             cur = self.con.execute(
-                "UPDATE tasks SET success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, "
-                "tip_speed_max = ?, max_total_effort = ?, lengths_json = ?, metrics_json = ?, validation_json = ?, "
+                f"UPDATE tasks SET {_RESULT_COLUMNS}, "
                 "solve_seconds = COALESCE(solve_seconds, 0) + ?, worker = ?, error = NULL, finished_at = ? "
                 "WHERE config = ? AND target = ? AND state = 'done'",
-                (
-                    int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
-                    metrics.get("tip_speed_max"), metrics.get("max_total_effort"), _json(rec.get("lengths")),
-                    _json(rec.get("metrics")), _json(rec.get("validation")), rec.get("solve_seconds") or 0.0,
-                    rec.get("worker"), datetime.now(timezone.utc).isoformat(timespec="milliseconds"), *key,
-                ),
+                (*_result_values(rec), rec.get("solve_seconds") or 0.0, rec.get("worker"), _now(), *key),
             )
             if cur.rowcount != 1:
                 raise StoreError(f"{self.path}: task {key} has no finished result to replace")
-            (start,) = self.con.execute(
+            (first,) = self.con.execute(
                 "SELECT COALESCE(MAX(idx) + 1, 0) FROM starts WHERE config = ? AND target = ?", key
             ).fetchone()
-            self.con.executemany(
-                "INSERT INTO starts(config, target, idx, kind, status, success, cost, iterations, seconds, "
-                "seconds_function_evals) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                [
-                    (*key, start + i, s["kind"], s["status"], int(bool(s["success"])), s.get("cost"), s.get("iterations"),
-                     s.get("seconds"), s.get("seconds_function_evals"))
-                    for i, s in enumerate(rec.get("starts") or [])
-                ],
-            )
+            self._insert_starts(key, rec.get("starts") or [], first=first)
             self.con.execute("DELETE FROM trajectories WHERE config = ? AND target = ?", key)
             if rec.get("arrays") is not None:
                 self.con.execute("INSERT INTO trajectories(config, target, npz) VALUES (?, ?, ?)", (*key, rec["arrays"]))
-            self.con.execute("COMMIT")
-        except BaseException:
-            if self.con.in_transaction:
-                self.con.execute("ROLLBACK")
-            raise
 
 
 def open_store(store: "str | Path | Store") -> Store:
