@@ -30,8 +30,9 @@ def reference(request):
 
 @pytest.mark.parametrize(
     "form",
-    [{"dynamics": "explicit"}, {"dynamics": "explicit", "transcription": "compressed"}, {"transcription": "compressed"}],
-    ids=["explicit", "explicit-compressed", "compressed"],
+    [{"dynamics": "explicit"}, {"dynamics": "explicit", "transcription": "compressed"}, {"transcription": "compressed"},
+     {"acceleration_scale": 100.0}, {"acceleration_scale": 100.0, "transcription": "compressed"}],
+    ids=["explicit", "explicit-compressed", "compressed", "scaled-a", "scaled-a-compressed"],
 )
 def test_variant_reaches_the_same_optimum(reference, form):
     variable, ref = reference
@@ -65,6 +66,31 @@ def test_explicit_pack_unpack_round_trip(form, variable):
     # The accelerations are the articulated-body algorithm's for the unpacked states.
     a_ref = np.asarray(nlp.accelerations(np.concatenate([back["q"][3], back["v"][3], u[3]]), lengths)).ravel()
     np.testing.assert_allclose(back["a"][3], a_ref, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("form", ["separated", "compressed"])
+def test_scaled_accelerations_pack_unpack_round_trip(form):
+    """With acceleration_scale S the NLP holds a / S; pack and unpack convert both ways."""
+    p = Problem(design=TailDesign.uniform(2), target=default_problem(2, 0).target, grid=COARSE,
+                solver=SolverOptions(acceleration_scale=50.0, transcription=form))
+    nlp = build_nlp(p)
+    rng = np.random.default_rng(1)
+    n_pts, nq, nu = nlp.n_points, nlp.nq, nlp.nu
+    q, v, a, u = (rng.normal(size=(n_pts, k)) for k in (nq, nq, nq, nu))
+    w = nlp.pack(q, v, a * 100.0, u, None)
+    unscaled = build_nlp(Problem(design=TailDesign.uniform(2), target=p.target, grid=COARSE, solver=SolverOptions(transcription=form)))
+    w_unscaled = unscaled.pack(q, v, a * 100.0, u, None)
+    back = nlp.unpack(w)
+    np.testing.assert_allclose(back["a"][0::2], a[0::2] * 100.0, rtol=1e-12)
+    np.testing.assert_allclose(back["a"][1::2], a[1::2] * 100.0, rtol=1e-12)
+    # The stored accelerations are 1/50 of the physical ones; nothing else changes.
+    assert np.abs(w).max() < np.abs(w_unscaled).max()
+    np.testing.assert_allclose(back["q"], unscaled.unpack(w_unscaled)["q"], rtol=1e-12)
+
+
+def test_acceleration_scale_must_be_positive():
+    with pytest.raises(ValueError, match="acceleration_scale"):
+        SolverOptions(acceleration_scale=0.0)
 
 
 def test_explicit_unpack_of_a_fixed_design_needs_lengths():

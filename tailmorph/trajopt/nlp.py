@@ -78,6 +78,7 @@ class NLPKey:
     ipopt: tuple
     form: str = "separated"
     dynamics: str = "implicit"
+    acceleration_scale: float = 1.0
 
 
 @dataclass
@@ -126,7 +127,7 @@ class TranscribedNLP:
 
     def pack(self, q, v, a, u, lengths) -> np.ndarray:
         """Arrays (2N+1, nq|nu) and (n,) → w (compressed form: midpoint q, v dropped; explicit: a dropped)."""
-        Z = np.hstack([q, v, u] if self.explicit else [q, v, a, u])
+        Z = np.hstack([q, v, u] if self.explicit else [q, v, np.asarray(a, float) / self.key.acceleration_scale, u])
         if self.key.form == "compressed":
             knots, mids = Z[0:-1:2], Z[1::2, 2 * self.nq :]
             w = np.concatenate([np.hstack([knots, mids]).ravel(), Z[-1]])
@@ -162,11 +163,14 @@ class TranscribedNLP:
             Z[0::2] = K
             Z[1::2, 2 * nq :] = B[:, nz:]
             h = self.key.grid.dt
-            a_knots = self._accelerations(K, L) if self.explicit else K[:, 2 * nq : 3 * nq]
+            a_knots = self._accelerations(K, L) if self.explicit else K[:, 2 * nq : 3 * nq] * self.key.acceleration_scale
             x, f = K[:, : 2 * nq], np.hstack([K[:, nq : 2 * nq], a_knots])
             Z[1::2, : 2 * nq] = 0.5 * (x[:-1] + x[1:]) + h / 8.0 * (f[:-1] - f[1:])
         else:
             Z = w[:n_grid].reshape(self.n_points, nz)
+        if not self.explicit and self.key.acceleration_scale != 1.0:
+            Z = Z.copy()
+            Z[:, 2 * nq : 3 * nq] *= self.key.acceleration_scale
         if self.explicit:
             out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": self._accelerations(Z, L), "u": Z[:, 2 * nq :]}
         else:
@@ -196,6 +200,7 @@ def nlp_key(problem: Problem) -> NLPKey:
         tuple(sorted(problem.solver.ipopt_options().items(), key=lambda kv: kv[0])),
         problem.solver.transcription,
         problem.solver.dynamics,
+        1.0 if problem.solver.dynamics == "explicit" else float(problem.solver.acceleration_scale),
     )
 
 
@@ -300,9 +305,17 @@ def _build(key: NLPKey) -> TranscribedNLP:
         """Points [q, v, u] plus their accelerations → [q, v, a, u] (explicit form)."""
         return ca.vertcat(Z[: 2 * nq, :], acc, Z[2 * nq :, :]) if explicit else Z
 
+    a_scale = key.acceleration_scale
+
+    def physical(Zp, a_row):
+        """Rows a_row:a_row + nq of Zp hold a / a_scale (implicit form): → a."""
+        if explicit or a_scale == 1.0:
+            return Zp
+        return ca.vertcat(Zp[:a_row, :], a_scale * Zp[a_row : a_row + nq, :], Zp[a_row + nq :, :])
+
     if compressed:
-        B = ca.reshape(w[: n_grid - nz], nz + nm, n_int)
-        K = ca.horzcat(B[:nz, :], w[n_grid - nz : n_grid])
+        B = physical(physical(ca.reshape(w[: n_grid - nz], nz + nm, n_int), 2 * nq), nz)
+        K = ca.horzcat(B[:nz, :], physical(w[n_grid - nz : n_grid], 2 * nq))
         if explicit:
             first_K, eff_K, col_K = point.map(n_int + 1)(K, ca.repmat(Lvar, 1, n_int + 1))
             Fk = ca.vertcat(K[nq : 2 * nq, :], first_K)
@@ -319,7 +332,7 @@ def _build(key: NLPKey) -> TranscribedNLP:
             Zs = interleave(K, Zm)
             first_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
     else:
-        Zs = ca.reshape(w[:n_grid], nz, n_pts)
+        Zs = physical(ca.reshape(w[:n_grid], nz, n_pts), 2 * nq)
         first_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
     Zf = full(Zs, first_all)
 

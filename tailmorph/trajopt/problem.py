@@ -92,6 +92,12 @@ class SolverOptions:
         0.29 rad with a local gap of 1.4e-4 rad), so "local" is the transcription
         check and "open_loop" also tests the chain's sensitivity. Both gaps are
         reported in every :class:`~tailmorph.trajopt.validation.Validation`.
+    acceleration_scale : float
+        Implicit form only: the NLP holds ``a / acceleration_scale`` instead of
+        the accelerations a (rad/s²), so that they are O(1) like the angles
+        (default 1.0: unscaled). IPOPT is not scale invariant (its Hessian
+        regularisation and convergence tests act on the variables as given);
+        see ``benchmarks/README.md`` for what this measured.
     validation_tol : float
         Largest allowed gap, rad, between re-simulated and collocation torso/tail
         angles (default 1e-3). A converged solution over it is reported as failed
@@ -111,10 +117,12 @@ class SolverOptions:
     dynamics: str = "implicit"
     validation_mode: str = "open_loop"
     validation_tol: float = 1e-3
+    acceleration_scale: float = 1.0
     extra: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self) -> None:
-        numbers = {"tol": (float, int), "max_cpu_time": (float, int), "obj_scaling": (float, int), "validation_tol": (float, int)}
+        numbers = {"tol": (float, int), "max_cpu_time": (float, int), "obj_scaling": (float, int), "validation_tol": (float, int),
+                   "acceleration_scale": (float, int)}
         for name, types in numbers.items():
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, types) or not v > 0:
@@ -149,7 +157,7 @@ class SolverOptions:
         return opts
 
     def to_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_mode", "validation_tol")}
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_mode", "validation_tol", "acceleration_scale")}
         d["extra"] = dict(self.extra)
         return d
 
