@@ -103,3 +103,33 @@ def test_explicit_unpack_of_a_fixed_design_needs_lengths():
 def test_unknown_dynamics_is_rejected():
     with pytest.raises(ValueError, match="solver.dynamics"):
         SolverOptions(dynamics="semi")
+
+
+def test_torque_regularisation_reports_the_tracking_error():
+    """With ε·∫uᵀu added to the objective, ``cost`` is still the tracking error of the solution found.
+
+    The regularised optimum tracks no better than the unregularised one, and by
+    optimality of each for its own objective: J(u_ε) − J(u_0) ≤ ε·(∫u_0ᵀu_0 − ∫u_εᵀu_ε).
+    """
+    from tailmorph.transcription import hermite_simpson as hs
+
+    plain = solve(_problem(False), validate_solution=False)
+    eps = 1e-4
+    reg = solve(_problem(False, torque_regularisation=eps), validate_solution=False)
+    assert plain.success and reg.success
+    weights = hs.quadrature_weights((plain.u.shape[0] - 1) // 2, COARSE.dt)
+    effort_plain = float(weights @ (plain.u ** 2).sum(axis=1))
+    effort_reg = float(weights @ (reg.u ** 2).sum(axis=1))
+    assert reg.cost >= plain.cost * (1 - 1e-6)
+    assert reg.cost - plain.cost <= eps * (effort_plain - effort_reg) + 1e-7
+    assert reg.cost > plain.cost * (1 + 1e-6)  # the regulariser did change the solution
+    # The reported cost is the tracking integral of the returned trajectory.
+    angles = reg.q[:, [2, 1, 0]]
+    target = np.asarray(_problem(False).target.angles(np.linspace(0, COARSE.duration, reg.q.shape[0])))
+    target = target if target.shape == angles.shape else target.T
+    assert float(weights @ ((angles - target) ** 2).sum(axis=1)) == pytest.approx(reg.cost, rel=1e-8)
+
+
+def test_torque_regularisation_must_be_non_negative():
+    with pytest.raises(ValueError, match="torque_regularisation"):
+        SolverOptions(torque_regularisation=-1.0)

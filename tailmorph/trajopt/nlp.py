@@ -79,6 +79,7 @@ class NLPKey:
     form: str = "separated"
     dynamics: str = "implicit"
     acceleration_scale: float = 1.0
+    torque_regularisation: float = 0.0
 
 
 @dataclass
@@ -98,6 +99,7 @@ class TranscribedNLP:
     constraint_groups: dict = field(default_factory=dict)
     point_constraints: ca.Function | None = None
     accelerations: ca.Function | None = None
+    tracking_cost: ca.Function | None = None
 
     @property
     def explicit(self) -> bool:
@@ -201,6 +203,7 @@ def nlp_key(problem: Problem) -> NLPKey:
         problem.solver.transcription,
         problem.solver.dynamics,
         1.0 if problem.solver.dynamics == "explicit" else float(problem.solver.acceleration_scale),
+        float(problem.solver.torque_regularisation),
     )
 
 
@@ -340,7 +343,11 @@ def _build(key: NLPKey) -> TranscribedNLP:
     weights = hs.quadrature_weights(n_int, h)
     torso = ca.vertcat(*[Zf[i, :] for i in TORSO_SELECT])
     err = torso - target
-    cost = ca.sum2(ca.sum1(err * err) * ca.DM(weights).T)
+    tracking = ca.sum2(ca.sum1(err * err) * ca.DM(weights).T)
+    cost = tracking
+    if key.torque_regularisation > 0:
+        U = Zf[3 * nq :, :]
+        cost = tracking + key.torque_regularisation * ca.sum2(ca.sum1(U * U) * ca.DM(weights).T)
 
     if compressed:  # the midpoint defect holds by construction; keep Simpson's
         defs_all = defs_all[2 * nq :, :]
@@ -421,6 +428,7 @@ def _build(key: NLPKey) -> TranscribedNLP:
         constraint_groups=groups,
         point_constraints=point,
         accelerations=accelerations,
+        tracking_cost=ca.Function("tracking_cost", [w, p], [tracking], ["w", "p"], ["cost"]),
     )
 
 

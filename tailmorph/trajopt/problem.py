@@ -98,6 +98,14 @@ class SolverOptions:
         (default 1.0: unscaled). IPOPT is not scale invariant (its Hessian
         regularisation and convergence tests act on the variables as given);
         see ``benchmarks/README.md`` for what this measured.
+    torque_regularisation : float
+        Adds ``torque_regularisation · ∫ uᵀu dt`` ((N·m)²·s) to the objective
+        (default 0: the objective is the tracking error alone, MODEL_SPEC §4).
+        Not the study's problem: it makes the optimum unique in the directions
+        the tracking error barely sees (light distal links of long chains).
+        The reported ``cost`` is always the tracking error of the solution
+        found; the solution is optimal for the regularised objective, so its
+        tracking error is an upper bound on the unregularised optimum's.
     validation_tol : float
         Largest allowed gap, rad, between re-simulated and collocation torso/tail
         angles (default 1e-3). A converged solution over it is reported as failed
@@ -118,6 +126,7 @@ class SolverOptions:
     validation_mode: str = "open_loop"
     validation_tol: float = 1e-3
     acceleration_scale: float = 1.0
+    torque_regularisation: float = 0.0
     extra: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self) -> None:
@@ -127,6 +136,9 @@ class SolverOptions:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, types) or not v > 0:
                 raise ValueError(f"solver.{name} must be a number > 0, got {v!r}")
+        reg = self.torque_regularisation
+        if isinstance(reg, bool) or not isinstance(reg, (float, int)) or not reg >= 0:
+            raise ValueError(f"solver.torque_regularisation must be a number >= 0, got {reg!r}")
         for name in ("max_iter", "blas_threads"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -157,7 +169,8 @@ class SolverOptions:
         return opts
 
     def to_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_mode", "validation_tol", "acceleration_scale")}
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_mode", "validation_tol", "acceleration_scale",
+                                     "torque_regularisation")}
         d["extra"] = dict(self.extra)
         return d
 

@@ -225,8 +225,9 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             status = str(stats.get("return_status", "unknown"))
             iters = int(stats.get("iter_count", -1))
             evals = float(sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")))
-            cost = float(res["f"])
             w = np.array(res["x"]).ravel()
+            # The tracking error (rad²·s), also when the objective carries a torque regularisation.
+            cost = float(res["f"]) if nlp.key.torque_regularisation == 0 else float(nlp.tracking_cost(w, params))
         except RuntimeError as exc:  # CasADi evaluation errors (e.g. NaN) or a failed guess simulation
             status, iters, evals, cost, w = f"Error: {exc}".splitlines()[0][:200], 0, float("nan"), float("nan"), None
         ok = _converged(status, problem) and np.isfinite(cost)
