@@ -114,3 +114,37 @@ def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
     doc2 = json.loads((out / "prediction.json").read_text())
     assert doc2["predictions"][0]["specimens_in_store"] == 2
     assert {r["config"] for r in doc2["ranking"]} == {"specimen-SYN-001-k2", "specimen-SYN-010-k2"}
+
+
+def test_predict_cli_solver_file_reaches_the_store_and_flags_override(tmp_path):
+    """--solver-file sets SolverOptions (here the monotone barrier and a raw IPOPT option); --max-seconds overrides it."""
+    import sqlite3
+
+    solver_toml = tmp_path / "solver.toml"
+    solver_toml.write_text('[solver]\nmu_strategy = "monotone"\nmax_cpu_time = 77.0\nvalidation_tol = 1.0\n[solver.extra]\nmu_init = 0.01\n')
+    out = tmp_path / "pred"
+    res = runner.invoke(app, ["predict", str(SYNTHETIC), "--specimen", "SYN-001", "--links", "1", "--targets", "1", "--dt", "0.05",
+                              "--starts", "zero", "--solver-file", str(solver_toml), "--max-seconds", "120", "-o", str(out),
+                              "--workers", "1", "--no-report"])
+    assert res.exit_code == 0, res.output
+    with sqlite3.connect(out / "predict.sqlite") as con:
+        (spec_json,) = con.execute("select value from meta where key = 'spec_json'").fetchone()
+    solver = json.loads(spec_json)["solver"]
+    assert solver["mu_strategy"] == "monotone" and solver["extra"] == {"mu_init": 0.01}
+    assert solver["max_cpu_time"] == 120.0 and solver["validation_tol"] == 1.0
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [("[solver]\nmu_strategy = 'sideways'\n", "mu_strategy"), ("[solver]\nnot_an_option = 1\n", "not_an_option"),
+     ("mu_strategy = 'monotone'\n", "[solver]"), ("[solver\n", "solver.toml")],
+    ids=["bad-value", "unknown-field", "no-table", "not-toml"],
+)
+def test_predict_cli_bad_solver_file_names_file_and_field(tmp_path, text, message):
+    solver_toml = tmp_path / "solver.toml"
+    solver_toml.write_text(text)
+    res = runner.invoke(app, ["predict", str(SYNTHETIC), "--specimen", "SYN-001", "--links", "1", "--targets", "1",
+                              "--solver-file", str(solver_toml), "-o", str(tmp_path / "out"), "--no-report"])
+    assert res.exit_code != 0
+    flat = " ".join(res.output.split())
+    assert message in flat and "solver" in flat

@@ -30,9 +30,10 @@ def predict_command(
     torso: Optional[str] = typer.Option(None, "--torso", help="Torso box X,Y,Z (width,length,height), m."),
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
     body_file: Optional[Path] = typer.Option(None, "--body-file", help="TOML with BodyPlan fields (torso_mass, torso_box, tail_mass, tail_box)."),
-    validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a solve to count."),
-    validation_mode: str = typer.Option("open_loop", "--validation-mode", help="Gap that --validation-tol bounds: open_loop (from rest, whole horizon) or local (each interval from its knot)."),
-    max_seconds: float = typer.Option(600.0, "--max-seconds", help="IPOPT wall limit per start, s (raise it for per-vertebra chains)."),
+    validation_tol: Optional[float] = typer.Option(None, "--validation-tol", help="Max re-simulation angle gap, rad, for a solve to count [default: 0.001]."),
+    validation_mode: Optional[str] = typer.Option(None, "--validation-mode", help="Gap that --validation-tol bounds: open_loop (from rest, whole horizon; default) or local (each interval from its knot)."),
+    max_seconds: Optional[float] = typer.Option(None, "--max-seconds", help="IPOPT wall limit per start, s [default: 600] (raise it for per-vertebra chains)."),
+    solver_file: Optional[Path] = typer.Option(None, "--solver-file", help="TOML with a [solver] table of SolverOptions fields, as in campaign specs (raw IPOPT options under [solver.extra]); the three flags above override it."),
     min_link_length: float = typer.Option(Limits().min_link_length, "--min-link-length", help="Shortest allowed lumped link, m."),
     report: bool = typer.Option(True, "--report/--no-report", help="Execute the predict notebook into OUT."),
 ) -> None:
@@ -100,10 +101,23 @@ def predict_command(
     from ..campaign import StoreError
     from ..trajopt.problem import SolverOptions
 
+    solver_fields: dict = {}
+    if solver_file is not None:
+        try:
+            doc = tomllib.loads(solver_file.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise typer.BadParameter(f"{solver_file}: {exc}", param_hint="--solver-file")
+        if not isinstance(doc.get("solver"), dict):
+            raise typer.BadParameter(f"{solver_file}: needs a [solver] table", param_hint="--solver-file")
+        solver_fields = dict(doc["solver"])
+    for name, value in (("validation_tol", validation_tol), ("validation_mode", validation_mode), ("max_cpu_time", max_seconds)):
+        if value is not None:
+            solver_fields[name] = value
     try:
-        solver = SolverOptions(validation_tol=validation_tol, validation_mode=validation_mode, max_cpu_time=max_seconds)
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--validation-tol/--validation-mode/--max-seconds")
+        solver = SolverOptions.from_dict(solver_fields)
+    except (ValueError, TypeError) as exc:
+        where = f"{solver_file}: " if solver_file is not None else ""
+        raise typer.BadParameter(f"{where}{exc}", param_hint="--solver-file/--validation-tol/--validation-mode/--max-seconds")
     settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver)
     try:
         doc = predict(designs, store, out, settings, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))
