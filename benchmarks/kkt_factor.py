@@ -9,8 +9,11 @@ For each link count, a few IPOPT iterations of the default problem (target 0,
 * ``factor Mdbl``: doubles MUMPS needs to hold the factor (``INFO(9)``, median
   over the factorisations), in millions — the fill-in;
 * ``fill``: factor doubles / KKT nonzeros;
-* ``fact/it``: numerical factorisations per iteration (more than 1 means
-  inertia correction: IPOPT re-factorises with a larger regularisation);
+* ``fact/it``: numerical factorisations per iteration, not counting the one
+  IPOPT makes before the first iteration for its starting multipliers (more
+  than 1 means inertia correction: IPOPT re-factorises with a larger
+  regularisation when the inertia is wrong);
+* ``wrong inertia``: factorisations rejected for wrong inertia;
 * ``s/fact``: linear-system seconds (factorisations and their solves) / factorisations.
 
 A block-banded KKT matrix whose blocks are w wide costs ≈ N·w³ per
@@ -42,6 +45,7 @@ def _parse(log: str) -> dict:
 
     factor = [int(x) for x in re.findall(r"Number of doubles for MUMPS to hold factorization \(INFO\(9\)\) = (\d+)", log)]
     n_fact = len(re.findall(r"Calling MUMPS-2 for numerical factorization", log))
+    wrong_inertia = len(re.findall(r"Factorization failed with retval = 2", log))
     iters = grab(r"Number of Iterations\.+:\s+(\d+)")
     pd_wall = grab(r"PDSystemSolverTotal\.+:\s+[\d.]+ \(sys:\s+[\d.]+ wall:\s+([\d.]+)\)", float)
     nnz = sum(grab(p) for p in (r"equality constraint Jacobian\.+:\s+(\d+)", r"inequality constraint Jacobian\.:\s+(\d+)",
@@ -53,6 +57,7 @@ def _parse(log: str) -> dict:
         "nnz": nnz,
         "factor": statistics.median(factor) if factor else float("nan"),
         "n_fact": n_fact,
+        "wrong_inertia": wrong_inertia,
         "iters": iters,
         "pd_wall": pd_wall,
     }
@@ -77,13 +82,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     links = [int(x) for x in args.links.split(",") if x.strip()]
     print(f"# dt={args.dt} dynamics={args.dynamics} target 0, zero start, first {args.iterations} iterations")
-    print(f"{'n':>3}{'vars':>8}{'eq':>8}{'ineq':>8}{'nnz KKT':>10}{'factor Mdbl':>13}{'fill':>7}{'fact/it':>9}{'s/fact':>9}")
+    print(f"{'n':>3}{'vars':>8}{'eq':>8}{'ineq':>8}{'nnz KKT':>10}{'factor Mdbl':>13}{'fill':>7}{'fact/it':>9}{'wrong inertia':>15}{'s/fact':>9}")
     for n in links:
         r = measure(n, args.iterations, args.dt, args.dynamics)
         fill = r["factor"] / r["nnz"]
-        per_it = r["n_fact"] / max(r["iters"], 1)
+        per_it = (r["n_fact"] - 1) / max(r["iters"], 1)
         s_fact = r["pd_wall"] / max(r["n_fact"], 1)
-        print(f"{n:>3}{r['vars']:>8}{r['eq']:>8}{r['ineq']:>8}{r['nnz']:>10}{r['factor'] / 1e6:>13.2f}{fill:>7.1f}{per_it:>9.2f}{s_fact:>9.3f}",
+        print(f"{n:>3}{r['vars']:>8}{r['eq']:>8}{r['ineq']:>8}{r['nnz']:>10}{r['factor'] / 1e6:>13.2f}{fill:>7.1f}{per_it:>9.2f}{r['wrong_inertia']:>15}{s_fact:>9.3f}",
               flush=True)
     return 0
 

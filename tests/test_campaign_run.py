@@ -163,7 +163,7 @@ def test_store_from_before_new_solver_options_still_resumes(local_store, tmp_pat
     shutil.copy(local_store[0], path)
     con = sqlite3.connect(path)
     spec = json.loads(con.execute("SELECT value FROM meta WHERE key = 'spec_json'").fetchone()[0])
-    for name in ("dynamics", "validation_mode"):
+    for name in ("dynamics", "validation_mode", "acceleration_scale", "torque_regularisation"):
         del spec["solver"][name]
     solve_dict = {k: v for k, v in spec.items() if k not in ("name", "description")}
     old_hash = hashlib.sha256(json.dumps(solve_dict, sort_keys=True, separators=(",", ":")).encode()).hexdigest()

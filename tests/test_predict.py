@@ -137,8 +137,8 @@ def test_predict_cli_solver_file_reaches_the_store_and_flags_override(tmp_path):
 @pytest.mark.parametrize(
     "text, message",
     [("[solver]\nmu_strategy = 'sideways'\n", "mu_strategy"), ("[solver]\nnot_an_option = 1\n", "not_an_option"),
-     ("mu_strategy = 'monotone'\n", "[solver]"), ("[solver\n", "solver.toml")],
-    ids=["bad-value", "unknown-field", "no-table", "not-toml"],
+     ("mu_strategy = 'monotone'\n", "[solver]"), ("[solver\n", "solver.toml"), ("[solver]\nextra = 'x'\n", "solver.toml")],
+    ids=["bad-value", "unknown-field", "no-table", "not-toml", "extra-not-a-table"],
 )
 def test_predict_cli_bad_solver_file_names_file_and_field(tmp_path, text, message):
     solver_toml = tmp_path / "solver.toml"

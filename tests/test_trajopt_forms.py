@@ -84,13 +84,23 @@ def test_scaled_accelerations_pack_unpack_round_trip(form):
     np.testing.assert_allclose(back["a"][0::2], a[0::2] * 100.0, rtol=1e-12)
     np.testing.assert_allclose(back["a"][1::2], a[1::2] * 100.0, rtol=1e-12)
     # The stored accelerations are 1/50 of the physical ones; nothing else changes.
-    assert np.abs(w).max() < np.abs(w_unscaled).max()
+    a_rows = np.zeros(nlp.nz, bool)
+    a_rows[2 * nq : 3 * nq] = True
+    if form == "compressed":  # blocks [knot q, v, a, u | midpoint a, u] per interval, then the last knot
+        block = np.concatenate([a_rows, np.r_[np.ones(nq, bool), np.zeros(nu, bool)]])
+        is_a = np.concatenate([np.tile(block, (n_pts - 1) // 2), a_rows])
+    else:
+        is_a = np.tile(a_rows, n_pts)
+    np.testing.assert_allclose(w[is_a], w_unscaled[is_a] / 50.0, rtol=1e-12)
+    np.testing.assert_array_equal(w[~is_a], w_unscaled[~is_a])
     np.testing.assert_allclose(back["q"], unscaled.unpack(w_unscaled)["q"], rtol=1e-12)
 
 
-def test_acceleration_scale_must_be_positive():
+def test_acceleration_scale_must_be_positive_and_implicit():
     with pytest.raises(ValueError, match="acceleration_scale"):
         SolverOptions(acceleration_scale=0.0)
+    with pytest.raises(ValueError, match="implicit dynamics only"):
+        SolverOptions(acceleration_scale=10.0, dynamics="explicit")
 
 
 def test_explicit_unpack_of_a_fixed_design_needs_lengths():
@@ -124,10 +134,8 @@ def test_torque_regularisation_reports_the_tracking_error():
     assert reg.cost - plain.cost <= eps * (effort_plain - effort_reg) + 1e-7
     assert reg.cost > plain.cost * (1 + 1e-6)  # the regulariser did change the solution
     # The reported cost is the tracking integral of the returned trajectory.
-    angles = reg.q[:, [2, 1, 0]]
-    target = np.asarray(_problem(False).target.angles(np.linspace(0, COARSE.duration, reg.q.shape[0])))
-    target = target if target.shape == angles.shape else target.T
-    assert float(weights @ ((angles - target) ** 2).sum(axis=1)) == pytest.approx(reg.cost, rel=1e-8)
+    angles = reg.q[:, [2, 1, 0]]  # q holds (yaw, pitch, roll); the target is (roll, pitch, yaw)
+    assert float(weights @ ((angles - reg.target) ** 2).sum(axis=1)) == pytest.approx(reg.cost, rel=1e-8)
 
 
 def test_torque_regularisation_must_be_non_negative():

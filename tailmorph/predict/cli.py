@@ -115,9 +115,9 @@ def predict_command(
             solver_fields[name] = value
     try:
         solver = SolverOptions.from_dict(solver_fields)
-    except (ValueError, TypeError) as exc:
-        where = f"{solver_file}: " if solver_file is not None else ""
-        raise typer.BadParameter(f"{where}{exc}", param_hint="--solver-file/--validation-tol/--validation-mode/--max-seconds")
+    except (ValueError, TypeError, AttributeError) as exc:
+        where = f"solver options (from {solver_file} and the flags)" if solver_file is not None else "solver options"
+        raise typer.BadParameter(f"{where}: {exc}", param_hint="--solver-file/--validation-tol/--validation-mode/--max-seconds")
     settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver)
     try:
         doc = predict(designs, store, out, settings, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))

@@ -202,7 +202,7 @@ def nlp_key(problem: Problem) -> NLPKey:
         tuple(sorted(problem.solver.ipopt_options().items(), key=lambda kv: kv[0])),
         problem.solver.transcription,
         problem.solver.dynamics,
-        1.0 if problem.solver.dynamics == "explicit" else float(problem.solver.acceleration_scale),
+        float(problem.solver.acceleration_scale),
         float(problem.solver.torque_regularisation),
     )
 

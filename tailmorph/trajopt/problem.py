@@ -153,6 +153,8 @@ class SolverOptions:
             raise ValueError(f"solver.validation_mode must be 'open_loop' or 'local', got {self.validation_mode!r}")
         if self.dynamics not in ("implicit", "explicit"):
             raise ValueError(f"solver.dynamics must be 'implicit' or 'explicit', got {self.dynamics!r}")
+        if self.dynamics == "explicit" and self.acceleration_scale != 1.0:
+            raise ValueError("solver.acceleration_scale applies to implicit dynamics only (explicit has no acceleration variables)")
 
     def ipopt_options(self) -> dict:
         opts = {
