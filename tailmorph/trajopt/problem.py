@@ -105,7 +105,9 @@ class SolverOptions:
         the tracking error barely sees (light distal links of long chains).
         The reported ``cost`` is always the tracking error of the solution
         found; the solution is optimal for the regularised objective, so its
-        tracking error is an upper bound on the unregularised optimum's.
+        tracking error is an upper bound on the unregularised optimum's. The
+        multi-start keeps the start with the lowest tracking error, and the
+        monotonicity in n (``campaign repair``) is not guaranteed for ε > 0.
     validation_tol : float
         Largest allowed gap, rad, between re-simulated and collocation torso/tail
         angles (default 1e-3). A converged solution over it is reported as failed
