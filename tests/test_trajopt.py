@@ -21,7 +21,7 @@ from tailmorph.trajopt.solve import solve
 COARSE = Grid(dt=0.02, duration=0.5)
 # On the coarse grid multi-link re-simulation gaps reach 1e-2 rad, over the 1e-3 rad
 # required of results; tests that only exercise the machinery there accept up to 1 rad.
-LOOSE = SolverOptions(validation_tol=1.0)
+LOOSE = SolverOptions(validation_tol=1.0, momentum_tol=1.0)
 
 
 @pytest.fixture(scope="module")
@@ -196,11 +196,13 @@ def test_solve_cli_writes_json(tmp_path):
 
 
 def test_converged_but_inaccurate_solution_is_reported_as_failed():
-    # n = 3 on the coarse grid: IPOPT converges, but the re-simulated trajectory departs from the
-    # collocation one by more than 1e-3 rad (measured ~6e-3 rad on target 0), so it is not a result.
+    # n = 3 on the coarse grid: IPOPT converges, but single intervals re-simulated from their knots
+    # depart from the collocation angles by more than 1e-3 rad (measured 2.2e-3 rad on target 0) and
+    # the angular momentum is not conserved (measured 1.6e-2 of the largest body's), so it is not a result.
     sol = solve(default_problem(3, 0, grid=COARSE, starts=("zero",)))
     assert sol.starts[0].status == "Solve_Succeeded"
-    assert sol.validation.max_angle_error > sol.problem.solver.validation_tol
+    assert sol.validation.max_local_angle_error > sol.problem.solver.validation_tol
+    assert sol.validation.relative_angular_momentum > sol.problem.solver.momentum_tol
     assert not sol.success and sol.status == "Validation_Failed"
     # The same solve with a looser, explicit tolerance counts.
     loose = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=LOOSE))
@@ -214,10 +216,11 @@ def test_validation_mode_selects_which_gap_is_bounded():
     local, open_loop = ref.validation.max_local_angle_error, ref.validation.max_angle_error
     assert 0 < local < open_loop
     tol = float(np.sqrt(local * open_loop))
-    strict = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=SolverOptions(validation_tol=tol)))
+    strict = solve(default_problem(3, 0, grid=COARSE, starts=("zero",),
+                                   solver=SolverOptions(validation_tol=tol, validation_mode="open_loop")))
     assert strict.status == "Validation_Failed"
     per_interval = solve(default_problem(3, 0, grid=COARSE, starts=("zero",),
-                                         solver=SolverOptions(validation_tol=tol, validation_mode="local")))
+                                         solver=SolverOptions(validation_tol=tol, momentum_tol=1.0)))
     assert per_interval.success and per_interval.cost == pytest.approx(ref.cost, rel=1e-9)
 
 

@@ -20,7 +20,7 @@ COARSE = Grid(dt=0.02, duration=0.5)
 
 
 def _problem(variable: bool, **solver) -> Problem:
-    return default_problem(2, 1, variable_lengths=variable, grid=COARSE, starts=("zero",), solver=SolverOptions(validation_tol=1.0, **solver))
+    return default_problem(2, 1, variable_lengths=variable, grid=COARSE, starts=("zero",), solver=SolverOptions(validation_tol=1.0, momentum_tol=1.0, **solver))
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["uniform", "variable"])

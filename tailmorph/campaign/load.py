@@ -30,9 +30,14 @@ column                dtype    meaning
 ``build_seconds``     float    NLP build time in the worker, s (0 when the worker's cache had it)
 ``solve_seconds``     float    IPOPT time over all starts, s
 ``wall_seconds``      float    worker wall time of the task (solve + validation + metrics), s
-``max_state_error``   float    re-simulation gap of the answer (validation)
-``max_angle_error``   float    its angle part, rad (what ``validation_tol`` bounds)
-``max_local_angle_error`` float  per-interval (one-interval shooting) angle gap, rad
+``max_state_error``   float    open-loop re-simulation gap of the answer (a sensitivity measure)
+``max_angle_error``   float    its angle part, rad
+``max_local_angle_error`` float  per-interval (one-interval shooting) angle gap, rad (bounded by ``validation_tol``)
+``relative_angular_momentum`` float  max ‖h‖ along the collocation trajectory ÷ largest single-body ‖h‖ (bounded by ``momentum_tol``)
+``open_loop_cost``    float    tracking error of the open-loop replay, rad²·s (a sensitivity measure)
+``refine_status``     str      status of the re-solve on a finer grid (None when not refined)
+``refine_cost``       float    its tracking error, rad²·s
+``refine_relative_change`` float  (refine_cost − cost) / cost
 ``activity_<family>`` float    fraction of points where a constraint family is active
 ``worker``            str      host:pid that solved it
 ``finished_at``       str      UTC time the result was stored
@@ -66,7 +71,8 @@ KEY_COLUMNS = ["config", "n_links", "lengths_mode", "target"]
 RESULT_COLUMNS = KEY_COLUMNS + [
     "target_label", "success", "status", "cost", "tip_speed_max", "max_total_effort", "best_start", "iterations",
     "n_starts", "n_converged", "lengths", "build_seconds", "solve_seconds", "wall_seconds", "max_state_error",
-    "max_angle_error", "max_local_angle_error",
+    "max_angle_error", "max_local_angle_error", "relative_angular_momentum", "open_loop_cost", "refine_status",
+    "refine_cost", "refine_relative_change",
 ]
 ACTIVITY_FAMILIES = ("joint_angle", "joint_velocity", "torque", "torque_rate", "total_effort", "collision")
 
@@ -123,6 +129,12 @@ def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     out["max_state_error"] = [float(v.get("max_state_error", np.nan)) for v in val]
     out["max_angle_error"] = [float(v.get("max_angle_error", np.nan)) for v in val]
     out["max_local_angle_error"] = [float(v.get("max_local_angle_error", np.nan)) for v in val]
+    out["relative_angular_momentum"] = [float(v.get("relative_angular_momentum", np.nan)) for v in val]
+    out["open_loop_cost"] = [float(v.get("open_loop_cost", np.nan)) for v in val]
+    refinements = [v.get("refinement") or {} for v in val]
+    out["refine_status"] = [r.get("status") for r in refinements]
+    out["refine_cost"] = [float(r.get("cost", np.nan)) for r in refinements]
+    out["refine_relative_change"] = [float(r.get("relative_change", np.nan)) for r in refinements]
     metrics = [_loads(m) or {} for m in df["metrics_json"]]
     for fam in ACTIVITY_FAMILIES:
         out[f"activity_{fam}"] = [float((m.get("activity") or {}).get(fam, np.nan)) for m in metrics]

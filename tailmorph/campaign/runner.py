@@ -140,7 +140,10 @@ def _mp_context():
 
 
 def _payload(spec: CampaignSpec, task) -> dict:
-    return {"config": task.config, "target": task.target, "problem": spec.problem(task).to_dict()}
+    payload = {"config": task.config, "target": task.target, "problem": spec.problem(task).to_dict()}
+    if spec.refines(task):
+        payload["refine_factor"] = spec.refine_factor
+    return payload
 
 
 def _progress(spec: CampaignSpec, done: int, failed: int, enabled: bool):

@@ -24,6 +24,10 @@ every section optional except ``configurations`` and ``targets``::
     body = { tail_mass = 1.2 }        # optional, on top of the campaign [body]
     lengths_mode = "explicit"         # optional label; default "uniform"/"variable"/"explicit"
 
+    [configurations.overrides."uniform-6"]   # per-configuration starts and solver options
+    starts = ["zero"]
+    solver = { dynamics = "explicit" }
+
     [targets]                         # exactly one of:
     ids = [0, 1, 2]                   #   default-set ids
     count = 3                         #   the first `count` default targets
@@ -35,6 +39,7 @@ every section optional except ``configurations`` and ``targets``::
     [body]    any BodyPlan field (torso_mass, torso_box, tail_mass, tail_box, tail_attachment)
     [solver]  any SolverOptions field; raw IPOPT options under [solver.extra]
     [collision] any CollisionGeometry field
+    [refine]  targets = [0], factor = 2   # re-solve these targets' answers on a grid 2x finer (mesh-refinement evidence)
 
 Relative file paths are resolved against the spec file's folder.
 
@@ -90,12 +95,19 @@ class Configuration:
         Link lengths are decision variables.
     lengths_mode : str
         Label in the ``lengths_mode`` column: ``"uniform"``, ``"variable"`` or ``"explicit"``.
+    starts : tuple of str
+        Start kinds of this configuration only (empty: the campaign's).
+    solver : tuple of (name, value)
+        :class:`SolverOptions` fields that differ for this configuration only
+        (e.g. ``(("dynamics", "explicit"),)`` for long chains).
     """
 
     name: str
     design: TailDesign
     variable_lengths: bool = False
     lengths_mode: str = ""
+    starts: tuple[str, ...] = ()
+    solver: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -105,6 +117,14 @@ class Configuration:
             object.__setattr__(self, "lengths_mode", mode)
         if self.lengths_mode not in LENGTHS_MODES:
             raise SpecError(f"configuration {self.name!r}: lengths_mode {self.lengths_mode!r} is not one of {LENGTHS_MODES}")
+        object.__setattr__(self, "starts", tuple(self.starts))
+        object.__setattr__(self, "solver", tuple(sorted(dict(self.solver).items())))
+        bad = [k for k in self.starts if k not in START_KINDS]
+        if bad:
+            raise SpecError(f"configuration {self.name!r}: unknown start kind(s) {bad}; choose from {START_KINDS}")
+        unknown = sorted(set(dict(self.solver)) - set(SolverOptions.__dataclass_fields__) - {"extra"})
+        if unknown:
+            raise SpecError(f"configuration {self.name!r}: unknown solver option(s) {unknown}")
 
     @property
     def n_links(self) -> int:
@@ -140,19 +160,29 @@ class Configuration:
             design = TailDesign.from_proportions(proportions, body=body)
         return cls(name, design, bool(variable_lengths), lengths_mode)
 
+    def with_overrides(self, starts=(), solver=None) -> "Configuration":
+        """This configuration with its own start kinds and/or solver options."""
+        return replace(self, starts=tuple(starts) or self.starts, solver=tuple({**dict(self.solver), **(solver or {})}.items()))
+
     def to_dict(self) -> dict:
-        return {
+        d = {
             "name": self.name,
             "n_links": self.n_links,
             "lengths_mode": self.lengths_mode,
             "variable_lengths": self.variable_lengths,
             "design": self.design.to_dict(),
         }
+        if self.starts:  # written only when set: specs without overrides keep their hash
+            d["starts"] = list(self.starts)
+        if self.solver:
+            d["solver"] = dict(self.solver)
+        return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "Configuration":
         design = TailDesign(lengths=tuple(d["design"]["lengths"]), body=BodyPlan.from_dict(d["design"]["body"]))
-        return cls(d["name"], design, bool(d["variable_lengths"]), d.get("lengths_mode", ""))
+        return cls(d["name"], design, bool(d["variable_lengths"]), d.get("lengths_mode", ""),
+                   tuple(d.get("starts", ())), tuple((d.get("solver") or {}).items()))
 
 
 @dataclass(frozen=True)
@@ -189,8 +219,13 @@ class CampaignSpec:
     collision: CollisionGeometry = field(default_factory=CollisionGeometry)
     seed: int = 0
     description: str = ""
+    refine_targets: tuple[int, ...] = ()
+    refine_factor: int = 2
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "refine_targets", tuple(int(i) for i in self.refine_targets))
+        if not isinstance(self.refine_factor, int) or isinstance(self.refine_factor, bool) or self.refine_factor < 2:
+            raise SpecError(f"[refine] factor must be an integer >= 2, got {self.refine_factor!r}")
         object.__setattr__(self, "configurations", tuple(self.configurations))
         object.__setattr__(self, "targets", tuple(self.targets))
         object.__setattr__(self, "starts", tuple(self.starts))
@@ -247,17 +282,26 @@ class CampaignSpec:
         raise KeyError(f"no target {target_id}; the spec has {[int(t.target_id) for t in self.targets]}")
 
     def problem_for(self, config: Configuration, target) -> Problem:
+        solver = self.solver
+        if config.solver:
+            over = dict(config.solver)
+            extra = {**dict(solver.extra), **(over.pop("extra", None) or {})}
+            solver = SolverOptions.from_dict({**solver.to_dict(), **over, "extra": extra})
         return Problem(
             design=config.design,
             target=target,
             variable_lengths=config.variable_lengths,
             limits=self.limits,
             grid=self.grid,
-            solver=self.solver,
+            solver=solver,
             collision=self.collision,
-            starts=self.starts,
+            starts=config.starts or self.starts,
             seed=self.seed,
         )
+
+    def refines(self, task: Task) -> bool:
+        """Whether ``task``'s converged answer is re-solved on a finer grid (``[refine] targets``)."""
+        return int(task.target) in self.refine_targets
 
     def problem(self, task: Task) -> Problem:
         """The :class:`Problem` of ``task``."""
@@ -276,6 +320,7 @@ class CampaignSpec:
             "limits": self.limits.to_dict(),
             "solver": self.solver.to_dict(),
             "collision": self.collision.to_dict(),
+            **({"refine": {"targets": list(self.refine_targets), "factor": self.refine_factor}} if self.refine_targets else {}),
         }
 
     def to_dict(self) -> dict:
@@ -303,6 +348,8 @@ class CampaignSpec:
             limits=Limits.from_dict(d["limits"]),
             solver=SolverOptions.from_dict(d["solver"]),
             collision=CollisionGeometry(**d["collision"]),
+            refine_targets=tuple((d.get("refine") or {}).get("targets", ())),
+            refine_factor=int((d.get("refine") or {}).get("factor", 2)),
         )
 
     def with_(self, **changes) -> "CampaignSpec":
@@ -388,10 +435,33 @@ def _targets_from(sec: dict, base: Path) -> tuple:
         raise SpecError(f"[targets] {kind}: {exc}") from exc
 
 
+def _with_overrides(configs: list[Configuration], overrides: dict) -> list[Configuration]:
+    """Apply ``[configurations.overrides."<name>"]`` tables (``starts``, ``solver``) to the named configurations."""
+    if not isinstance(overrides, dict):
+        raise SpecError(f"[configurations.overrides] must be a table of configuration names, got {overrides!r}")
+    names = [c.name for c in configs]
+    for name, over in overrides.items():
+        where = f"[configurations.overrides.{name!r}]"
+        if name not in names:
+            raise SpecError(f"{where}: no configuration {name!r}; the spec has {names}")
+        if not isinstance(over, dict) or set(over) - {"starts", "solver"}:
+            raise SpecError(f"{where}: give a table with 'starts' and/or 'solver', got {over!r}")
+        starts = over.get("starts", [])
+        if isinstance(starts, str):
+            starts = START_KINDS if starts == "all" else [k.strip() for k in starts.split(",") if k.strip()]
+        solver = over.get("solver", {})
+        if not isinstance(solver, dict):
+            raise SpecError(f"{where} solver must be a table of SolverOptions fields, got {solver!r}")
+        i = names.index(name)
+        configs[i] = configs[i].with_overrides(starts, solver)
+    return configs
+
+
 def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "campaign") -> CampaignSpec:
     """Build a :class:`CampaignSpec` from a parsed TOML document (see the module docstring)."""
     base = Path(base)
-    known = {"name", "description", "seed", "starts", "configurations", "targets", "grid", "limits", "body", "solver", "collision"}
+    known = {"name", "description", "seed", "starts", "configurations", "targets", "grid", "limits", "body", "solver", "collision",
+             "refine"}
     unknown = set(doc) - known
     if unknown:
         raise SpecError(f"unknown top-level key(s) {sorted(unknown)}; known: {sorted(known)}")
@@ -405,9 +475,9 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
         raise SpecError(f"spec: {exc}") from exc
 
     conf = _section(doc, "configurations")
-    unknown = set(conf) - {"uniform", "variable", "designs"}
+    unknown = set(conf) - {"uniform", "variable", "designs", "overrides"}
     if unknown:
-        raise SpecError(f"[configurations]: unknown key(s) {sorted(unknown)}; use uniform, variable, designs")
+        raise SpecError(f"[configurations]: unknown key(s) {sorted(unknown)}; use uniform, variable, designs, overrides")
     configs: list[Configuration] = []
     try:
         configs += [Configuration.uniform(n, body) for n in _int_list(conf.get("uniform", []), "[configurations] uniform")]
@@ -446,6 +516,7 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
         except DesignError as exc:
             raise SpecError(f"{where} ({d['name']!r}): {exc}") from exc
 
+    configs = _with_overrides(configs, conf.get("overrides", {}))
     if "targets" not in doc:
         raise SpecError("[targets] is required (ids, count, files or json)")
     targets = _targets_from(_section(doc, "targets"), base)
@@ -465,7 +536,19 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
         solver=solver,
         collision=collision,
         seed=int(doc.get("seed", 0)),
+        **_refine_from(_section(doc, "refine")),
     )
+
+
+def _refine_from(sec: dict) -> dict:
+    """``[refine] targets = [...], factor = 2`` → CampaignSpec keyword arguments."""
+    unknown = set(sec) - {"targets", "factor"}
+    if unknown:
+        raise SpecError(f"[refine]: unknown key(s) {sorted(unknown)}; use targets, factor")
+    out = {"refine_targets": tuple(_int_list(sec.get("targets", []), "[refine] targets"))}
+    if "factor" in sec:
+        out["refine_factor"] = sec["factor"]
+    return out
 
 
 def preset_path(name: str):

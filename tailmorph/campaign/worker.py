@@ -74,6 +74,10 @@ def worker_id() -> str:
 def run_task(payload: dict) -> dict:
     """Solve ``payload["problem"]`` (a :meth:`Problem.to_dict`) and return a result record.
 
+    With ``payload["refine_factor"] = k`` a converged answer is also re-solved on a
+    grid k times finer (:func:`~tailmorph.trajopt.refine.refine`); the result is
+    stored as ``validation["refinement"]``.
+
     Returns
     -------
     dict with ``config, target, success, status, cost, best_start, iterations,
@@ -88,6 +92,11 @@ def run_task(payload: dict) -> dict:
 
         problem = Problem.from_dict(payload["problem"])
         sol = solve(problem)
+        validation = sol.validation.to_dict() if sol.validation else None
+        if payload.get("refine_factor") and sol.success:
+            from ..trajopt.refine import refine
+
+            validation["refinement"] = refine(sol, int(payload["refine_factor"])).to_dict()
         arrays = {
             "t": sol.t,
             "q": sol.q,
@@ -107,7 +116,7 @@ def run_task(payload: dict) -> dict:
             "iterations": int(sol.iterations),
             "lengths": [float(x) for x in sol.lengths],
             "metrics": sol.metrics.to_dict() if sol.metrics else None,
-            "validation": sol.validation.to_dict() if sol.validation else None,
+            "validation": validation,
             "starts": [s.to_dict() for s in sol.starts],
             "build_seconds": float(sol.build_seconds),
             "solve_seconds": float(sol.solve_seconds),

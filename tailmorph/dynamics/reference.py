@@ -58,3 +58,13 @@ class PinocchioModel:
         """(3,) total angular momentum about the pivot (world origin), world frame, kg·m²/s."""
         pin.computeCentroidalMomentum(self.model, data, q, v)
         return np.array(data.hg.angular + np.cross(data.com[0], data.hg.linear))
+
+    def body_angular_momenta(self, data, q, v) -> np.ndarray:
+        """(bodies, 3) each body's angular momentum about the pivot (world origin), world frame, kg·m²/s.
+
+        One row per joint of the model (massless intermediate frames give zero rows);
+        the rows sum to :meth:`angular_momentum`.
+        """
+        pin.forwardKinematics(self.model, data, q, v)
+        rows = [data.oMi[i].act(self.model.inertias[i] * data.v[i]).angular for i in range(1, self.model.njoints)]
+        return np.array(rows)

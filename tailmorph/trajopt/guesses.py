@@ -14,11 +14,13 @@ Each guess is a dict of arrays on the collocation grid: ``q, v, a`` (2N+1, nq),
   orientation (constant rate), tail at rest.
 * ``random1…3`` — smooth random torques (each a sum of three random sinusoids,
   peak between 20 % and 100 % of ``RANDOM_FRACTION`` (50 %) of the torque
-  bound, scaled to respect the total effort), forward-simulated like
-  ``feasible`` so the guess obeys the dynamics; states are clipped to their
-  bounds. (Random *states* that ignore the dynamics were measured first: on
-  n = 1, targets 0-1, they failed on 6 of 6 tries: 5 hit the iteration limit,
-  1 was declared infeasible.) Seeded by
+  bound, scaled to respect the total effort), forward-simulated and halved
+  until every constraint holds, exactly as ``feasible``: the guess obeys the
+  dynamics and the limits. (Measured before: random *states* that ignore the
+  dynamics failed on 6 of 6 tries at n = 1; random torques whose simulated
+  states were *clipped* to their bounds — inconsistent with the dynamics — hit
+  a 150 s wall limit on all three random starts at variable 3, target 0,
+  where zero, feasible and line converged in 14–26 s.) Seeded by
   (problem seed, target id, start index): reproducible.
 * ``continuation`` — a solution of another chain (usually n − 1 links) mapped
   onto this one: torso trajectory copied, each old tail joint's angle, rate,
@@ -36,6 +38,7 @@ from .nlp import TORSO_SELECT
 from .problem import Problem
 
 RANDOM_FRACTION = 0.5
+MAX_HALVINGS = 12
 
 
 def _empty(problem: Problem, t: np.ndarray) -> dict:
@@ -72,19 +75,32 @@ def _smooth_random(rng, t, n_cols, amplitude):
 
 
 def random_guess(problem: Problem, t: np.ndarray, index: int) -> dict:
-    """Smooth random torques (within the bounds) forward-simulated; states clipped to their bounds."""
+    """Smooth random torques forward-simulated, halved until every constraint holds (as ``feasible``)."""
     lim, n = problem.limits, problem.n_links
     rng = np.random.default_rng([problem.seed, int(problem.target.target_id), index])
     amplitude = np.full(2 * n, lim.torque * RANDOM_FRACTION) * rng.uniform(0.2, 1.0, 2 * n)
-    u = _smooth_random(rng, t, 2 * n, amplitude)
-    effort = (u * u).sum(axis=1).max()
+    shape = _smooth_random(rng, t, 2 * n, amplitude)
+    effort = (shape * shape).sum(axis=1).max()
     if effort > lim.total_effort:
-        u *= np.sqrt(lim.total_effort / effort)
-    q, v, a = simulate(problem, t, u)
-    q_bound = np.r_[[lim.torso_range] * 3, [lim.joint_range] * (2 * n)]
-    v_bound = np.r_[[lim.torso_velocity] * 3, [lim.joint_velocity] * (2 * n)]
-    return {"q": np.clip(q, -q_bound, q_bound), "v": np.clip(v, -v_bound, v_bound), "a": a, "u": u,
-            "lengths": np.asarray(problem.design.lengths)}
+        shape *= np.sqrt(lim.total_effort / effort)
+    return _halved_until_feasible(problem, t, shape)
+
+
+def _halved_until_feasible(problem: Problem, t: np.ndarray, u: np.ndarray) -> dict:
+    """Forward-simulate torques ``u`` (2N+1, 2n), halving them until every constraint holds.
+
+    After ``MAX_HALVINGS`` halvings the zero guess is returned with ``fallback = "zero"``
+    (recorded as ``<kind>(zero-fallback)``).
+    """
+    for _ in range(MAX_HALVINGS):
+        q, v, a = simulate(problem, t, u)
+        g = {"q": q, "v": v, "a": a, "u": u, "lengths": np.asarray(problem.design.lengths)}
+        if _within_limits(problem, g):
+            return g
+        u = 0.5 * u
+    g = zero_guess(problem, t)
+    g["fallback"] = "zero"
+    return g
 
 
 def simulate(problem: Problem, t: np.ndarray, u_grid: np.ndarray, lengths=None, rtol=1e-10, atol=1e-10):
@@ -140,17 +156,7 @@ def feasible_guess(problem: Problem, t: np.ndarray) -> dict:
     n = problem.n_links
     phases = np.linspace(0, 2 * np.pi, 2 * n, endpoint=False)
     T = t[-1]
-    amplitude = 1.0
-    for _ in range(12):
-        u = amplitude * np.sin(2 * np.pi * t[:, None] / T + phases[None, :])
-        q, v, a = simulate(problem, t, u)
-        g = {"q": q, "v": v, "a": a, "u": u, "lengths": np.asarray(problem.design.lengths)}
-        if _within_limits(problem, g):
-            return g
-        amplitude *= 0.5
-    g = zero_guess(problem, t)
-    g["fallback"] = "zero"  # no amplitude passed the checks: recorded as "feasible(zero-fallback)"
-    return g
+    return _halved_until_feasible(problem, t, np.sin(2 * np.pi * t[:, None] / T + phases[None, :]))
 
 
 def continuation_guess(problem: Problem, t: np.ndarray, previous: dict, previous_lengths) -> dict:

@@ -180,9 +180,9 @@ class TranscribedNLP:
         out["lengths"] = w[n_grid:] if self.key.variable_lengths else None
         return out
 
-    def params(self, target_angles: np.ndarray, lengths) -> np.ndarray:
-        """(2N+1, 3) target roll/pitch/yaw and (n,) lengths → p."""
-        return np.concatenate([np.asarray(target_angles, float).ravel(), np.asarray(lengths, float)])
+    def params(self, target_angles: np.ndarray, lengths, objective_weight: float = 1.0) -> np.ndarray:
+        """(2N+1, 3) target roll/pitch/yaw, (n,) lengths and the objective's scale factor → p."""
+        return np.concatenate([np.asarray(target_angles, float).ravel(), np.asarray(lengths, float), [float(objective_weight)]])
 
 
 def nlp_key(problem: Problem) -> NLPKey:
@@ -295,8 +295,9 @@ def _build(key: NLPKey) -> TranscribedNLP:
     n_grid = n_int * (nz + nm) + nz if compressed else nz * n_pts
     n_w = n_grid + (n if key.variable_lengths else 0)
     w = Sym.sym("w", n_w)
-    p = Sym.sym("p", 3 * n_pts + n)
-    Lvar = w[n_grid:] if key.variable_lengths else p[3 * n_pts :]
+    p = Sym.sym("p", 3 * n_pts + n + 1)
+    Lvar = w[n_grid:] if key.variable_lengths else p[3 * n_pts : 3 * n_pts + n]
+    objective_weight = p[3 * n_pts + n]
     target = ca.reshape(p[: 3 * n_pts], 3, n_pts)
 
     def interleave(knots, mids):
@@ -348,6 +349,7 @@ def _build(key: NLPKey) -> TranscribedNLP:
     if key.torque_regularisation > 0:
         U = Zf[3 * nq :, :]
         cost = tracking + key.torque_regularisation * ca.sum2(ca.sum1(U * U) * ca.DM(weights).T)
+    cost = objective_weight * cost  # the problem's objective scaling (a parameter: no rebuild per target)
 
     if compressed:  # the midpoint defect holds by construction; keep Simpson's
         defs_all = defs_all[2 * nq :, :]

@@ -60,11 +60,21 @@ class SolverOptions:
     expand : bool or None
         Expand the NLP to CasADi SX (faster evaluation, slower build). ``None``
         (default) expands for n ≤ 12 links.
-    obj_scaling : float
-        IPOPT ``obj_scaling_factor`` (default 100). The tracking cost is
-        O(1e-2) rad²·s, so unscaled the dual residuals sit far below the
-        tolerances that steer IPOPT's barrier updates; ×100 cut iterations
-        3–4× at n ≥ 3 (``benchmarks/README.md``).
+    obj_scaling : float or "auto"
+        How the objective is scaled for IPOPT. A number is passed as IPOPT's
+        ``obj_scaling_factor`` (100 was tuned to the default targets, whose
+        optimal tracking errors are O(1e-2) rad²·s: unscaled, the dual residuals
+        sit far below the tolerances that steer IPOPT's barrier updates; ×100
+        cut iterations 3–4× at n ≥ 3, ``benchmarks/README.md``). ``"auto"``
+        (default) follows the problem: the objective is multiplied by
+        ``obj_scaling_reference / J_rest``, where J_rest (rad²·s) is the
+        tracking error of the rest pose (the target's own ∫‖θ‖² dt), so a
+        gentler or harsher target set meets IPOPT at the same scale. The
+        weight is an NLP parameter (no rebuild per target).
+    obj_scaling_reference : float
+        The scaled rest-pose cost of ``obj_scaling = "auto"`` (default 24: the
+        median J_rest of the 100 default targets is 0.24 rad²·s, so a median
+        default target gets the former factor of 100).
     transcription : str
         ``"separated"`` (default) or ``"compressed"`` Hermite–Simpson: the
         compressed form drops the midpoint q, v from the decision vector (they
@@ -84,14 +94,23 @@ class SolverOptions:
         evaluate and ABA is singular at torso pitch ±90°; measured slower at
         n = 2 and faster at n = 4 (``benchmarks/README.md``), so not the default.
     validation_mode : str
-        Which re-simulation gap ``validation_tol`` bounds. ``"open_loop"``
-        (default, MODEL_SPEC §4 read literally): the torques applied from rest
-        over the whole horizon. ``"local"``: each interval re-simulated alone
-        from its collocation knot state. Chains of 4+ links amplify any small
-        difference open loop (measured: variable n = 4, target 0, open-loop gap
-        0.29 rad with a local gap of 1.4e-4 rad), so "local" is the transcription
-        check and "open_loop" also tests the chain's sensitivity. Both gaps are
-        reported in every :class:`~tailmorph.trajopt.validation.Validation`.
+        What decides whether a converged solve is a result (``docs/model.md``,
+        "Validation"). ``"local"`` (default): the transcription's own accuracy —
+        every interval re-simulated alone from its collocation knot state stays
+        within ``validation_tol`` rad of the collocation angles, **and** the
+        total angular momentum about the pivot along the collocation trajectory
+        stays below ``momentum_tol`` times the largest angular momentum any
+        single body carries. ``"open_loop"`` (the former default): the torques
+        replayed from rest over the whole horizon stay within ``validation_tol``
+        — chains of 4+ links amplify any small difference open loop (measured:
+        variable n = 4, target 0, open-loop gap 0.29 rad with a local gap of
+        1.4e-4 rad), so that test measures the chain's sensitivity. Every
+        :class:`~tailmorph.trajopt.validation.Validation` carries both gaps and
+        the open-loop replay's tracking error, whatever the mode.
+    momentum_tol : float
+        ``"local"`` mode: largest allowed ‖h(q, v)‖ along the collocation
+        trajectory relative to the largest single-body angular momentum about
+        the pivot (default 1e-3; see ``docs/model.md`` for the measurements).
     acceleration_scale : float
         Implicit form only: the NLP holds ``a / acceleration_scale`` instead of
         the accelerations a (rad/s²), so that they are O(1) like the angles
@@ -121,19 +140,23 @@ class SolverOptions:
     mu_strategy: str = "adaptive"
     accept_acceptable: bool = False
     expand: bool | None = None
-    obj_scaling: float = 100.0
+    obj_scaling: float | str = "auto"
+    obj_scaling_reference: float = 24.0
     blas_threads: int = 1
     transcription: str = "separated"
     dynamics: str = "implicit"
-    validation_mode: str = "open_loop"
+    validation_mode: str = "local"
     validation_tol: float = 1e-3
+    momentum_tol: float = 1e-3
     acceleration_scale: float = 1.0
     torque_regularisation: float = 0.0
     extra: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self) -> None:
-        numbers = {"tol": (float, int), "max_cpu_time": (float, int), "obj_scaling": (float, int), "validation_tol": (float, int),
-                   "acceleration_scale": (float, int)}
+        numbers = {"tol": (float, int), "max_cpu_time": (float, int), "validation_tol": (float, int),
+                   "acceleration_scale": (float, int), "momentum_tol": (float, int), "obj_scaling_reference": (float, int)}
+        if self.obj_scaling != "auto":
+            numbers["obj_scaling"] = (float, int)
         for name, types in numbers.items():
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, types) or not v > 0:
@@ -165,7 +188,7 @@ class SolverOptions:
             "max_wall_time": self.max_cpu_time,
             "linear_solver": self.linear_solver,
             "mu_strategy": self.mu_strategy,
-            "obj_scaling_factor": self.obj_scaling,
+            "obj_scaling_factor": 1.0 if self.obj_scaling == "auto" else self.obj_scaling,
             "print_level": 0,
             "sb": "yes",
         }
@@ -173,13 +196,24 @@ class SolverOptions:
         return opts
 
     def to_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "blas_threads", "transcription", "dynamics", "validation_mode", "validation_tol", "acceleration_scale",
-                                     "torque_regularisation")}
+        d = {k: getattr(self, k) for k in ("tol", "max_iter", "max_cpu_time", "linear_solver", "mu_strategy", "accept_acceptable", "expand", "obj_scaling", "obj_scaling_reference", "blas_threads", "transcription", "dynamics", "validation_mode",
+                                     "validation_tol", "momentum_tol", "acceleration_scale", "torque_regularisation")}
         d["extra"] = dict(self.extra)
         return d
 
+    def objective_weight(self, rest_cost: float) -> float:
+        """Factor on the objective for a target whose rest-pose tracking error is ``rest_cost`` (rad²·s).
+
+        1 for a numeric ``obj_scaling`` (IPOPT applies it); ``obj_scaling_reference / rest_cost``
+        for ``"auto"`` (a target that is zero everywhere gets 1).
+        """
+        if self.obj_scaling != "auto" or not rest_cost > 0:
+            return 1.0
+        return self.obj_scaling_reference / rest_cost
+
     @classmethod
     def from_dict(cls, d: dict) -> "SolverOptions":
+        """Inverse of :meth:`to_dict`; missing fields take their defaults."""
         d = dict(d)
         extra = d.pop("extra", {}) or {}
         unknown = set(d) - set(cls.__dataclass_fields__)

@@ -8,14 +8,16 @@ and wall time are recorded. The answer is the lowest-cost **converged** start
 the answer; if none converged the solution has ``success = False``, the
 status of the best failed start, and no metrics or validation. A converged
 answer whose re-simulated angles differ from the collocation angles by more
-than ``SolverOptions.validation_tol`` (rad) is reported as failed too, with
-status ``Validation_Failed``.
+than ``SolverOptions.validation_tol`` (rad) when each interval is re-simulated
+from its knot, or whose angular momentum about the pivot is not zero within
+``SolverOptions.momentum_tol`` (see :mod:`tailmorph.trajopt.validation`), is
+reported as failed too, with status ``Validation_Failed``.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -23,7 +25,7 @@ import pandas as pd
 from ..model.urdf import joint_names
 from ..transcription import hermite_simpson as hs
 from .guesses import make_guess
-from .metrics import Metrics, compute_metrics
+from .metrics import Metrics, compute_metrics, tracking_cost
 from .nlp import build_nlp
 from .problem import Problem
 from .validation import Validation, validate
@@ -76,6 +78,8 @@ class Solution:
     build_seconds, solve_seconds : float
     validation : Validation or None
     metrics : Metrics or None
+    refinement : Refinement or None
+        Mesh-refinement evidence (:func:`tailmorph.trajopt.refine.refine`), when asked for.
     """
 
     problem: Problem
@@ -96,7 +100,7 @@ class Solution:
     iterations: int
     validation: Validation | None = None
     metrics: Metrics | None = None
-    extra: dict = field(default_factory=dict)
+    refinement: "Refinement | None" = None
 
     @property
     def joint_names(self) -> list[str]:
@@ -132,6 +136,7 @@ class Solution:
             "duration": p.grid.duration,
             "joint_names": self.joint_names,
             "validation": self.validation.to_dict() if self.validation else None,
+            "refinement": self.refinement.to_dict() if self.refinement else None,
             "tip_speed_max": self.metrics.tip_speed_max if self.metrics else None,
             "joint_effort": list(self.metrics.joint_effort) if self.metrics else None,
             "max_total_effort": self.metrics.max_total_effort if self.metrics else None,
@@ -170,18 +175,12 @@ class Solution:
         return pd.DataFrame(cols)
 
 
-def _validation_gap(validation, problem: Problem) -> float:
-    """The re-simulation angle gap, rad, that ``SolverOptions.validation_mode`` selects."""
-    if problem.solver.validation_mode == "local":
-        return validation.max_local_angle_error
-    return validation.max_angle_error
-
-
 def _converged(status: str, problem: Problem) -> bool:
     return status in CONVERGED or (problem.solver.accept_acceptable and status in ACCEPTABLE)
 
 
-def solve(problem: Problem, warm_start: dict | None = None, validate_solution: bool = True) -> Solution:
+def solve(problem: Problem, warm_start: dict | None = None, validate_solution: bool = True,
+          guesses: dict[str, dict] | None = None) -> Solution:
     """Solve ``problem`` from each of its starts; keep the lowest-cost converged one.
 
     Parameters
@@ -193,6 +192,10 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
         the ``"continuation"`` start kind (appended automatically when given).
     validate_solution : bool
         Re-simulate the answer (default True).
+    guesses : dict, optional
+        ``{kind: {"q","v","a","u","lengths"}}`` ready-made starts on this problem's
+        grid (e.g. an interpolated coarser solution); when given they *replace*
+        ``problem.starts``.
     """
     starts = tuple(problem.starts)
     if warm_start is not None and "continuation" not in starts:
@@ -206,17 +209,18 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     t = hs.collocation_times(problem.grid.duration, problem.grid.dt)
     target = problem.target.angles(t)
     lengths0 = np.asarray(problem.design.lengths)
-    params = nlp.params(target, lengths0)
+    rest_cost = tracking_cost(t, np.zeros((t.size, problem.design.nq)), target)
+    params = nlp.params(target, lengths0, problem.solver.objective_weight(rest_cost))
 
     records: list[StartRecord] = []
     best = None  # (cost, kind, w)
     best_failed = None
     total_iter = 0
     t_all = time.perf_counter()
-    for kind in starts:
+    for kind in (starts if guesses is None else tuple(guesses)):
         t0 = time.perf_counter()
         try:
-            guess = make_guess(kind, problem, t, warm_start)
+            guess = make_guess(kind, problem, t, warm_start) if guesses is None else guesses[kind]
             if guess.get("fallback"):
                 kind = f"{kind}({guess['fallback']}-fallback)"
             w0 = nlp.pack(guess["q"], guess["v"], guess["a"], guess["u"], guess["lengths"])
@@ -226,8 +230,8 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             iters = int(stats.get("iter_count", -1))
             evals = float(sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")))
             w = np.array(res["x"]).ravel()
-            # The tracking error (rad²·s), also when the objective carries a torque regularisation.
-            cost = float(res["f"]) if nlp.key.torque_regularisation == 0 else float(nlp.tracking_cost(w, params))
+            # The tracking error (rad²·s): the objective may carry a weight and a torque regularisation.
+            cost = float(nlp.tracking_cost(w, params))
         except RuntimeError as exc:  # CasADi evaluation errors (e.g. NaN) or a failed guess simulation
             status, iters, evals, cost, w = f"Error: {exc}".splitlines()[0][:200], 0, float("nan"), float("nan"), None
         ok = _converged(status, problem) and np.isfinite(cost)
@@ -265,13 +269,13 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     lengths = np.asarray(lengths) * (problem.design.body.tail_length / float(np.sum(lengths)))  # remove IPOPT round-off
     q, v, a, u = parts["q"], parts["v"], parts["a"], parts["u"]
     metrics = compute_metrics(problem, t, q, v, u, target, lengths)
-    validation = validate(problem, t, q, v, u, lengths) if validate_solution else None
+    validation = validate(problem, t, q, v, u, lengths, target) if validate_solution else None
     status = next(r.status for r in records if r.kind == kind)
     success = True
-    if validation is not None and not _validation_gap(validation, problem) <= problem.solver.validation_tol:
+    if validation is not None and not validation.passes(problem.solver):
         # Converged, but the collocation trajectory is not what the model does: not a result.
         success = False
-        status = "Validation_Failed"
+        status = VALIDATION_FAILED
     return Solution(
         problem=problem,
         success=success,

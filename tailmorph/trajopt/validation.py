@@ -1,4 +1,4 @@
-"""Independent checks of an optimised trajectory (MODEL_SPEC §4, "Validation").
+"""Independent checks of an optimised trajectory (``docs/model.md``, "Validation").
 
 1. **Re-simulation**: the optimised torques, interpolated as the transcription
    assumes (piecewise quadratic), are applied to the Pinocchio model and
@@ -13,7 +13,18 @@
    (one-interval shooting). That is the transcription's own error.
 2. **Angular momentum**: no external moment acts about the pivot, so the total
    angular momentum about it stays zero. Its largest norm over the collocation
-   states and over the simulated states is reported (Pinocchio, kg·m²/s).
+   states and over the simulated states is reported (Pinocchio, kg·m²/s), with
+   the scale it is judged against: the largest angular momentum about the pivot
+   that any single body carries at any collocation point (the bodies' momenta
+   cancel; a residual small against each of them is conservation).
+3. **Open-loop tracking error**: the tracking error (Simpson, rad²·s) of the
+   open-loop replay against the same target — what the torques achieve when
+   applied blind. With the open-loop gap it measures sensitivity, not
+   correctness, and never decides whether a result is kept.
+
+:meth:`Validation.passes` is the criterion (``SolverOptions.validation_mode``):
+``"local"`` — the local gap ≤ ``validation_tol`` and the relative momentum ≤
+``momentum_tol``; ``"open_loop"`` — the open-loop gap ≤ ``validation_tol``.
 """
 
 from __future__ import annotations
@@ -49,6 +60,11 @@ class Validation:
         max angle gap, rad, when each interval is re-simulated alone from its
         collocation knot state (NaN when not computed). Small here but large in
         ``max_angle_error`` means the chain amplifies, not that the grid is coarse.
+    body_angular_momentum : float
+        max over collocation points and bodies of one body's angular momentum
+        about the pivot, kg·m²/s (the scale of ``relative_angular_momentum``).
+    open_loop_cost : float
+        Tracking error of the open-loop replay against the same target, rad²·s.
     """
 
     max_state_error: float
@@ -56,19 +72,51 @@ class Validation:
     max_angular_momentum: float
     max_angular_momentum_simulated: float
     max_local_angle_error: float = float("nan")
+    body_angular_momentum: float = float("nan")
+    open_loop_cost: float = float("nan")
+
+    @property
+    def relative_angular_momentum(self) -> float:
+        """``max_angular_momentum / body_angular_momentum`` (NaN when the bodies do not move)."""
+        if not self.body_angular_momentum > 0:
+            return float("nan") if not self.max_angular_momentum > 0 else float("inf")
+        return self.max_angular_momentum / self.body_angular_momentum
+
+    def passes(self, solver) -> bool:
+        """The acceptance criterion of ``solver`` (:class:`SolverOptions`); NaN gaps fail."""
+        if solver.validation_mode == "open_loop":
+            return bool(self.max_angle_error <= solver.validation_tol)
+        rel = self.relative_angular_momentum
+        momentum_ok = rel <= solver.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
+        return bool(self.max_local_angle_error <= solver.validation_tol and momentum_ok)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        d = asdict(self)
+        d["relative_angular_momentum"] = self.relative_angular_momentum
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Validation":
+        """Inverse of :meth:`to_dict` (records from before a field existed read it as NaN)."""
+        return cls(**{k: float(d[k]) for k in cls.__dataclass_fields__ if d.get(k) is not None})
 
 
-def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, lengths) -> Validation:
-    """Re-simulate ``u`` (2N+1, 2n) and compare with the collocation states ``q``, ``v`` (2N+1, nq)."""
+def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, lengths,
+             target: np.ndarray | None = None) -> Validation:
+    """Re-simulate ``u`` (2N+1, 2n) and compare with the collocation states ``q``, ``v`` (2N+1, nq).
+
+    ``target`` (2N+1, 3) roll/pitch/yaw, rad, is the tracked target (default: the problem's, on ``t``).
+    """
+    from .metrics import tracking_cost
+
+    target = problem.target.angles(t) if target is None else target
     q_sim, v_sim, _ = simulate(problem, t, u, lengths=lengths)
     design = TailDesign(tuple(lengths), problem.design.body)
     pm = PinocchioModel.from_design(design, problem.limits)
     data = pm.create_data()
     h_col = max(float(np.linalg.norm(pm.angular_momentum(data, qi, vi))) for qi, vi in zip(q, v))
     h_sim = max(float(np.linalg.norm(pm.angular_momentum(data, qi, vi))) for qi, vi in zip(q_sim, v_sim))
+    h_body = max(float(np.linalg.norm(pm.body_angular_momenta(data, qi, vi), axis=1).max()) for qi, vi in zip(q, v))
     ang = float(np.abs(q_sim - q).max())
     return Validation(
         max_state_error=max(ang, float(np.abs(v_sim - v).max())),
@@ -76,6 +124,8 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
         max_angular_momentum=h_col,
         max_angular_momentum_simulated=h_sim,
         max_local_angle_error=local_angle_error(pm, data, t, q, v, u),
+        body_angular_momentum=h_body,
+        open_loop_cost=tracking_cost(t, q_sim, target),
     )
 
 

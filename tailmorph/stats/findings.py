@@ -1,0 +1,204 @@
+"""The study's findings from one campaign, as tables (``docs/model.md``, "Findings").
+
+:func:`compute_findings` turns the tidy tables of a store
+(:func:`~tailmorph.campaign.load.load`, ``load_effort``, ``load_lengths``) into
+a :class:`Findings` with one DataFrame per question:
+
+``by_links``
+    per (lengths_mode, n): targets kept / failed, mean and median tracking
+    error (rad²·s) and their % change against n = 1 of the same mode, mean max
+    tip speed (m/s), mean fraction of collocation points where the total-effort
+    limit is active.
+``variable_vs_uniform``
+    per n: paired t-test of the tracking error, variable − uniform lengths
+    (mean % change, t, df, p, pairs) and why targets were dropped.
+``length_pattern``
+    per (n, link position) of the variable-length solutions: mean and SD of the
+    optimised length (m), the fraction of targets where this link is the
+    shortest and where it is the longest.
+``effort_by_joint``
+    per (lengths_mode, n, joint): mean per-joint effort (N²·m²·s) and its mean
+    share of the chain's total effort.
+``validation``
+    per configuration: results kept, the acceptance figures (per-interval angle
+    gap, relative angular momentum) and the sensitivity figures (open-loop gap,
+    open-loop tracking error ÷ tracking error), and the mesh-refinement change
+    where it was computed.
+
+Only successful solves (``success == True``: converged and validated) enter a
+finding; every table says how many were left out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ._schema import LENGTHS_MODES
+from .paired import paired_variable_vs_uniform
+
+SECTIONS = ("by_links", "variable_vs_uniform", "length_pattern", "effort_by_joint", "validation")
+
+
+@dataclass(frozen=True)
+class Findings:
+    """The findings tables (see the module docstring); ``to_frame()`` stacks them long."""
+
+    by_links: pd.DataFrame
+    variable_vs_uniform: pd.DataFrame
+    length_pattern: pd.DataFrame
+    effort_by_joint: pd.DataFrame
+    validation: pd.DataFrame
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {name: getattr(self, name) for name in SECTIONS}
+
+    def to_frame(self) -> pd.DataFrame:
+        """Long tidy table: ``section``, the section's key columns, ``quantity``, ``value``."""
+        parts = []
+        for name, df in self.tables().items():
+            keys = [c for c in ("config", "lengths_mode", "n_links", "position", "joint") if c in df.columns]
+            long = df.melt(id_vars=keys, var_name="quantity", value_name="value")
+            long.insert(0, "section", name)
+            parts.append(long)
+        return pd.concat(parts, ignore_index=True)
+
+    def to_dict(self) -> dict:
+        return {name: df.to_dict(orient="records") for name, df in self.tables().items()}
+
+    def to_text(self, float_format: str = "{:.4g}") -> str:
+        """The tables as plain text, one titled block per section."""
+        titles = {
+            "by_links": "Tracking error by number of links (change against n = 1 of the same mode)",
+            "variable_vs_uniform": "Variable vs uniform lengths (paired t-test on the tracking error, variable − uniform)",
+            "length_pattern": "Optimised link lengths (variable mode), base = position 1",
+            "effort_by_joint": "Per-joint effort",
+            "validation": "Validation (acceptance: per-interval gap, relative momentum; sensitivity: open loop)",
+        }
+        fmt = {c: float_format.format for c in ()}
+        blocks = []
+        with pd.option_context("display.width", 200, "display.max_columns", 50):
+            for name, df in self.tables().items():
+                body = df.to_string(index=False, float_format=lambda x: float_format.format(x), formatters=fmt) if len(df) else "(none)"
+                blocks.append(f"{titles[name]}\n{body}")
+        return "\n\n".join(blocks)
+
+
+def _pct(new: float, ref: float) -> float:
+    return 100.0 * (new - ref) / ref if np.isfinite(ref) and ref != 0 else np.nan
+
+
+def by_links(results: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for mode in LENGTHS_MODES:
+        sub = results.loc[results["lengths_mode"] == mode]
+        if sub.empty:
+            continue
+        ref = results.loc[(results["n_links"] == 1) & results["success"]]  # n = 1: the modes coincide
+        ref_mode = ref.loc[ref["lengths_mode"] == mode] if (ref["lengths_mode"] == mode).any() else ref
+        ref_mean, ref_median = ref_mode["cost"].mean(), ref_mode["cost"].median()
+        for n, g in sub.groupby("n_links", sort=True):
+            ok = g.loc[g["success"]]
+            row = dict(lengths_mode=mode, n_links=int(n), n_kept=len(ok), n_failed=int(len(g) - len(ok)),
+                       mean_cost=ok["cost"].mean(), median_cost=ok["cost"].median())
+            row["pct_mean_vs_1"] = _pct(row["mean_cost"], ref_mean)
+            row["pct_median_vs_1"] = _pct(row["median_cost"], ref_median)
+            row["mean_tip_speed"] = ok["tip_speed_max"].mean()
+            if "activity_total_effort" in ok:
+                row["effort_limit_active"] = ok["activity_total_effort"].mean()
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def variable_vs_uniform(results: pd.DataFrame) -> pd.DataFrame:
+    table = paired_variable_vs_uniform(results, metrics=("cost",))
+    out = table[["n_links", "n_pairs", "n_excluded", "mean_uniform", "mean_variable", "pct_change", "statistic", "df",
+                 "pval"]].rename(columns={"statistic": "t"}).copy()
+    reasons = []
+    for n in out["n_links"]:
+        sel = results.loc[results["n_links"] == n]
+        wide = sel.pivot_table(index="target", columns="lengths_mode", values="status", aggfunc="first")
+        ok = sel.pivot_table(index="target", columns="lengths_mode", values="success", aggfunc="first")
+        why = {}
+        for mode in ("uniform", "variable"):
+            if mode not in ok:
+                continue
+            bad = ok.index[~ok[mode].fillna(False).astype(bool)]
+            for target in bad:
+                key = f"{mode} {wide.loc[target, mode]}"
+                why[key] = why.get(key, 0) + 1
+        reasons.append("; ".join(f"{k} ×{v}" for k, v in sorted(why.items())) or "none")
+    out["dropped_because"] = reasons
+    return out.reset_index(drop=True)
+
+
+def length_pattern(lengths: pd.DataFrame) -> pd.DataFrame:
+    """Per (n, position) of successful variable-length solutions: mean, SD, fraction shortest / longest."""
+    var = lengths.loc[(lengths["lengths_mode"] == "variable") & lengths["success"].astype(bool) & (lengths["n_links"] > 1)]
+    rows = []
+    for n, g in var.groupby("n_links", sort=True):
+        wide = g.pivot(index="target", columns="link", values="length").sort_index(axis=1)
+        shortest = wide.to_numpy().argmin(axis=1)
+        longest = wide.to_numpy().argmax(axis=1)
+        for i, pos in enumerate(wide.columns):
+            rows.append(dict(n_links=int(n), position=int(pos), n_targets=len(wide), mean_length=wide[pos].mean(),
+                             sd_length=wide[pos].std(ddof=1) if len(wide) > 1 else np.nan,
+                             frac_shortest=float(np.mean(shortest == i)), frac_longest=float(np.mean(longest == i))))
+    return pd.DataFrame(rows)
+
+
+def effort_by_joint(effort: pd.DataFrame) -> pd.DataFrame:
+    e = effort.copy()
+    e["share"] = e["effort"] / e.groupby(["config", "target"])["effort"].transform("sum")
+    out = (e.groupby(["lengths_mode", "n_links", "joint"], sort=True)
+             .agg(n_targets=("target", "nunique"), mean_effort=("effort", "mean"), mean_share=("share", "mean"))
+             .reset_index())
+    return out
+
+
+def validation_summary(results: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for config, g in results.groupby("config", sort=False):
+        ok = g.loc[g["success"]]
+        val = g.loc[g["status"] == "Validation_Failed"]
+        row = dict(config=config, n_kept=len(ok), n_validation_failed=len(val), n_not_converged=len(g) - len(ok) - len(val),
+                   max_local_gap=ok["max_local_angle_error"].max(),
+                   max_relative_momentum=ok["relative_angular_momentum"].max() if "relative_angular_momentum" in ok else np.nan,
+                   median_open_loop_gap=ok["max_angle_error"].median(),
+                   median_open_loop_cost_ratio=(ok["open_loop_cost"] / ok["cost"]).median() if "open_loop_cost" in ok else np.nan)
+        if "refine_relative_change" in g:
+            ref = g["refine_relative_change"].dropna()
+            row["n_refined"] = len(ref)
+            row["max_abs_refine_change"] = ref.abs().max() if len(ref) else np.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def compute_findings(results: pd.DataFrame, effort: pd.DataFrame | None = None,
+                     lengths: pd.DataFrame | None = None) -> Findings:
+    """The findings of one campaign's tables (only ``uniform`` and ``variable`` configurations).
+
+    ``results``, ``effort``, ``lengths`` as returned by :func:`~tailmorph.campaign.load.load`,
+    ``load_effort``, ``load_lengths``; other lengths modes (explicit designs) are left out.
+    """
+    res = results.loc[results["lengths_mode"].isin(LENGTHS_MODES)].copy()
+    res["success"] = res["success"].astype(bool)
+    empty = pd.DataFrame()
+    has_both = {"uniform", "variable"} <= set(res["lengths_mode"])
+    return Findings(
+        by_links=by_links(res),
+        variable_vs_uniform=variable_vs_uniform(res) if has_both else empty,
+        length_pattern=length_pattern(lengths) if lengths is not None and len(lengths) else empty,
+        effort_by_joint=effort_by_joint(effort.loc[effort["lengths_mode"].isin(LENGTHS_MODES)])
+        if effort is not None and len(effort) else empty,
+        validation=validation_summary(res),
+    )
+
+
+def findings_from_store(store) -> Findings:
+    """:func:`compute_findings` of a results store (path or open store)."""
+    from ..campaign.load import load, load_effort, load_lengths
+
+    return compute_findings(load(store), load_effort(store), load_lengths(store))

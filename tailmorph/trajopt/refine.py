@@ -1,0 +1,86 @@
+"""Mesh-refinement evidence: re-solve a converged result on a finer grid.
+
+A converged Hermite–Simpson solution is interpolated onto a grid ``factor``
+times finer (states by the cubic Hermite interpolant the transcription
+defines, torques and accelerations by its piecewise quadratics) and solved
+again from that single start. If the discretisation were too coarse, the
+finer grid would find a noticeably different optimum; the relative change of
+the tracking error is the evidence (``docs/model.md``, "Mesh refinement").
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..transcription import hermite_simpson as hs
+from .problem import Grid
+
+#: IPOPT options of the refined solve: the start is already near the optimum, so a small barrier
+#: parameter and bound push keep IPOPT from throwing it back into the interior.
+WARM_IPOPT = (("bound_frac", 1e-6), ("bound_push", 1e-6), ("mu_init", 1e-4))
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """Result of :func:`refine`.
+
+    Attributes
+    ----------
+    dt : float
+        Step of the finer grid, s.
+    status : str
+        IPOPT status of the refined solve (``Validation_Failed`` when it converged
+        but failed validation).
+    success : bool
+        The refined solve converged and passed validation.
+    cost : float
+        Tracking error on the finer grid, rad²·s (NaN when it did not converge).
+    relative_change : float
+        (cost_fine − cost_coarse) / cost_coarse (NaN when it did not converge).
+    iterations : int
+    seconds : float
+        Wall time of the refined solve including its NLP build, s.
+    """
+
+    dt: float
+    status: str
+    success: bool
+    cost: float
+    relative_change: float
+    iterations: int
+    seconds: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def interpolated_guess(solution, t_fine: np.ndarray) -> dict:
+    """The solution's trajectory on the times ``t_fine`` (a collocation grid), as a start."""
+    X = solution.interpolate(t_fine)
+    return {"q": X["q"], "v": X["v"], "a": hs.interpolate_control(solution.t, solution.a, t_fine), "u": X["u"],
+            "lengths": np.asarray(solution.lengths, float)}
+
+
+def refine(solution, factor: int = 2) -> Refinement:
+    """Re-solve a converged ``solution`` on a grid ``factor`` times finer from its interpolation."""
+    import time
+
+    from .solve import solve
+
+    if solution.q is None:
+        raise ValueError("refine needs a converged solution (this one has no trajectory)")
+    p = solution.problem
+    grid = Grid(dt=p.grid.dt / factor, duration=p.grid.duration)
+    solver = p.solver.__class__.from_dict({**p.solver.to_dict(), "extra": {**dict(p.solver.extra), **dict(WARM_IPOPT)}})
+    fine = p.with_(grid=grid, solver=solver)
+    if p.variable_lengths:  # the lengths are variables: start them at the coarse optimum
+        fine = fine.with_(design=fine.design.__class__(tuple(solution.lengths), fine.design.body))
+    t0 = time.perf_counter()
+    t_fine = hs.collocation_times(grid.duration, grid.dt)
+    sol = solve(fine, guesses={"interpolated": interpolated_guess(solution, t_fine)})
+    seconds = time.perf_counter() - t0
+    cost = sol.cost if sol.q is not None else float("nan")
+    change = (cost - solution.cost) / solution.cost if np.isfinite(cost) and solution.cost > 0 else float("nan")
+    return Refinement(grid.dt, sol.status, bool(sol.success), float(cost), float(change), int(sol.iterations), seconds)

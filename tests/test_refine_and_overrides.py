@@ -1,0 +1,85 @@
+"""Mesh refinement (solve and campaign) and per-configuration overrides in campaign specs."""
+
+import numpy as np
+import pytest
+
+from tailmorph.campaign import load, run_campaign
+from tailmorph.campaign.spec import SpecError, spec_from_toml_dict
+from tailmorph.trajopt.problem import Grid, SolverOptions, default_problem
+from tailmorph.trajopt.refine import interpolated_guess, refine
+from tailmorph.trajopt.solve import solve
+from tailmorph.transcription import hermite_simpson as hs
+
+LOOSE = SolverOptions(validation_tol=1.0, momentum_tol=1.0)  # coarse test grids: machinery, not results
+
+
+def test_refine_resolves_on_the_finer_grid_near_the_coarse_optimum():
+    sol = solve(default_problem(1, 0, grid=Grid(dt=0.02), starts=("zero",), solver=LOOSE))
+    r = refine(sol)
+    assert r.dt == pytest.approx(0.01)
+    assert r.success and r.status == "Solve_Succeeded"
+    assert r.relative_change == pytest.approx((r.cost - sol.cost) / sol.cost)
+    # One link, a smooth target: halving the step moves the optimum by well under 1 %.
+    assert abs(r.relative_change) < 1e-2
+
+
+def test_interpolated_guess_reproduces_the_knots():
+    sol = solve(default_problem(1, 1, grid=Grid(dt=0.05), starts=("zero",), solver=LOOSE))
+    t_fine = hs.collocation_times(0.5, 0.025)
+    g = interpolated_guess(sol, t_fine)
+    # Every coarse collocation point is a fine one (every other fine point).
+    assert np.allclose(g["q"][::2], sol.q, atol=1e-12)
+    assert np.allclose(g["u"][::2], sol.u, atol=1e-12)
+    assert np.allclose(g["a"][::2], sol.a, atol=1e-12)
+
+
+TOML = {
+    "name": "t",
+    "starts": ["zero", "line"],
+    "configurations": {"uniform": [1], "variable": [2],
+                       "overrides": {"variable-2": {"starts": ["zero"], "solver": {"dynamics": "explicit"}}}},
+    "targets": {"ids": [0]},
+    "grid": {"dt": 0.02, "duration": 0.5},
+    "solver": {"validation_tol": 1.0, "momentum_tol": 1.0},
+    "refine": {"targets": [0]},
+}
+
+
+def test_overrides_reach_the_problem_and_the_hash():
+    spec = spec_from_toml_dict(TOML)
+    u1, v2 = spec.problem(spec.tasks()[0]), spec.problem(spec.tasks()[1])
+    assert u1.starts == ("zero", "line") and u1.solver.dynamics == "implicit"
+    assert v2.starts == ("zero",) and v2.solver.dynamics == "explicit" and v2.solver.validation_tol == 1.0
+    plain = spec_from_toml_dict({**TOML, "configurations": {"uniform": [1], "variable": [2]}})
+    assert plain.hash != spec.hash
+    assert spec.from_dict(spec.to_dict()).hash == spec.hash
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"variable-9": {"starts": ["zero"]}}, "no configuration 'variable-9'"),
+    ({"variable-2": {"start": ["zero"]}}, "give a table with 'starts'"),
+    ({"variable-2": {"starts": ["sideways"]}}, "unknown start kind"),
+    ({"variable-2": {"solver": {"speed": 3}}}, "unknown solver option"),
+])
+def test_bad_overrides_name_the_table(overrides, message):
+    doc = {**TOML, "configurations": {"uniform": [1], "variable": [2], "overrides": overrides}}
+    with pytest.raises(SpecError, match=message):
+        spec_from_toml_dict(doc)
+
+
+def test_bad_refine_table_is_named():
+    with pytest.raises(SpecError, match=r"\[refine\]"):
+        spec_from_toml_dict({**TOML, "refine": {"targets": [0], "every": 2}})
+
+
+def test_campaign_stores_the_refinement_and_both_validation_figures(tmp_path):
+    spec = spec_from_toml_dict(TOML)
+    run_campaign(spec, tmp_path / "r.sqlite", workers=1, progress=False)
+    df = load(tmp_path / "r.sqlite").set_index("config")
+    assert df["success"].all()
+    for config in ("uniform-1", "variable-2"):
+        row = df.loc[config]
+        assert row["refine_status"] == "Solve_Succeeded"
+        assert np.isfinite(row["refine_relative_change"]) and np.isfinite(row["refine_cost"])
+        assert np.isfinite(row["open_loop_cost"]) and np.isfinite(row["relative_angular_momentum"])
+        assert np.isfinite(row["max_local_angle_error"]) and np.isfinite(row["max_angle_error"])

@@ -1,0 +1,86 @@
+"""The acceptance criterion: per-interval accuracy and conserved angular momentum.
+
+Correct solutions on the study's grid are kept; deliberately wrong ones (a
+too-coarse transcription, perturbed torques, perturbed torso velocities) are
+rejected. Real IPOPT, real Pinocchio, real DOP853.
+"""
+
+import numpy as np
+import pytest
+
+from tailmorph.dynamics.reference import PinocchioModel
+from tailmorph.model.config import TailDesign
+from tailmorph.trajopt.problem import Grid, SolverOptions, default_problem
+from tailmorph.trajopt.solve import solve
+from tailmorph.trajopt.validation import Validation, validate
+
+
+@pytest.fixture(scope="module")
+def two_links_study_grid():
+    # The study's grid (dt = 0.004 s): the kind of solution the campaigns keep.
+    return solve(default_problem(2, 0, starts=("zero",)))
+
+
+def test_a_correct_solution_passes_with_both_figures_well_inside(two_links_study_grid):
+    sol = two_links_study_grid
+    val, opts = sol.validation, sol.problem.solver
+    assert sol.success and val.passes(opts)
+    assert val.max_local_angle_error < 0.1 * opts.validation_tol
+    assert val.relative_angular_momentum < 0.2 * opts.momentum_tol
+    # The open-loop replay of an accurate short chain tracks like the collocation trajectory.
+    assert val.open_loop_cost == pytest.approx(sol.cost, rel=1e-2)
+
+
+def test_perturbed_torques_are_rejected(two_links_study_grid):
+    # White noise of 2 N·m (40 % of the torque bound) on every torque sample: the torques no longer
+    # produce the collocation motion; each interval re-simulated from its knot shows it.
+    sol = two_links_study_grid
+    u = sol.u + 2.0 * np.random.default_rng(0).standard_normal(sol.u.shape)
+    val = validate(sol.problem, sol.t, sol.q, sol.v, u, sol.lengths, sol.target)
+    assert val.max_local_angle_error > sol.problem.solver.validation_tol
+    assert not val.passes(sol.problem.solver)
+
+
+def test_perturbed_torso_velocities_break_momentum_conservation(two_links_study_grid):
+    # A torso that spins without the tail paying for it: 0.05 rad/s of extra yaw rate after t = 0.
+    sol = two_links_study_grid
+    v = sol.v.copy()
+    v[1:, 0] += 0.05
+    val = validate(sol.problem, sol.t, sol.q, v, sol.u, sol.lengths, sol.target)
+    assert val.relative_angular_momentum > sol.problem.solver.momentum_tol
+    assert not val.passes(sol.problem.solver)
+
+
+def test_a_too_coarse_transcription_is_rejected():
+    # dt = 0.05 s (10 intervals): IPOPT converges, but the transcription is not the dynamics.
+    sol = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero",)))
+    assert sol.starts[0].status == "Solve_Succeeded"
+    assert sol.status == "Validation_Failed" and not sol.success
+    assert sol.validation.max_local_angle_error > sol.problem.solver.validation_tol
+    assert sol.validation.relative_angular_momentum > sol.problem.solver.momentum_tol
+
+
+def test_open_loop_mode_is_still_available_and_uses_the_open_loop_gap(two_links_study_grid):
+    val = two_links_study_grid.validation
+    assert val.passes(SolverOptions(validation_mode="open_loop", validation_tol=2 * val.max_angle_error))
+    assert not val.passes(SolverOptions(validation_mode="open_loop", validation_tol=0.5 * val.max_angle_error))
+
+
+def test_body_momenta_sum_to_the_total_and_scale_is_positive():
+    # Pinocchio's per-body momenta (about the pivot, world frame) must add up to its centroidal total.
+    pm = PinocchioModel.from_design(TailDesign.uniform(3))
+    data = pm.create_data()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, v = rng.normal(size=pm.model.nq) * 0.5, rng.normal(size=pm.model.nv)
+        rows = pm.body_angular_momenta(data, q, v)
+        assert np.allclose(rows.sum(axis=0), pm.angular_momentum(data, q, v), atol=1e-12)
+        assert np.linalg.norm(rows, axis=1).max() > 0
+
+
+def test_validation_round_trips_through_its_dict(two_links_study_grid):
+    val = two_links_study_grid.validation
+    back = Validation.from_dict(val.to_dict())
+    assert back == val
+    old = {k: v for k, v in val.to_dict().items() if k not in ("body_angular_momentum", "open_loop_cost")}
+    assert np.isnan(Validation.from_dict(old).open_loop_cost)  # records from before the field existed
