@@ -1,6 +1,7 @@
 # tailmorph — two entry points, both self-contained on a fresh machine.
 #   make demo   create .venv, install, run the main job on the shipped data
 #   make test   create .venv, install with test extras, run the test suite
+#   make package-data  copy notebooks/ and data/specimens/ into the package (make demo/test do it first)
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -12,13 +13,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	touch $(STAMP)
 
-.PHONY: install demo test bench
+.PHONY: install package-data demo test bench
 install: $(STAMP)
 
-demo: $(STAMP)
+# Copy notebooks/*.ipynb and data/specimens/*.xlsx into the package (tailmorph/notebooks, tailmorph/data/specimens):
+# the installed package reads only those copies. Commit the copies with their sources.
+package-data: $(STAMP)
+	$(BIN)/python tools/sync_package_data.py
+
+demo: package-data
 	$(BIN)/tailmorph demo --out reports
 
-test: $(STAMP)
+test: package-data
 	$(BIN)/python -m pytest -q tests || { rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected: failing"; fi; exit $$rc; }
 
 bench: $(STAMP)

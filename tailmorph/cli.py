@@ -22,6 +22,22 @@ app.add_typer(campaign_app, name="campaign")
 app.command("predict")(predict_command)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"tailmorph {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """tailmorph: score how well a tail morphology can rotate a body in mid-air."""
+
+
 def parse_lengths(text: str | None) -> list[float] | None:
     """Parse ``"0.5,0.5,0.5"`` into floats; raise ``typer.BadParameter`` naming the bad entry."""
     if text is None:
@@ -187,14 +203,16 @@ def format_solution(sol) -> str:
     return "\n".join(lines)
 
 
-DEFAULT_SPECIMENS = Path("data/specimens/synthetic_example_specimens.xlsx")
-DEMO_SPECIMEN = "SYN-001"
+# Default specimen files are package data (tailmorph.specimens.examples): the SYNTHETIC example and
+# the REAL example (Gillet et al. 2022) side by side; the demo predicts one real series.
 
 
 @app.command()
 def report(
     store: Optional[Path] = typer.Option(None, "--store", help="Campaign store (SQLite). Default: <out>/<preset>.sqlite."),
-    specimens: Path = typer.Option(DEFAULT_SPECIMENS, "--specimens", help="Specimen spreadsheet for the specimens report."),
+    specimens: Optional[list[Path]] = typer.Option(
+        None, "--specimens", help="Specimen spreadsheet for the specimens report; repeat for several. Default: the "
+        "shipped SYNTHETIC example and the REAL example (Gillet et al. 2022), see 'tailmorph specimens examples'."),
     out: Path = typer.Option(Path("reports"), "--out", "-o", help="Output folder for executed notebooks and HTML."),
     preset: str = typer.Option("quick", "--preset", help="Campaign preset (or spec file) run first when the store is missing or incomplete."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes for the campaign (default: all cores)."),
@@ -209,8 +227,12 @@ def report(
     from .campaign import load_spec, run_campaign
     from .reports.runner import REPORT_NOTEBOOKS, run_reports
 
-    if not specimens.exists():
-        raise typer.BadParameter(f"{specimens} does not exist", param_hint="--specimens")
+    from .specimens.examples import example_paths
+
+    specimens = [Path(p) for p in specimens] if specimens else example_paths()
+    for p in specimens:
+        if not p.exists():
+            raise typer.BadParameter(f"{p} does not exist", param_hint="--specimens")
     out.mkdir(parents=True, exist_ok=True)
     try:
         spec = load_spec(preset)
@@ -229,7 +251,8 @@ def report(
     if prediction is not None:
         notebooks.append("predict")
         extra["prediction"] = str(prediction)
-    runs = run_reports(store, specimens, out, preset=spec.name, notebooks=notebooks, extra_parameters=extra)
+    runs = run_reports(store, specimens if len(specimens) > 1 else specimens[0], out, preset=spec.name,
+                       notebooks=notebooks, extra_parameters=extra)
     for r in runs:
         typer.echo(f"  {'ok    ' if r.ok else 'FAILED'} {r.name:<18} {r.seconds:6.1f} s  {r.html or ''}" + (f"  {r.error}" if r.error else ""))
     typer.echo(f"index: {out / 'index.html'}")
@@ -250,23 +273,24 @@ def demo(
     typer.echo("  joints: " + ", ".join(joint_names(3)))
     out.mkdir(parents=True, exist_ok=True)
     (out / "tail_3links.urdf").write_text(design.to_urdf())
-    # A small prediction on the synthetic example: 3 targets, the study's grid, the zero start.
-    import warnings
-
+    # A small prediction on a REAL series (the river dolphin of Gillet et al. 2022, whose Ca1 is documented):
+    # the same as 'tailmorph predict <real example> --specimen "SMNS 45653" --links 4 --targets 3 --starts zero'.
     from .predict.design import skeletal_design
     from .predict.run import PredictionSettings, format_prediction, predict
     from .specimens import is_synthetic, lengths_of, load_specimens
+    from .specimens.examples import DEMO_REAL_SPECIMEN, example_path, example_paths
     from .trajopt.problem import Grid
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        df = load_specimens(DEFAULT_SPECIMENS)
-    sd = skeletal_design(DEMO_SPECIMEN, lengths_of(df, DEMO_SPECIMEN), links=4)
+    real = example_path("real")
+    df = load_specimens(real)
+    first = df[df["specimen"] == DEMO_REAL_SPECIMEN].iloc[0]
+    typer.echo(f"prediction on a REAL series: {DEMO_REAL_SPECIMEN} ({first['species']}; {first['source']})")
+    sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4)
     settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid())
     pred_dir = out / "predict"
     doc = predict([(sd, None)], pred_dir / "predict.sqlite", pred_dir, settings, workers=workers, synthetic=is_synthetic(df))
     typer.echo(format_prediction(doc))
-    report(store=None, specimens=DEFAULT_SPECIMENS, out=out, preset="quick", workers=workers, scheduler=None,
+    report(store=None, specimens=example_paths(), out=out, preset="quick", workers=workers, scheduler=None,
            prediction=pred_dir / "prediction.json")
 
 

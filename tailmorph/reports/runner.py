@@ -1,7 +1,10 @@
 """Execute the report notebooks with papermill and export standalone HTML.
 
-Notebooks live in the repository's ``notebooks/`` folder (see
-:func:`notebook_dir`). Each has a papermill ``parameters`` cell; this module
+Notebooks are package data (``tailmorph/notebooks/``, found through
+:mod:`importlib.resources`; see :func:`notebook_dir`), copied from the editable
+sources in the repository's ``notebooks/`` by ``tools/sync_package_data.py``,
+so reports run the same from an installed wheel as from a checkout. Each has a
+papermill ``parameters`` cell; this module
 injects ``store``, ``specimens``, ``out_dir`` and ``preset`` and writes, per
 notebook, the executed ``<name>.ipynb`` and ``<name>.html`` into the output
 folder, plus ``index.html`` linking them. A notebook that raises is reported
@@ -26,14 +29,29 @@ TITLES = {
 
 
 def notebook_dir() -> Path:
-    """The ``notebooks/`` folder: next to the package in a source checkout (editable install)."""
-    here = Path(__file__).resolve().parents[2] / "notebooks"
-    if here.is_dir():
+    """The packaged report notebooks, ``tailmorph/notebooks/`` (package data, via :mod:`importlib.resources`)."""
+    from importlib import resources
+
+    entry = resources.files("tailmorph").joinpath("notebooks")
+    here = Path(str(entry))
+    if isinstance(entry, Path) and here.is_dir() and any(here.glob("*.ipynb")):
         return here
     raise FileNotFoundError(
-        f"report notebooks not found at {here}; tailmorph reports run from a source checkout "
-        "(pip install -e .) where notebooks/ sits next to tailmorph/"
+        f"report notebooks not found in {here}: tailmorph was installed without its package data "
+        "(reinstall it; in a source checkout run 'python tools/sync_package_data.py')"
     )
+
+
+def notebook_path(name: str) -> Path:
+    """``<notebook_dir>/<name>.ipynb``; a missing one is an error listing the notebooks that exist."""
+    path = notebook_dir() / f"{name}.ipynb"
+    if not path.is_file():
+        have = ", ".join(sorted(p.stem for p in notebook_dir().glob("*.ipynb")))
+        raise FileNotFoundError(
+            f"no report notebook {path}; packaged notebooks: {have}. A notebook added to notebooks/ is packaged "
+            "by 'python tools/sync_package_data.py' (make test and make demo run it)"
+        )
+    return path
 
 
 @dataclass(frozen=True)
@@ -54,7 +72,7 @@ def execute_notebook(name: str, parameters: dict, out_dir: Path, kernel: str = "
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    src = notebook_dir() / f"{name}.ipynb"
+    src = notebook_path(name)
     dst = out_dir / f"{name}.ipynb"
     t0 = time.perf_counter()
     error = None
@@ -101,16 +119,23 @@ def run_reports(store: Path, specimens: Path, out_dir: Path, preset: str = "quic
     from tqdm.auto import tqdm
 
     out_dir = Path(out_dir)
-    params = {"store": str(store), "specimens": str(specimens), "out_dir": str(out_dir), "preset": preset}
+    # ``specimens``: one file, or several (the specimens report shows them side by side).
+    files = [Path(p) for p in specimens] if isinstance(specimens, (list, tuple)) else [Path(specimens)]
+    params = {"store": str(store), "specimens": str(files[0]) if len(files) == 1 else [str(p) for p in files],
+              "out_dir": str(out_dir), "preset": preset}
     params.update(extra_parameters or {})
     import papermill as pm
 
     runs = []
     for name in tqdm(list(notebooks), desc="reports", unit="notebook", disable=not progress):
-        declared = pm.inspect_notebook(str(notebook_dir() / f"{name}.ipynb"))
+        declared = pm.inspect_notebook(str(notebook_path(name)))
         runs.append(execute_notebook(name, {k: v for k, v in params.items() if k in declared}, out_dir))
     banner = None
-    if "synthetic" in Path(specimens).name.lower():
-        banner = f"The specimen data ({Path(specimens).name}) are SYNTHETIC, generated for illustration: they are not measurements."
+    synthetic = [p.name for p in files if "synthetic" in p.name.lower()]
+    if synthetic:
+        others = [p.name for p in files if p.name not in synthetic]
+        banner = (f"The specimen data in {', '.join(synthetic)} are SYNTHETIC, generated for illustration: they are not "
+                  "measurements." + (f" {', '.join(others)}: measured specimens (see each file's README sheet and "
+                                     "source column)." if others else ""))
     write_index(runs, out_dir, banner)
     return runs

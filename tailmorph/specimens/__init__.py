@@ -20,21 +20,32 @@ plot_profiles, plot_metric_by_group
     Figures (``ax=None`` in, axes out).
 synthetic_specimens, write_synthetic_workbook, write_template
     SYNTHETIC example data and the blank template.
+example_path, EXAMPLES
+    The shipped files (package data): ``"template"``, ``"synthetic"`` (SYNTHETIC)
+    and ``"real"`` (published caudal series of four delphinoids, Gillet et al. 2022).
+GROUPS, OTHER_GROUPS, ALL_GROUPS
+    The two compared groups; accepted groups the comparison leaves out
+    (``"aquatic"``); both.
 """
 
 from .assemble import suspicious_values
-from .compare import compare_groups, welch_test
+from .compare import compare_groups, left_out_groups, welch_test
+from .examples import EXAMPLES, example_path
 from .load import check_specimens, is_synthetic, load_specimens
 from .metrics import lengths_of, normalised_profiles, profile_metrics, species_summary, specimen_metrics
 from .plots import plot_metric_by_group, plot_profiles
-from .schema import GROUPS, INERTIAL, NON_SPECIALIST, TIDY_COLUMNS
+from .schema import ALL_GROUPS, AQUATIC, GROUPS, INERTIAL, NON_SPECIALIST, OTHER_GROUPS, TIDY_COLUMNS
 from .template import write_template
 from .validate import Issue, Report, SpecimenError, SpecimenWarning
 
 __all__ = [
+    "ALL_GROUPS",
+    "AQUATIC",
+    "EXAMPLES",
     "GROUPS",
     "INERTIAL",
     "NON_SPECIALIST",
+    "OTHER_GROUPS",
     "TIDY_COLUMNS",
     "Issue",
     "Report",
@@ -42,7 +53,9 @@ __all__ = [
     "SpecimenWarning",
     "check_specimens",
     "compare_groups",
+    "example_path",
     "is_synthetic",
+    "left_out_groups",
     "lengths_of",
     "load_specimens",
     "normalised_profiles",

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .layouts import AttrObs, LengthObs, Observations, Where
-from .schema import GROUPS, TIDY_COLUMNS, UNSPECIFIED_SOURCE, canonical_group
+from .schema import ALL_GROUPS, TIDY_COLUMNS, UNSPECIFIED_SOURCE, canonical_group
 from .validate import Collector
 
 #: An interior vertebra more than this factor longer than both neighbours (or shorter
@@ -82,7 +82,7 @@ def _resolve_attr(spec: str, attr: str, found: list[AttrObs], log: Collector) ->
         if attr == "group":
             g = canonical_group(value)
             if g is None:
-                log.error(f"unknown group label {value!r}; allowed: {', '.join(GROUPS)} "
+                log.error(f"unknown group label {value!r}; allowed: {', '.join(ALL_GROUPS)} "
                           "(aliases: IM, NS, non-specialist, ...)", **o.where.kw(spec))
                 continue
             value = g

@@ -110,3 +110,22 @@ def template(output: Path = typer.Argument(..., help="Where to write the blank t
     from .template import write_template
 
     typer.echo(f"wrote {write_template(output)}")
+
+
+@app.command()
+def examples(
+    copy_to: Optional[Path] = typer.Option(None, "--copy-to", help="Copy the shipped files into this folder (created)."),
+) -> None:
+    """List the specimen files shipped with tailmorph (template, SYNTHETIC example, REAL example) and their paths."""
+    import shutil
+
+    from .examples import EXAMPLES, example_path
+
+    for name, e in EXAMPLES.items():
+        path = example_path(name)
+        typer.echo(f"{name:<10} {e.kind:<10} {path}")
+        typer.echo(f"{'':<21} {e.description}")
+        if copy_to is not None:
+            copy_to.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(path, copy_to / path.name)
+            typer.echo(f"{'':<21} copied to {copy_to / path.name}")

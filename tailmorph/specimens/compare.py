@@ -1,4 +1,10 @@
-"""Compare inertial manoeuvrers with non-specialists: Welch's t-test and effect sizes."""
+"""Compare inertial manoeuvrers with non-specialists: Welch's t-test and effect sizes.
+
+Specimens of any other accepted group (:data:`~.schema.OTHER_GROUPS`, e.g.
+``"aquatic"``) are left out of the comparison; every row's ``note`` says how
+many specimens and species were left out, and ``attrs["left_out"]`` counts
+them per group.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +14,7 @@ import numpy as np
 import pandas as pd
 from scipy import special, stats
 
-from .schema import INERTIAL, NON_SPECIALIST
+from .schema import GROUPS, INERTIAL, NON_SPECIALIST
 
 #: Columns of :func:`compare_groups` (in order).
 COMPARE_COLUMNS = (
@@ -129,9 +135,11 @@ def compare_groups(
         - ``p`` (float): two-sided p-value
         - ``cohen_d`` (float): standardised difference with pooled SD
         - ``hedges_g`` (float): ``cohen_d`` with the small-sample correction
-        - ``note`` (str): why a test was not possible (empty otherwise)
+        - ``note`` (str): why a test was not possible, and which specimens of other
+          groups (e.g. ``aquatic``) were left out; empty otherwise
 
-        ``attrs["synthetic"]`` is copied from ``metrics``.
+        ``attrs["synthetic"]`` is copied from ``metrics``; ``attrs["left_out"]``
+        is ``{group: number of specimens}`` for the groups left out.
     """
     if level not in ("species", "specimen"):
         raise ValueError(f"level must be 'species' or 'specimen', got {level!r}")
@@ -147,11 +155,31 @@ def compare_groups(
         for c in columns:
             num[c] = pd.to_numeric(num[c], errors="coerce").astype(float)
         data = num.groupby("species", sort=False).mean().join(metrics.groupby("species")["group"].first())
+    left_out, left_note = left_out_groups(metrics)
     rows = []
     for c in columns:
         x = pd.to_numeric(data[c], errors="coerce").astype(float)
         res = welch_test(x[data["group"] == INERTIAL], x[data["group"] == NON_SPECIALIST])
+        res["note"] = "; ".join(n for n in (res["note"], left_note) if n)
         rows.append({"metric": c, "level": level, "group_a": INERTIAL, "group_b": NON_SPECIALIST, **res})
     out = pd.DataFrame(rows, columns=list(COMPARE_COLUMNS))
     out.attrs["synthetic"] = bool(metrics.attrs.get("synthetic", False))
+    out.attrs["left_out"] = left_out
     return out
+
+
+def left_out_groups(metrics: pd.DataFrame) -> tuple[dict[str, int], str]:
+    """Specimens outside the two compared groups: ``({group: n_specimens}, note)``.
+
+    The note is empty when every specimen is an inertial manoeuvrer or a
+    non-specialist, else e.g. ``"left out of the two-group comparison: 4
+    specimen(s) of 2 species in group 'aquatic'"``.
+    """
+    other = metrics[~metrics["group"].isin(GROUPS)]
+    counts = {str(g): int(len(f)) for g, f in other.groupby("group", sort=True)}
+    if not counts:
+        return {}, ""
+    parts = [f"{n} specimen(s) of {other.loc[other['group'] == g, 'species'].nunique()} species in group {g!r}"
+             for g, n in counts.items()]
+    return counts, ("left out of the two-group comparison (inertial_manoeuvrer vs non_specialist): "
+                    + ", ".join(parts))

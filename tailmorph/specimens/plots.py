@@ -5,10 +5,10 @@ from __future__ import annotations
 import pandas as pd
 
 from .metrics import normalised_profiles
-from .schema import GROUPS, INERTIAL, NON_SPECIALIST
+from .schema import ALL_GROUPS, AQUATIC, INERTIAL, NON_SPECIALIST
 
-#: Colours of the two groups, used by every specimen figure.
-GROUP_PALETTE = {INERTIAL: "#c0392b", NON_SPECIALIST: "#2471a3"}
+#: Colours of the groups, used by every specimen figure.
+GROUP_PALETTE = {INERTIAL: "#c0392b", NON_SPECIALIST: "#2471a3", AQUATIC: "#148f77"}
 
 #: Axis labels (with units) of the metrics.
 METRIC_LABELS = {
@@ -36,7 +36,7 @@ def _ax(ax):
 
 def _hue_order(frame: pd.DataFrame) -> list[str]:
     present = set(frame["group"])
-    return [g for g in GROUPS if g in present]
+    return [g for g in ALL_GROUPS if g in present]
 
 
 def _synthetic(frame: pd.DataFrame) -> bool:

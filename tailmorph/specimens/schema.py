@@ -12,7 +12,9 @@ column        dtype      meaning
 ============  =========  ==========================================================
 specimen      str        specimen identifier (museum catalogue number)
 species       str        species name as written in the spreadsheet
-group         str        ``"inertial_manoeuvrer"`` or ``"non_specialist"``
+group         str        ``"inertial_manoeuvrer"``, ``"non_specialist"`` or
+                         ``"aquatic"`` (kept, but left out of the two-group
+                         statistics; see :data:`OTHER_GROUPS`)
 family        str / NaN  family, if given
 vertebra      int        caudal vertebra number, 1 = Ca1 (first free vertebra
                          distal to the sacrum)
@@ -39,6 +41,13 @@ Group labels
 Allowed group labels and their aliases are in :data:`GROUP_ALIASES`; they are
 matched with :func:`header_key` too (so ``"Non-specialist"``, ``"non specialist"``
 and ``"NS"`` all mean ``"non_specialist"``).
+
+:data:`GROUPS` are the two groups that :func:`~tailmorph.specimens.compare_groups`
+compares (MODEL_SPEC §7). :data:`OTHER_GROUPS` are accepted labels for tails that
+belong to neither, e.g. ``"aquatic"`` for cetacean tails (the shipped real example,
+Gillet et al. 2022): such specimens load, get metrics and appear in every figure,
+and the group comparison leaves them out with a note saying how many.
+:data:`ALL_GROUPS` is both.
 """
 
 from __future__ import annotations
@@ -48,7 +57,14 @@ import re
 #: Canonical group labels (MODEL_SPEC §7).
 INERTIAL = "inertial_manoeuvrer"
 NON_SPECIALIST = "non_specialist"
+#: The two groups compared by the statistics (Welch's t-test).
 GROUPS: tuple[str, str] = (INERTIAL, NON_SPECIALIST)
+#: Tails that are neither: aquatic (swimming) tails, e.g. cetaceans.
+AQUATIC = "aquatic"
+#: Accepted groups that the two-group statistics leave out (with a note).
+OTHER_GROUPS: tuple[str, ...] = (AQUATIC,)
+#: Every accepted group label.
+ALL_GROUPS: tuple[str, ...] = GROUPS + OTHER_GROUPS
 
 #: Human descriptions of the groups (used by the template README).
 GROUP_DESCRIPTIONS = {
@@ -56,6 +72,8 @@ GROUP_DESCRIPTIONS = {
     "actively and rapidly during long aerial phases.",
     NON_SPECIALIST: "Mouse-like non-specialists (e.g. Muridae, Cricetidae, Heteromyidae, Soricidae): "
     "quadrupedal, terrestrial, long tails without an obvious specialised function.",
+    AQUATIC: "Aquatic tails (e.g. whales, dolphins, porpoises): the tail propels the animal in water. Accepted and "
+    "measured like any other, but left out of the two-group comparison (inertial manoeuvrers vs non-specialists).",
 }
 
 #: Accepted spellings of each group, as written (matched after :func:`header_key`).
@@ -80,6 +98,13 @@ GROUP_ALIASES: dict[str, tuple[str, ...]] = {
         "mouse-like",
         "mouse-like non-specialist",
         "NS",
+    ),
+    AQUATIC: (
+        "aquatic",
+        "aquatic tail",
+        "aquatic specialist",
+        "swimmer",
+        "AQ",
     ),
 }
 
@@ -223,8 +248,8 @@ def match_header(text: object) -> tuple[str | None, str | None]:
 def canonical_group(text: object) -> str | None:
     """Canonical group label for an accepted spelling, else ``None``.
 
-    >>> canonical_group("Non-specialist"), canonical_group("IM"), canonical_group("arboreal")
-    ('non_specialist', 'inertial_manoeuvrer', None)
+    >>> canonical_group("Non-specialist"), canonical_group("IM"), canonical_group("Aquatic"), canonical_group("arboreal")
+    ('non_specialist', 'inertial_manoeuvrer', 'aquatic', None)
     """
     if text is None:
         return None

@@ -5,7 +5,7 @@ from __future__ import annotations
 import datetime as _dt
 from pathlib import Path
 
-from .schema import GROUP_ALIASES, GROUP_DESCRIPTIONS, GROUPS, HEADER_ALIASES
+from .schema import ALL_GROUPS, GROUP_ALIASES, GROUP_DESCRIPTIONS, GROUPS, HEADER_ALIASES, OTHER_GROUPS
 
 #: Sheet names of the template.
 LONG_SHEET, WIDE_SHEET, META_SHEET, GROUPS_SHEET = "long", "wide", "wide_metadata", "allowed_groups"
@@ -56,9 +56,11 @@ def _readme_rows() -> list[list[str]]:
         [""],
         ["Group labels", "", "Meaning", "Accepted spellings"],
     ]
-    for g in GROUPS:
+    for g in ALL_GROUPS:
         rows.append([g, "", GROUP_DESCRIPTIONS[g], ", ".join(GROUP_ALIASES[g])])
     rows += [
+        [f"The group comparison (Welch's t-test) compares {GROUPS[0]} with {GROUPS[1]}; specimens in "
+         f"{', '.join(OTHER_GROUPS)} are loaded, measured and plotted, and the comparison says how many it left out."],
         [""],
         ["Errors (fix them; nothing is loaded until they are fixed): missing required column; empty or non-numeric "
          "length; length <= 0; vertebra number given twice or skipped; no Ca1; unknown group label; species or "
@@ -109,7 +111,7 @@ def write_template(path: str | Path) -> Path:
     ws.column_dimensions["C"].width = 100
     ws.column_dimensions["D"].width = 60
 
-    groups_list = f'"{",".join(GROUPS)}"'
+    groups_list = f'"{",".join(ALL_GROUPS)}"'
 
     long = wb.create_sheet(LONG_SHEET)
     long.append(list(LONG_HEADER))
@@ -117,7 +119,7 @@ def write_template(path: str | Path) -> Path:
         cell.font = bold
     long.freeze_panes = "A2"
     dv = DataValidation(type="list", formula1=groups_list, allow_blank=True)
-    dv.error, dv.errorTitle = f"Use one of: {', '.join(GROUPS)}", "Unknown group"
+    dv.error, dv.errorTitle = f"Use one of: {', '.join(ALL_GROUPS)}", "Unknown group"
     long.add_data_validation(dv)
     dv.add("C2:C5000")
 
@@ -140,7 +142,7 @@ def write_template(path: str | Path) -> Path:
 
     gs = wb.create_sheet(GROUPS_SHEET)
     gs.append(["label", "accepted spellings", "meaning"])
-    for g in GROUPS:
+    for g in ALL_GROUPS:
         gs.append([g, ", ".join(GROUP_ALIASES[g]), GROUP_DESCRIPTIONS[g]])
     for cell in gs[1]:
         cell.font = bold
