@@ -337,3 +337,28 @@ def load_targets_csv(
 
 if __name__ == "__main__":  # pragma: no cover
     print(write_default_targets())
+
+
+def scaled_target(target: FourierTarget, factor: float) -> FourierTarget:
+    """``target`` with every Fourier coefficient × ``factor``: angles and rates scale by ``factor``.
+
+    Used by the sensitivity study to make the target set gentler (< 1) or harsher (> 1); a
+    factor above 1 can exceed the study's bounds (±180°, ±360°/s) — on purpose, the torso
+    state bounds then limit what can be tracked.
+    """
+    if not isinstance(target, FourierTarget):
+        raise TargetError(f"target {target.target_id}: only Fourier targets can be scaled, got {type(target).__name__}")
+    if not factor > 0:
+        raise TargetError(f"target scale factor must be > 0, got {factor!r}")
+    a = tuple(tuple(factor * x for x in row) for row in target.a)
+    b = tuple(tuple(factor * x for x in row) for row in target.b)
+    return FourierTarget(target.target_id, target.omega, a, b, target.duration, f"{target.label}×{factor:g}")
+
+
+def with_duration(target: FourierTarget, duration: float) -> FourierTarget:
+    """The same Fourier series over a trial of ``duration`` s (shorter: its start; longer: it continues)."""
+    if not isinstance(target, FourierTarget):
+        raise TargetError(f"target {target.target_id}: only Fourier targets can change duration")
+    if not duration > 0:
+        raise TargetError(f"duration must be > 0 s, got {duration!r}")
+    return FourierTarget(target.target_id, target.omega, target.a, target.b, float(duration), target.label)

@@ -261,9 +261,118 @@ ax.set_xlabel("link (1 = base)"); ax.set_ylabel("link length [m]"); ax.legend(fo
 fig.savefig(out / "prediction_lengths.png", dpi=120)'''),
 ])
 
+STUDY = nb([
+    ("md", "# The study's findings\nOne table per question of the study: how much each added link helps, how much optimised lengths help, which length pattern is optimal, where the effort goes. Only results that passed validation (converged, every interval accurate to 1e-3 rad, angular momentum conserved) enter; each table says how many were left out. The model and every choice behind these numbers are described in the repository's `docs/model.md`."),
+    ("params", PARAMS),
+    ("code", SETUP),
+    ("code", '''from tailmorph.campaign import load, load_effort, load_lengths, load_starts
+from tailmorph.stats.findings import compute_findings
+results, effort, lengths, starts = load(store), load_effort(store), load_lengths(store), load_starts(store)
+f = compute_findings(results, effort, lengths)
+display(Markdown(f"**Store** `{store}` (preset `{preset}`): {len(results)} (configuration, target) results on "
+                 f"{results.target.nunique()} targets; {int(results.success.sum())} kept, "
+                 f"{int((~results.success).sum())} not (listed below)."))
+failed = results.loc[~results.success, ["config", "target", "status"]]
+if len(failed):
+    display(failed)'''),
+    ("md", "## 1. Tracking error by number of links\nMean and median tracking error (rad²·s) and their change against one link of the same mode; mean maximum tip speed; fraction of the collocation points at which the total-effort limit is active."),
+    ("code", '''display(f.by_links.round(4))
+fig, axes = plt.subplots(1, 3, figsize=(15, 4), constrained_layout=True)
+for mode, g in f.by_links.groupby("lengths_mode"):
+    axes[0].plot(g.n_links, g.mean_cost, "o-", label=f"{mode} (mean)")
+    axes[0].plot(g.n_links, g.median_cost, "o--", alpha=0.6, label=f"{mode} (median)")
+    axes[1].plot(g.n_links, g.mean_tip_speed, "o-", label=mode)
+    axes[2].plot(g.n_links, g.effort_limit_active, "o-", label=mode)
+axes[0].set(xlabel="links n", ylabel="tracking error [rad²·s]", yscale="log", title="tracking error")
+axes[1].set(xlabel="links n", ylabel="max tip speed [m/s]", title="tip speed")
+axes[2].set(xlabel="links n", ylabel="fraction of points", title="total-effort limit active")
+for ax in axes: ax.legend(fontsize=8)
+fig.savefig(out / "study_by_links.png", dpi=120)'''),
+    ("md", "## 2. Optimised vs equal lengths\nPaired t-test on the tracking error (variable − uniform) over the targets solved in both modes; `dropped_because` lists the targets left out and their status."),
+    ("code", '''display(f.variable_vs_uniform.round(5))'''),
+    ("md", "## 3. The optimised length pattern\nMean optimised length per position (base = 1) and how often each position is the shortest and the longest link."),
+    ("code", '''display(f.length_pattern.round(3))
+if len(f.length_pattern):
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4), constrained_layout=True)
+    for n, g in f.length_pattern.groupby("n_links"):
+        axes[0].errorbar(g.position, g.mean_length, yerr=g.sd_length, marker="o", capsize=3, label=f"n = {n}")
+        axes[1].bar(g.position + 0.15 * (n - 3), g.frac_shortest, width=0.15, label=f"n = {n}")
+    axes[0].set(xlabel="link position (1 = base)", ylabel="optimised length [m] (mean ± SD)")
+    axes[1].set(xlabel="link position (1 = base)", ylabel="fraction of targets where shortest")
+    for ax in axes: ax.legend(fontsize=8)
+    fig.savefig(out / "study_length_pattern.png", dpi=120)'''),
+    ("md", "## 4. Effort by joint\nMean per-joint effort ∫(u_pitch² + u_yaw²) dt (N²·m²·s) and its mean share of the chain's total."),
+    ("code", '''display(f.effort_by_joint.round(3))
+g = sns.catplot(data=f.effort_by_joint, x="joint", y="mean_share", hue="lengths_mode", col="n_links", kind="bar",
+                height=3, aspect=0.9)
+g.set_axis_labels("joint (1 = base)", "share of total effort")
+g.savefig(out / "study_effort_share.png", dpi=120)'''),
+    ("md", "## 5. Validation and sensitivity figures\nAcceptance: the largest per-interval angle gap (≤ 1e-3 rad) and the largest angular momentum relative to the largest single body's (≤ 1e-3). Sensitivity (never a reason to drop a result): the open-loop replay's angle gap and its tracking error relative to the optimum. Mesh refinement: relative change of the tracking error when the sampled targets are re-solved on a grid twice as fine."),
+    ("code", '''display(f.validation)
+ok = results[results.success]
+fig, axes = plt.subplots(1, 3, figsize=(16, 4), constrained_layout=True)
+sns.stripplot(data=ok, x="config", y="max_local_angle_error", ax=axes[0]); axes[0].set(yscale="log", ylabel="per-interval angle gap [rad]")
+axes[0].axhline(1e-3, color="k", ls=":")
+sns.stripplot(data=ok, x="config", y="relative_angular_momentum", ax=axes[1]); axes[1].set(yscale="log", ylabel="|h| / largest body |h|")
+axes[1].axhline(1e-3, color="k", ls=":")
+sns.stripplot(data=ok, x="config", y="max_angle_error", ax=axes[2]); axes[2].set(yscale="log", ylabel="open-loop angle gap [rad] (sensitivity)")
+for ax in axes: ax.tick_params(axis="x", rotation=60)
+fig.savefig(out / "study_validation.png", dpi=120)
+refined = results.dropna(subset=["refine_relative_change"])[["config", "target", "cost", "refine_cost", "refine_relative_change", "refine_status"]]
+display(Markdown("**Mesh refinement** (re-solved on dt/2 from the interpolated solution):")); display(refined)'''),
+    ("md", "## 6. What each start kind wins\nPer configuration: how often each start kind converged, how often it gave the kept answer (ties within 1e-6 relative count for every kind that reached them), and its median time."),
+    ("code", '''best = results.set_index(["config", "target"])["cost"]
+st = starts.copy()
+st["best_cost"] = [best.get((c, t), np.nan) for c, t in zip(st.config, st.target)]
+st["reached_best"] = st.success & (np.abs(st.cost - st.best_cost) <= 1e-6 * np.abs(st.best_cost))
+wins = st.groupby(["config", "kind"]).agg(tried=("target", "size"), converged=("success", "sum"),
+                                           reached_best=("reached_best", "sum"), kept=("is_best", "sum"),
+                                           median_seconds=("seconds", "median")).reset_index()
+display(wins)'''),
+    ("md", "## 7. Monotonicity\nn + 1 equal links can imitate n, and variable lengths can take the uniform ones, so each should do at least as well (1e-4 relative slack). Violations are local optima of the independent starts."),
+    ("code", '''wide = results[results.success].pivot_table(index="target", columns="config", values="cost")
+rows = []
+for n in sorted(results.n_links.unique()):
+    for a, b in ((f"uniform-{n}", f"uniform-{n + 1}"), (f"uniform-{n}", f"variable-{n}")):
+        if a in wide and b in wide:
+            both = wide[[a, b]].dropna()
+            rows.append(dict(smaller=a, larger=b, pairs=len(both), violations=int((both[b] > both[a] * (1 + 1e-4)).sum())))
+display(pd.DataFrame(rows))'''),
+])
+
+SENSITIVITY = nb([
+    ("md", "# Sensitivity of the findings to the parameters the study does not state\nThe study gives neither the torque-rate limit R nor the total-effort limit E, nor its collision geometry, nor how its Fourier targets were drawn (only their bounds), and tailmorph chose them (`docs/model.md`). A small subset is re-solved with each changed in turn; a finding is **robust** when it holds in every variant."),
+    ("params", '''# Parameters (papermill injects values below this cell)
+sens_dir = "reports/sensitivity"         # folder with one store per variant (tailmorph sensitivity --out)
+study = "sensitivity"                    # the sensitivity study (TOML path or shipped name)
+out_dir = "reports"
+'''),
+    ("code", SETUP),
+    ("code", '''from tailmorph.campaign.sensitivity import compare_variants, load_sensitivity, robustness
+s = load_sensitivity(study)
+stores = {v.name: s.store_path(sens_dir, v.name) for v in s.variants}
+table = compare_variants(stores, s)
+display(Markdown(f"**{len(table)} of {len(s.variants)} variants** stored in `{sens_dir}`; base: "
+                 f"{', '.join(c.name for c in s.base.configurations)} on {len(s.base.targets)} targets, starts {', '.join(s.base.starts)}."))
+display(table)'''),
+    ("md", "## Which findings hold in every variant"),
+    ("code", '''rob = robustness(table)
+display(rob)
+for _, r in rob.iterrows():
+    display(Markdown(f"- **{r.finding}**: holds in {r.holds_in} of {r.of} variants — {r.verdict}"))'''),
+    ("code", '''fig, axes = plt.subplots(1, 2, figsize=(14, 4.5), constrained_layout=True)
+sns.barplot(data=table, x="variant", y="gain_links_pct", hue="factor", dodge=False, ax=axes[0], legend=False)
+axes[0].set(ylabel="mean tracking error, longest uniform vs 1 link [%]")
+sns.barplot(data=table, x="variant", y="gain_variable_pct", hue="factor", dodge=False, ax=axes[1])
+axes[1].set(ylabel="variable vs uniform at the largest n [%]")
+axes[1].legend(fontsize=7)
+for ax in axes: ax.tick_params(axis="x", rotation=60); ax.axhline(0, color="k", lw=0.8)
+fig.savefig(out / "sensitivity_gains.png", dpi=120)'''),
+])
+
 if __name__ == "__main__":
     OUT.mkdir(exist_ok=True)
     for name, book in {"targets": TARGETS, "uniform_links": UNIFORM, "variable_lengths": VARIABLE,
-                       "specimens": SPECIMENS, "predict": PREDICT}.items():
+                       "specimens": SPECIMENS, "predict": PREDICT, "study": STUDY, "sensitivity": SENSITIVITY}.items():
         nbf.write(book, OUT / f"{name}.ipynb")
         print("wrote", OUT / f"{name}.ipynb")

@@ -43,10 +43,15 @@ from ..model.config import BodyPlan
 
 @dataclass(frozen=True)
 class CollisionGeometry:
-    """Sphere layout parameters (see module docstring)."""
+    """Sphere layout parameters (see module docstring).
+
+    ``enabled = False`` drops every collision constraint (a sensitivity variant,
+    not a physical tail).
+    """
 
     torso_spheres: int = 5
     tail_radius: float | None = None
+    enabled: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.torso_spheres, (int, np.integer)) or isinstance(self.torso_spheres, bool) or self.torso_spheres < 1:
@@ -76,8 +81,10 @@ class CollisionGeometry:
         Tail point j = 1…n is the proximal end of link j + 1 or, for j = n, the
         tip; ``min_arc_lengths[j-1]`` is its shortest possible rest arc length
         from the attachment, m. A pair is exempt when the two spheres would
-        overlap at that rest position.
+        overlap at that rest position. None when ``enabled`` is False.
         """
+        if not self.enabled:
+            return ()
         centres, r_t = self.torso_centres_radius(body)
         rr = r_t + self.tail_sphere_radius(body)
         out = []
@@ -89,10 +96,10 @@ class CollisionGeometry:
         return tuple(out)
 
     def to_dict(self) -> dict:
-        return {
-            "torso_spheres": self.torso_spheres,
-            "tail_radius": self.tail_radius,
-        }
+        d = {"torso_spheres": self.torso_spheres, "tail_radius": self.tail_radius}
+        if not self.enabled:  # written only when off: the default layout keeps its spec hash
+            d["enabled"] = False
+        return d
 
 
 def min_arc_lengths(lengths, variable_lengths: bool = False, min_link_length: float = 0.2, tail_length: float | None = None) -> np.ndarray:

@@ -1,0 +1,68 @@
+"""`tailmorph findings` and `tailmorph sensitivity`: the study's findings from stores, as tables."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+
+def _check_out(path: Optional[Path], option: str) -> None:
+    if path is not None and not path.parent.exists():
+        raise typer.BadParameter(f"folder {path.parent} does not exist", param_hint=option)
+
+
+def findings_command(
+    store: Path = typer.Option(..., "--store", "-s", help="Campaign store (SQLite), e.g. from 'campaign run study'."),
+    csv: Optional[Path] = typer.Option(None, "--csv", "-o", help="Also write the findings as one long tidy CSV here."),
+) -> None:
+    """Print the findings table of a campaign: error by n, variable vs uniform, length pattern, effort, validation."""
+    from ..campaign.store import StoreError
+    from .findings import findings_from_store
+
+    if not store.exists():
+        raise typer.BadParameter(f"{store} not found", param_hint="--store")
+    _check_out(csv, "--csv")
+    try:
+        f = findings_from_store(store)
+    except (StoreError, ValueError) as exc:
+        typer.echo(f"error: {store}: {exc}", err=True)
+        raise typer.Exit(code=2)
+    typer.echo(f.to_text())
+    if csv is not None:
+        f.to_frame().to_csv(csv, index=False)
+        typer.echo(f"\nwrote {csv}")
+
+
+def sensitivity_command(
+    out: Path = typer.Option(Path("reports/sensitivity"), "--out", "-o", help="Folder of the variants' stores (one SQLite each)."),
+    study: str = typer.Option("sensitivity", "--study", help="Sensitivity TOML file or shipped study name."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-w", help="Local worker processes (default: CPUs available)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler tcp://HOST:PORT."),
+    run: bool = typer.Option(True, "--run/--no-run", help="Run (or resume) the variants first; --no-run only compares what is stored."),
+) -> None:
+    """Re-run a small subset under each variant of the unstated parameters and say which findings are robust."""
+    from ..campaign.sensitivity import compare_variants, load_sensitivity, robustness, run_sensitivity
+    from ..campaign.spec import SpecError
+
+    try:
+        s = load_sensitivity(study)
+    except SpecError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--study")
+    if run:
+        stores = run_sensitivity(s, out, workers=workers, scheduler=scheduler)
+    else:
+        stores = {v.name: s.store_path(out, v.name) for v in s.variants}
+    table = compare_variants(stores, s)
+    if table.empty:
+        typer.echo(f"error: no variant stores in {out}; run without --no-run first", err=True)
+        raise typer.Exit(code=2)
+    with __import__("pandas").option_context("display.width", 220, "display.max_columns", 30):
+        typer.echo(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+        typer.echo("")
+        typer.echo(robustness(table).to_string(index=False))
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "variants.csv", index=False)
+    robustness(table).to_csv(out / "robustness.csv", index=False)
+    typer.echo(f"\nwrote {out / 'variants.csv'} and {out / 'robustness.csv'}")
