@@ -11,6 +11,7 @@ from .model.config import BodyPlan, DesignError, TailDesign
 from .campaign.cli import app as campaign_app
 from .predict.cli import predict_command
 from .specimens.cli import app as specimens_app
+from .stats.cli import findings_command, sensitivity_command
 
 app = typer.Typer(
     help="tailmorph: score how well a tail morphology can rotate a body in mid-air.",
@@ -20,6 +21,8 @@ app = typer.Typer(
 app.add_typer(specimens_app, name="specimens")
 app.add_typer(campaign_app, name="campaign")
 app.command("predict")(predict_command)
+app.command("findings")(findings_command)
+app.command("sensitivity")(sensitivity_command)
 
 
 def _print_version(value: bool) -> None:
@@ -128,8 +131,9 @@ def solve_command(
     max_iter: int = typer.Option(1000, "--max-iter", help="IPOPT max_iter per start."),
     seed: int = typer.Option(0, "--seed", help="Seed of the random starts."),
     validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a converged solve to count."),
-    validation_mode: str = typer.Option("open_loop", "--validation-mode", help="Gap that --validation-tol bounds: open_loop (from rest, whole horizon) or local (each interval from its knot)."),
+    validation_mode: str = typer.Option("local", "--validation-mode", help="Acceptance: local (each interval from its knot within --validation-tol, and angular momentum conserved; default) or open_loop (torques replayed from rest)."),
     dynamics: str = typer.Option("implicit", "--dynamics", help="implicit (RNEA constraints, default) or explicit (ABA accelerations)."),
+    refine: bool = typer.Option(False, "--refine", help="Re-solve the answer on a grid twice as fine and report the relative cost change."),
     json_out: Optional[Path] = typer.Option(None, "--json", help="Write the solution as JSON here."),
 ) -> None:
     """Solve one trajectory optimisation (multi-start IPOPT) and print a summary."""
@@ -169,6 +173,10 @@ def solve_command(
         raise typer.BadParameter(str(exc), param_hint=hint)
     check_output_path(json_out, "--json")
     sol = solve(problem)
+    if refine and sol.success:
+        from .trajopt.refine import refine as refine_solution
+
+        sol.refinement = refine_solution(sol)
     typer.echo(format_solution(sol))
     if json_out is not None:
         json_out.write_text(json.dumps(sol.to_dict()))
@@ -192,10 +200,19 @@ def format_solution(sol) -> str:
             "  lengths             " + ", ".join(f"{l:.4f}" for l in sol.lengths) + " m",
             "  active constraints  " + ", ".join(f"{k} {100 * v:.0f}%" for k, v in m.activity.items() if v > 0),
         ]
-        if val is not None:
-            lines.append(f"  validation          re-simulated state error {val.max_state_error:.2e}, "
-                         f"per-interval angle error {val.max_local_angle_error:.2e} rad, "
-                         f"max |angular momentum| {val.max_angular_momentum:.2e} kg·m²/s")
+    val = sol.validation
+    if val is not None:  # also for Validation_Failed: say why
+        lines += [
+            f"  validation          per-interval angle gap {val.max_local_angle_error:.2e} rad "
+            f"(limit {p.solver.validation_tol:g}), |angular momentum| {val.relative_angular_momentum:.2e} "
+            f"of the largest body's (limit {p.solver.momentum_tol:g})",
+            f"  open-loop replay    angle gap {val.max_angle_error:.2e} rad, tracking error {val.open_loop_cost:.6g} rad²·s"
+            " (sensitivity, not a criterion)",
+        ]
+    if sol.refinement is not None:
+        r = sol.refinement
+        lines.append(f"  refined (dt {r.dt:g})  [{r.status}] tracking error {r.cost:.6g} rad²·s, "
+                     f"relative change {r.relative_change:+.2e}")
     lines.append(f"  build {sol.build_seconds:.2f} s, solve {sol.solve_seconds:.2f} s (all starts)")
     lines.append("  start       status                        cost          iter   seconds")
     for s in sol.starts:
@@ -218,6 +235,7 @@ def report(
     workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes for the campaign (default: all cores)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address tcp://HOST:PORT for the campaign."),
     prediction: Optional[Path] = typer.Option(None, "--prediction", help="prediction.json from 'tailmorph predict': also run the predict report."),
+    sensitivity: Optional[Path] = typer.Option(None, "--sensitivity", help="Folder of a sensitivity study ('tailmorph sensitivity --out'): run or resume it and add its report."),
 ) -> None:
     """Run the report notebooks (papermill) and write .ipynb + HTML + index.html to OUT.
 
@@ -248,6 +266,16 @@ def report(
         raise typer.BadParameter(str(exc), param_hint="--store")
     notebooks = list(REPORT_NOTEBOOKS)
     extra = {}
+    from .reports.runner import has_study_design
+
+    if has_study_design(store):  # the findings table needs several link counts and both modes
+        notebooks.append("study")
+    if sensitivity is not None:
+        from .campaign.sensitivity import load_sensitivity, run_sensitivity
+
+        run_sensitivity(load_sensitivity("sensitivity"), sensitivity, workers=workers, scheduler=scheduler)
+        notebooks.append("sensitivity")
+        extra["sens_dir"] = str(sensitivity)
     if prediction is not None:
         notebooks.append("predict")
         extra["prediction"] = str(prediction)

@@ -30,6 +30,7 @@ dt = 0.02
 duration = 0.5
 [solver]
 validation_tol = 1.0   # coarse test grid: machinery only, not results
+momentum_tol = 1.0
 """
 
 

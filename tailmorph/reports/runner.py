@@ -25,7 +25,17 @@ TITLES = {
     "variable_lengths": "Optimised link lengths vs equal lengths",
     "specimens": "Specimens: caudal vertebral profiles",
     "predict": "Prediction from a skeletal series",
+    "study": "The study's findings (one table per question)",
+    "sensitivity": "Sensitivity of the findings to the unstated parameters",
 }
+
+
+def has_study_design(store) -> bool:
+    """Whether ``store`` holds what the ``study`` report compares: ≥ 2 uniform link counts and a variable one."""
+    from ..campaign import load
+
+    df = load(store)
+    return df.loc[df.lengths_mode == "uniform", "n_links"].nunique() >= 2 and (df.lengths_mode == "variable").any()
 
 
 def notebook_dir() -> Path:
