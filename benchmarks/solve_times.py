@@ -20,7 +20,7 @@ targets, :func:`tailmorph.trajopt.solve.solve` is run with the given starts
 
 With ``--continuation`` each uniform n > smallest also gets a ``continuation``
 start from the uniform n − 1 answer and each variable n one from the uniform n
-answer (MODEL_SPEC §4 mapping; see ``tailmorph.trajopt.guesses``).
+answer (docs/model.md §4 mapping; see ``tailmorph.trajopt.guesses``).
 
 Projected campaign: 100 targets × (uniform 1–6 + variable 1–6) × 6 starts on 2
 cores = Σ_config median(s/start) × 100 × 6 / 2 + builds. Configurations not

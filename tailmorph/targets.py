@@ -1,4 +1,4 @@
-"""Target torso trajectories (MODEL_SPEC §3).
+"""Target torso trajectories (docs/model.md §3).
 
 A target is the torso orientation Θ(t) = (roll, pitch, yaw), rad, over
 ``[0, duration]``. Two kinds:
@@ -178,7 +178,7 @@ def generate_fourier_targets(
     dense_points: int = 5001,
     rate_fraction: tuple[float, float] = (0.4, 1.0),
 ) -> list[FourierTarget]:
-    """Seeded random Fourier targets satisfying the bounds of MODEL_SPEC §3 (see module docstring)."""
+    """Seeded random Fourier targets satisfying the bounds of docs/model.md §3 (see module docstring)."""
     rng = np.random.default_rng(seed)
     t = np.linspace(0.0, duration, dense_points)
     j = np.arange(1, HARMONICS + 1)
@@ -320,7 +320,7 @@ def load_targets_csv(
     t = t.copy()
     t[-1] = duration
     target = SampledTarget(target_id, tuple(t), tuple(tuple(v) for v in vals), label=path.name)
-    # The bounds of MODEL_SPEC §3 must hold on the interpolating spline, not only at the samples.
+    # The bounds of docs/model.md §3 must hold on the interpolating spline, not only at the samples.
     dense = np.linspace(0.0, duration, 5001)
     ang, rate = np.abs(target.angles(dense)), np.abs(target.rates(dense))
     if ang.max() > ANGLE_BOUND:

@@ -1,4 +1,4 @@
-"""Tail–torso collision spheres (tailmorph.dynamics.collision, MODEL_SPEC §4).
+"""Tail–torso collision spheres (tailmorph.dynamics.collision, docs/model.md §4).
 
 The geometry is recomputed here independently: tail point positions come
 from Pinocchio's joint placements on the design's URDF (torso angles zero, so

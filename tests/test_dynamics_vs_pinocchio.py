@@ -1,7 +1,7 @@
 """Symbolic CasADi dynamics (tailmorph.dynamics.symbolic) against Pinocchio.
 
 Pinocchio is the independent reference: it is built here directly from the
-design's URDF with ``pin.buildModelFromXML`` (gravity set to zero, MODEL_SPEC
+design's URDF with ``pin.buildModelFromXML`` (gravity set to zero, docs/model.md
 §2) and called through its own numeric algorithms (rnea, crba, aba,
 forwardKinematics + getFrameVelocity, per-body spatial momenta), not through
 ``tailmorph.dynamics.reference``; that wrapper is checked separately below.

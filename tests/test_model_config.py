@@ -1,4 +1,4 @@
-"""Configuration dataclasses (tailmorph.model.config): MODEL_SPEC §2 defaults and validation.
+"""Configuration dataclasses (tailmorph.model.config): docs/model.md §2 defaults and validation.
 
 Every invalid design must raise DesignError at construction with a message
 naming the offending parameter (issue 2, deliverable 3).
@@ -17,7 +17,7 @@ from tailmorph.model.config import LENGTH_SUM_RTOL
 
 
 def test_defaults_are_table_1():
-    # MODEL_SPEC §2 table, and §4 for R = 500 N·m/s, E = 50 (N·m)², l_min = 0.2 m.
+    # docs/model.md §2 table, and §4 for R = 500 N·m/s, E = 50 (N·m)², l_min = 0.2 m.
     b = BodyPlan()
     assert (b.torso_mass, b.torso_box, b.tail_mass, b.tail_box) == (5.0, (0.3, 1.0, 0.3), 1.5, (0.1, 1.5, 0.1))
     assert b.total_mass == 6.5 and b.tail_length == 1.5 and b.tail_density == pytest.approx(1.0)

@@ -1,4 +1,4 @@
-"""Targets (MODEL_SPEC §3) and the Hermite–Simpson building blocks."""
+"""Targets (docs/model.md §3) and the Hermite–Simpson building blocks."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """URDF export (tailmorph.model.urdf): Pinocchio and yourdfpy read the same model.
 
-Expected values come from MODEL_SPEC §2 (Table 1 defaults: 5 kg torso,
+Expected values come from docs/model.md §2 (Table 1 defaults: 5 kg torso,
 1.5 kg tail, total 6.5 kg) and the uniform-box formula of
 ``tailmorph.model.config.box_inertia``; the torso moments are also checked
 against a hand computation.
@@ -57,7 +57,7 @@ def test_pinocchio_structure(design):
     model = _pin_model(design)
     assert model.nq == model.nv == 3 + 2 * n
     assert list(model.names)[1:] == joint_names(n)
-    # Axes: torso yaw Z, pitch X, roll Y; every tail link pitch X then yaw Z (MODEL_SPEC §2).
+    # Axes: torso yaw Z, pitch X, roll Y; every tail link pitch X then yaw Z (docs/model.md §2).
     axes = [model.joints[j].shortname() for j in range(1, model.njoints)]
     assert axes == ["JointModelRZ", "JointModelRX", "JointModelRY"] + ["JointModelRX", "JointModelRZ"] * n
     # A chain: each joint's parent is the previous one.

@@ -42,12 +42,14 @@ def nb(cells):
             if kind == "params":
                 c.metadata["tags"] = ["parameters"]
             out.append(c)
+    for i, cell in enumerate(out):  # stable ids: regenerating a notebook changes only what was edited
+        cell["id"] = f"cell-{i:02d}"
     book.cells = out
     return book
 
 
 TARGETS = nb([
-    ("md", "# Target torso trajectories\nThe default set of 100 fifth-degree Fourier targets (MODEL_SPEC §3), shipped with tailmorph as data (`tailmorph/data/targets_default.json`)."),
+    ("md", "# Target torso trajectories\nThe default set of 100 fifth-degree Fourier targets (docs/model.md §3), shipped with tailmorph as data (`tailmorph/data/targets_default.json`)."),
     ("params", PARAMS + 'pose_target = 0                         # target drawn in 3D\n'),
     ("code", SETUP),
     ("code", '''from tailmorph.targets import default_targets, check_bounds, AXES
@@ -175,7 +177,7 @@ if len(dup):
 '''
 
 SPECIMENS = nb([
-    ("md", "# Specimens: caudal vertebral profiles\nCentrum lengths normalised by the first caudal vertebra (Ca1), compared between inertial manoeuvrers and non-specialists (MODEL_SPEC §7). Every specimen file is marked **REAL** (measured) or **SYNTHETIC** (generated), and files are never pooled: each gets its own figures and its own group comparison."),
+    ("md", "# Specimens: caudal vertebral profiles\nCentrum lengths normalised by the first caudal vertebra (Ca1), compared between inertial manoeuvrers and non-specialists (docs/model.md §7). Every specimen file is marked **REAL** (measured) or **SYNTHETIC** (generated), and files are never pooled: each gets its own figures and its own group comparison."),
     ("params", SPECIMEN_PARAMS),
     ("code", SETUP),
     ("code", LOAD_SPECIMEN_FILES + '''from tailmorph.specimens import specimen_metrics, compare_groups, plot_profiles, plot_metric_by_group

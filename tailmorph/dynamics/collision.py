@@ -1,4 +1,4 @@
-"""Sphere over-approximation for tail–torso self-collision (MODEL_SPEC §4).
+"""Sphere over-approximation for tail–torso self-collision (docs/model.md §4).
 
 Default layout (:class:`CollisionGeometry`):
 

@@ -1,7 +1,7 @@
 """Numeric reference dynamics with Pinocchio, built from the design's URDF.
 
 Used to validate the symbolic functions and to re-simulate optimised
-trajectories. Gravity is zero (MODEL_SPEC §2: no gravity, no air, no contact).
+trajectories. Gravity is zero (docs/model.md §2: no gravity, no air, no contact).
 """
 
 from __future__ import annotations

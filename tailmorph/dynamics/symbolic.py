@@ -213,7 +213,7 @@ def _spatial_inertia(jt):
 def _aba_expr(joints, q, v, tau):
     """Featherstone's articulated-body algorithm for the serial chain: O(n) operations.
 
-    Generalised force ``tau`` (nq,) → accelerations (nq,). No gravity (MODEL_SPEC §2).
+    Generalised force ``tau`` (nq,) → accelerations (nq,). No gravity (docs/model.md §2).
     At torso pitch ±90° the Euler-angle chain is singular (yaw and roll axes align)
     and the yaw pivot's articulated inertia D → 0.
     """

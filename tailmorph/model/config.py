@@ -2,7 +2,7 @@
 
 All quantities are SI (kg, m, rad, s, N·m). Local axes: X = width (lateral),
 Y = length (long axis), Z = height. Defaults are the study's Table 1
-(MODEL_SPEC §2).
+(docs/model.md §2).
 """
 
 from __future__ import annotations
@@ -125,7 +125,7 @@ class BodyPlan:
 
 @dataclass(frozen=True)
 class Limits:
-    """Physical limits shared by every morphology (MODEL_SPEC §2, §4).
+    """Physical limits shared by every morphology (docs/model.md §2, §4).
 
     Attributes
     ----------

@@ -1,4 +1,4 @@
-"""Statistics of a campaign (MODEL_SPEC §6), as tidy DataFrames.
+"""Statistics of a campaign (docs/model.md §6), as tidy DataFrames.
 
 Modules: :mod:`.links` (effect of the number of links: ANOVA + Tukey, and the
 repeated-measures AnovaRM + Friedman + pairwise Wilcoxon/Holm), :mod:`.paired`

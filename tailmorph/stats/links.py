@@ -1,4 +1,4 @@
-"""Effect of the number of links n on a per-solution metric (MODEL_SPEC §6).
+"""Effect of the number of links n on a per-solution metric (docs/model.md §6).
 
 Between-groups analysis (the study's): :func:`anova_by_links` then
 :func:`tukey_by_links`. Repeated-measures analysis (every configuration sees the

@@ -1,4 +1,4 @@
-"""Variable vs uniform link lengths for the same n: paired t-tests (MODEL_SPEC §6)."""
+"""Variable vs uniform link lengths for the same n: paired t-tests (docs/model.md §6)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Initial guesses for the multi-start (MODEL_SPEC §4).
+"""Initial guesses for the multi-start (docs/model.md §4).
 
 Each guess is a dict of arrays on the collocation grid: ``q, v, a`` (2N+1, nq),
 ``u`` (2N+1, 2n) and ``lengths`` (n,). Kinds:

@@ -1,4 +1,4 @@
-"""What is measured per solution (MODEL_SPEC §5).
+"""What is measured per solution (docs/model.md §5).
 
 * tracking error — the objective, ∫‖Θ(q) − Θ_target‖² dt by Simpson quadrature, rad²·s;
 * max tail-tip speed — max over collocation points of ‖ṗ_tip‖, m/s;

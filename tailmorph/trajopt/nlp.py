@@ -1,4 +1,4 @@
-"""The collocation NLP of MODEL_SPEC §4, built once per structure and reused.
+"""The collocation NLP of docs/model.md §4, built once per structure and reused.
 
 Decision vector ``w`` (time-major, so the KKT matrix is banded; the lengths,
 when they are variables, form a dense border at the end), default form::

@@ -1,4 +1,4 @@
-"""The trajectory-optimisation problem as frozen configuration (MODEL_SPEC §4)."""
+"""The trajectory-optimisation problem as frozen configuration (docs/model.md §4)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from ..dynamics.collision import CollisionGeometry
 from ..model.config import Limits, TailDesign
 from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
 
-#: Initial-guess kinds of MODEL_SPEC §4, in the order they are tried.
+#: Initial-guess kinds of docs/model.md §4, in the order they are tried.
 START_KINDS = ("zero", "feasible", "line", "random1", "random2", "random3")
 #: Extra start kinds (issue 4): continuation from a smaller chain's solution.
 EXTRA_START_KINDS = ("continuation",)
@@ -119,7 +119,7 @@ class SolverOptions:
         see ``benchmarks/README.md`` for what this measured.
     torque_regularisation : float
         Adds ``torque_regularisation · ∫ uᵀu dt`` ((N·m)²·s) to the objective
-        (default 0: the objective is the tracking error alone, MODEL_SPEC §4).
+        (default 0: the objective is the tracking error alone, docs/model.md §4).
         Not the study's problem: it makes the optimum unique in the directions
         the tracking error barely sees (light distal links of long chains).
         The reported ``cost`` is always the tracking error of the solution
