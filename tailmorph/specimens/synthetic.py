@@ -1,15 +1,19 @@
 """A seeded generator of SYNTHETIC caudal-vertebra data (not measurements).
 
-The study's per-species measurements are not available (MODEL_SPEC §7), so the
+The study's per-species measurements are not available (docs/model.md §7), so the
 shipped example ``data/specimens/synthetic_example_specimens.xlsx`` is
 generated here. Its file name, its ``source`` column and its README sheet all
 say SYNTHETIC, and every ``tailmorph specimens summarize`` report on it says so
 at the top. Specimen, species and family names are placeholders, not real taxa.
 
-Regenerate the shipped file with::
+Regenerate the shipped file (from the repository root) with::
 
     python -m tailmorph.specimens.synthetic            # default seed and path
     python -m tailmorph.specimens.synthetic --seed 7 -o other.xlsx
+    python tools/sync_package_data.py                  # copy it into the package
+
+The installed package reads its copy, ``tailmorph/data/specimens/``
+(:func:`tailmorph.specimens.example_path` ``("synthetic")``).
 """
 
 from __future__ import annotations

@@ -1,4 +1,9 @@
-"""Write the blank specimen template workbook (``data/specimens/template.xlsx``)."""
+"""Write the blank specimen template workbook (``data/specimens/template.xlsx``).
+
+The installed package ships a copy (``tailmorph/data/specimens/template.xlsx``,
+:func:`tailmorph.specimens.example_path` ``("template")``), made by
+``tools/sync_package_data.py``; ``tailmorph specimens template OUT.xlsx`` writes a fresh one.
+"""
 
 from __future__ import annotations
 
