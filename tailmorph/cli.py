@@ -302,24 +302,29 @@ def demo(
     out.mkdir(parents=True, exist_ok=True)
     (out / "tail_3links.urdf").write_text(design.to_urdf())
     # A small prediction on a REAL series (the river dolphin of Gillet et al. 2022, whose Ca1 is documented):
-    # the same as 'tailmorph predict <real example> --specimen "SMNS 45653" --links 4 --targets 3 --starts zero'.
+    # the same as 'tailmorph predict <real example> --specimen "SMNS 45653" --links 4 --targets 3 --starts zero
+    # --min-link-length 0.15' (its distal link is 0.179 m; for measured lengths that bound only guards the lumping).
+    from .model.config import Limits
     from .predict.design import skeletal_design
     from .predict.run import PredictionSettings, format_prediction, predict
     from .specimens import is_synthetic, lengths_of, load_specimens
-    from .specimens.examples import DEMO_REAL_SPECIMEN, example_path, example_paths
+    from .specimens.examples import DEMO_MIN_LINK_LENGTH, DEMO_REAL_SPECIMEN, example_path, example_paths
     from .trajopt.problem import Grid
 
     real = example_path("real")
     df = load_specimens(real)
     first = df[df["specimen"] == DEMO_REAL_SPECIMEN].iloc[0]
-    typer.echo(f"prediction on a REAL series: {DEMO_REAL_SPECIMEN} ({first['species']}; {first['source']})")
-    sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4)
-    settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid())
+    typer.echo(f"prediction on a REAL series: {DEMO_REAL_SPECIMEN} ({first['species']}; {first['source']}), "
+               f"4 links, --min-link-length {DEMO_MIN_LINK_LENGTH}")
+    limits = Limits(min_link_length=DEMO_MIN_LINK_LENGTH)
+    sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4, limits=limits)
+    settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid(), limits=limits)
     pred_dir = out / "predict"
     doc = predict([(sd, None)], pred_dir / "predict.sqlite", pred_dir, settings, workers=workers, synthetic=is_synthetic(df))
     typer.echo(format_prediction(doc))
+    # Called as a function, so every option is given (an omitted one would be its typer.Option object).
     report(store=None, specimens=example_paths(), out=out, preset="quick", workers=workers, scheduler=None,
-           prediction=pred_dir / "prediction.json")
+           prediction=pred_dir / "prediction.json", sensitivity=None)
 
 
 @app.command()
