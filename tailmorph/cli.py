@@ -140,17 +140,14 @@ def solve_command(
     import json
 
     from .targets import TargetError, default_targets, load_targets_csv
-    from .trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
+    from .trajopt.problem import Grid, Problem, SolverOptions, parse_starts
     from .trajopt.solve import solve
 
     design = design_from_options(links, lengths)
-    if starts.strip() == "all":
-        kinds = START_KINDS
-    else:
-        kinds = tuple(s.strip() for s in starts.split(",") if s.strip())
-        bad = [k for k in kinds if k not in START_KINDS]
-        if bad or not kinds:
-            raise typer.BadParameter(f"unknown start kind(s) {bad}; choose from {', '.join(START_KINDS)} or 'all'", param_hint="--starts")
+    try:
+        kinds = parse_starts(starts.strip(), "--starts")
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--starts")
     try:
         grid = Grid(dt=dt, duration=duration)
     except ValueError as exc:
@@ -202,12 +199,15 @@ def format_solution(sol) -> str:
         ]
     val = sol.validation
     if val is not None:  # also for Validation_Failed: say why
+        local = p.solver.validation_mode == "local"
         lines += [
-            f"  validation          per-interval angle gap {val.max_local_angle_error:.2e} rad "
-            f"(limit {p.solver.validation_tol:g}), |angular momentum| {val.relative_angular_momentum:.2e} "
-            f"of the largest body's (limit {p.solver.momentum_tol:g})",
-            f"  open-loop replay    angle gap {val.max_angle_error:.2e} rad, tracking error {val.open_loop_cost:.6g} rad²·s"
-            " (sensitivity, not a criterion)",
+            f"  validation          per-interval angle gap {val.max_local_angle_error:.2e} rad"
+            + (f" (limit {p.solver.validation_tol:g})" if local else "")
+            + f", |angular momentum| {val.relative_angular_momentum:.2e} of the largest body's"
+            + (f" (limit {p.solver.momentum_tol:g})" if local else ""),
+            f"  open-loop replay    angle gap {val.max_angle_error:.2e} rad"
+            + ("" if local else f" (limit {p.solver.validation_tol:g}: the criterion)")
+            + f", tracking error {val.open_loop_cost:.6g} rad²·s" + (" (sensitivity, not a criterion)" if local else ""),
         ]
     if sol.refinement is not None:
         r = sol.refinement

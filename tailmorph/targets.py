@@ -335,10 +335,6 @@ def load_targets_csv(
     return target
 
 
-if __name__ == "__main__":  # pragma: no cover
-    print(write_default_targets())
-
-
 def scaled_target(target: FourierTarget, factor: float) -> FourierTarget:
     """``target`` with every Fourier coefficient × ``factor``: angles and rates scale by ``factor``.
 
@@ -362,3 +358,7 @@ def with_duration(target: FourierTarget, duration: float) -> FourierTarget:
     if not duration > 0:
         raise TargetError(f"duration must be > 0 s, got {duration!r}")
     return FourierTarget(target.target_id, target.omega, target.a, target.b, float(duration), target.label)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(write_default_targets())

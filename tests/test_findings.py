@@ -66,6 +66,42 @@ def test_length_pattern_counts_shortest_and_longest():
     assert lp.loc[1, "mean_length"] == pytest.approx(0.6)
 
 
+def test_tied_lengths_share_shortest_and_longest():
+    # Two links at the 0.2 m bound (round-off apart) tie for shortest; each gets half of that target.
+    rows = [dict(config="variable-3", n_links=3, lengths_mode="variable", target=0, success=True, link=k, length=l)
+            for k, l in ((1, 1.1), (2, 0.2 + 3e-6), (3, 0.2))]
+    lp = compute_findings(_results(), lengths=pd.DataFrame(rows)).length_pattern.set_index("position")
+    assert lp.loc[2, "frac_shortest"] == pytest.approx(0.5) and lp.loc[3, "frac_shortest"] == pytest.approx(0.5)
+    assert lp.loc[1, "frac_longest"] == pytest.approx(1.0)
+
+
+def test_percent_change_uses_the_targets_kept_at_both_n():
+    # A hard target (high cost) failed at n = 3: the gain must not be inflated by leaving it out of one mean only.
+    res = _results()
+    hard = res.target == 5
+    res.loc[hard & (res.config == "uniform-3"), ["success", "cost"]] = [False, np.nan]
+    res.loc[hard, "cost"] = res.loc[hard, "cost"] * 10
+    by = compute_findings(res).by_links.set_index(["lengths_mode", "n_links"])
+    u1 = res[(res.config == "uniform-1") & (res.target < 5)].cost.mean()
+    u3 = res[(res.config == "uniform-3") & (res.target < 5)].cost.mean()
+    assert by.loc[("uniform", 3), "n_common"] == 5
+    assert by.loc[("uniform", 3), "pct_mean_vs_1"] == pytest.approx(100 * (u3 - u1) / u1)
+
+
+def test_robustness_names_the_variants_where_a_finding_fails():
+    from tailmorph.campaign.sensitivity import robustness
+
+    table = pd.DataFrame({"variant": ["base", "E25", "gentle"], "gain_links_pct": [-40.0, -35.0, -50.0],
+                          "gain_variable_pct": [-5.0, -4.0, 2.0], "pval": [0.01, 0.2, 0.5],
+                          "shortest_link": [3, 3, 2], "longest_link": [1, 1, 1]})
+    rob = robustness(table).set_index("finding")
+    assert rob.iloc[0]["verdict"] == "robust" and rob.iloc[0]["holds_in"] == 3
+    assert rob.loc["optimised lengths track better than equal ones (mean change < 0)", "verdict"] == "depends on: gentle"
+    assert rob.loc["… and significantly (paired t, p < 0.05)", "verdict"] == "depends on: E25, gentle"
+    assert rob.loc["link 3 is the one most often shortest", "holds_in"] == 2
+    assert rob.loc["link 1 is the one most often longest", "verdict"] == "robust"
+
+
 def test_effort_shares_sum_to_one_per_chain():
     rows = [dict(config="uniform-2", n_links=2, lengths_mode="uniform", target=t, joint=j, effort=e)
             for t in range(3) for j, e in ((1, 3.0 + t), (2, 1.0))]
@@ -142,7 +178,13 @@ def test_bad_sensitivity_files_name_the_variant(tmp_path):
 
     path = tmp_path / "bad.toml"
     path.write_text(TINY_SENSITIVITY.replace('target_scale = 0.5', 'target_scale = -1.0'))
-    with pytest.raises(SpecError, match="variant 'gentle'"):
+    with pytest.raises(SpecError, match=r"#3 \('gentle'\): target_scale must be a number > 0"):
+        load_sensitivity(path)
+    path.write_text(TINY_SENSITIVITY.replace('target_scale = 0.5', 'target_scale = "x"'))
+    with pytest.raises(SpecError, match="target_scale"):
+        load_sensitivity(path)
+    path.write_text(TINY_SENSITIVITY.replace('collision = { enabled = false }', 'collision = { enabled = "false" }'))
+    with pytest.raises(SpecError, match="collision.enabled"):
         load_sensitivity(path)
     path.write_text(TINY_SENSITIVITY.replace('limits = { total_effort = 25.0 }', 'limit = { total_effort = 25.0 }'))
     with pytest.raises(SpecError, match=r"#2 \('E25'\): unknown key"):

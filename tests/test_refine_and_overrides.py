@@ -23,14 +23,19 @@ def test_refine_resolves_on_the_finer_grid_near_the_coarse_optimum():
     assert abs(r.relative_change) < 1e-2
 
 
-def test_interpolated_guess_reproduces_the_knots():
-    sol = solve(default_problem(1, 1, grid=Grid(dt=0.05), starts=("zero",), solver=LOOSE))
-    t_fine = hs.collocation_times(0.5, 0.025)
+def test_interpolated_guess_is_a_motion_of_the_model_on_the_finer_grid():
+    from tailmorph.trajopt.validation import validate
+
+    sol = solve(default_problem(2, 1, grid=Grid(dt=0.01), starts=("zero",), solver=LOOSE))
+    t_fine = hs.collocation_times(0.5, 0.005)
     g = interpolated_guess(sol, t_fine)
-    # Every coarse collocation point is a fine one (every other fine point).
-    assert np.allclose(g["q"][::2], sol.q, atol=1e-12)
-    assert np.allclose(g["u"][::2], sol.u, atol=1e-12)
-    assert np.allclose(g["a"][::2], sol.a, atol=1e-12)
+    # Every coarse collocation point is a fine one (every other fine point) ...
+    assert np.allclose(g["q"][::2], sol.q, atol=1e-12) and np.allclose(g["u"][::2], sol.u, atol=1e-12)
+    # ... and the new points in between are not arbitrary: each fine interval, re-simulated from its
+    # interpolated knot under the interpolated torques, follows the interpolated angles.
+    fine = sol.problem.with_(grid=Grid(dt=0.005))
+    val = validate(fine, t_fine, g["q"], g["v"], g["u"], sol.lengths, fine.target.angles(t_fine))
+    assert val.max_local_angle_error < 1e-4
 
 
 TOML = {
@@ -70,6 +75,30 @@ def test_bad_overrides_name_the_table(overrides, message):
 def test_bad_refine_table_is_named():
     with pytest.raises(SpecError, match=r"\[refine\]"):
         spec_from_toml_dict({**TOML, "refine": {"targets": [0], "every": 2}})
+    with pytest.raises(SpecError, match=r"\[refine\] targets \[99\] are not targets"):
+        spec_from_toml_dict({**TOML, "refine": {"targets": [99]}})
+
+
+def test_override_starts_of_the_wrong_type_are_named():
+    doc = {**TOML, "configurations": {"uniform": [1], "variable": [2], "overrides": {"variable-2": {"starts": 5}}}}
+    with pytest.raises(SpecError, match="variable-2.*starts"):
+        spec_from_toml_dict(doc)
+
+
+def test_configurations_without_overrides_write_no_override_keys():
+    # Specs without overrides hash exactly as before overrides existed: their configuration dicts
+    # carry no "starts"/"solver" keys.
+    plain = spec_from_toml_dict({**TOML, "configurations": {"uniform": [1], "variable": [2]}})
+    assert all(set(c) == {"name", "n_links", "lengths_mode", "variable_lengths", "design"} for c in plain.solve_dict()["configurations"])
+    assert "refine" not in spec_from_toml_dict({k: v for k, v in TOML.items() if k != "refine"}).solve_dict()
+
+
+def test_collision_enabled_must_be_a_boolean():
+    from tailmorph.dynamics.collision import CollisionGeometry
+
+    with pytest.raises(ValueError, match="collision.enabled"):
+        CollisionGeometry(enabled="false")
+    assert CollisionGeometry(enabled=False).checked_pairs([0.5], __import__("tailmorph").model.config.BodyPlan()) == ()
 
 
 def test_campaign_stores_the_refinement_and_both_validation_figures(tmp_path):

@@ -200,7 +200,8 @@ def test_converged_but_inaccurate_solution_is_reported_as_failed():
     # depart from the collocation angles by more than 1e-3 rad (measured 2.2e-3 rad on target 0) and
     # the angular momentum is not conserved (measured 1.6e-2 of the largest body's), so it is not a result.
     sol = solve(default_problem(3, 0, grid=COARSE, starts=("zero",)))
-    assert sol.starts[0].status == "Solve_Succeeded"
+    assert sol.starts[0].iterations > 0 and np.isfinite(sol.starts[0].cost)  # IPOPT converged ...
+    assert sol.starts[0].status == "Validation_Failed"  # ... but the start is not a result
     assert sol.validation.max_local_angle_error > sol.problem.solver.validation_tol
     assert sol.validation.relative_angular_momentum > sol.problem.solver.momentum_tol
     assert not sol.success and sol.status == "Validation_Failed"

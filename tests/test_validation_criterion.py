@@ -41,6 +41,15 @@ def test_perturbed_torques_are_rejected(two_links_study_grid):
     assert not val.passes(sol.problem.solver)
 
 
+def test_a_small_torque_perturbation_still_passes(two_links_study_grid):
+    # 1 % of the torque bound (0.05 N·m) of noise moves each interval by ~1e-5 rad: below the tolerance.
+    # The check is about the transcription's accuracy, not a test of the torques to the last digit.
+    sol = two_links_study_grid
+    u = sol.u + 0.05 * np.random.default_rng(0).standard_normal(sol.u.shape)
+    val = validate(sol.problem, sol.t, sol.q, sol.v, u, sol.lengths, sol.target)
+    assert val.max_local_angle_error < sol.problem.solver.validation_tol and val.passes(sol.problem.solver)
+
+
 def test_perturbed_torso_velocities_break_momentum_conservation(two_links_study_grid):
     # A torso that spins without the tail paying for it: 0.05 rad/s of extra yaw rate after t = 0.
     sol = two_links_study_grid
@@ -54,7 +63,8 @@ def test_perturbed_torso_velocities_break_momentum_conservation(two_links_study_
 def test_a_too_coarse_transcription_is_rejected():
     # dt = 0.05 s (10 intervals): IPOPT converges, but the transcription is not the dynamics.
     sol = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero",)))
-    assert sol.starts[0].status == "Solve_Succeeded"
+    assert sol.starts[0].iterations > 0 and np.isfinite(sol.starts[0].cost)  # IPOPT converged ...
+    assert sol.starts[0].status == "Validation_Failed"  # ... but the start is not a result
     assert sol.status == "Validation_Failed" and not sol.success
     assert sol.validation.max_local_angle_error > sol.problem.solver.validation_tol
     assert sol.validation.relative_angular_momentum > sol.problem.solver.momentum_tol
@@ -84,3 +94,15 @@ def test_validation_round_trips_through_its_dict(two_links_study_grid):
     assert back == val
     old = {k: v for k, v in val.to_dict().items() if k not in ("body_angular_momentum", "open_loop_cost")}
     assert np.isnan(Validation.from_dict(old).open_loop_cost)  # records from before the field existed
+
+
+def test_a_start_that_fails_validation_gives_way_to_the_next_converged_one():
+    # dt = 0.05 s, n = 2: every start converges and fails validation, so the solve fails, every
+    # converged start's record says why, and the lowest-cost trajectory is kept for inspection.
+    sol = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero", "line")))
+    assert sol.status == "Validation_Failed" and not sol.success
+    assert [r.status for r in sol.starts] == ["Validation_Failed", "Validation_Failed"]
+    assert sol.cost == pytest.approx(min(r.cost for r in sol.starts))
+    # A passing solve keeps IPOPT's status on the start it kept.
+    good = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero", "line"), solver=SolverOptions(validation_tol=1.0, momentum_tol=1.0)))
+    assert good.success and [r.status for r in good.starts] == ["Solve_Succeeded", "Solve_Succeeded"]

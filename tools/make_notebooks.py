@@ -320,7 +320,7 @@ axes[1].axhline(1e-3, color="k", ls=":")
 sns.stripplot(data=ok, x="config", y="max_angle_error", ax=axes[2]); axes[2].set(yscale="log", ylabel="open-loop angle gap [rad] (sensitivity)")
 for ax in axes: ax.tick_params(axis="x", rotation=60)
 fig.savefig(out / "study_validation.png", dpi=120)
-refined = results.dropna(subset=["refine_relative_change"])[["config", "target", "cost", "refine_cost", "refine_relative_change", "refine_status"]]
+refined = results[results.refine_status.notna()][["config", "target", "cost", "refine_cost", "refine_relative_change", "refine_status"]]
 display(Markdown("**Mesh refinement** (re-solved on dt/2 from the interpolated solution):")); display(refined)'''),
     ("md", "## 6. What each start kind wins\nPer configuration: how often each start kind converged, how often it gave the kept answer (ties within 1e-6 relative count for every kind that reached them), and its median time."),
     ("code", '''best = results.set_index(["config", "target"])["cost"]

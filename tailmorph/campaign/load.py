@@ -86,6 +86,11 @@ def _with_store(store, fn):
             s.close()
 
 
+def _float(x) -> float:
+    """A stored number, or NaN for a missing / null one."""
+    return np.nan if x is None else float(x)
+
+
 def _loads(x):
     return json.loads(x) if isinstance(x, (str, bytes)) else None
 
@@ -133,8 +138,8 @@ def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     out["open_loop_cost"] = [float(v.get("open_loop_cost", np.nan)) for v in val]
     refinements = [v.get("refinement") or {} for v in val]
     out["refine_status"] = [r.get("status") for r in refinements]
-    out["refine_cost"] = [float(r.get("cost", np.nan)) for r in refinements]
-    out["refine_relative_change"] = [float(r.get("relative_change", np.nan)) for r in refinements]
+    out["refine_cost"] = [_float(r.get("cost")) for r in refinements]
+    out["refine_relative_change"] = [_float(r.get("relative_change")) for r in refinements]
     metrics = [_loads(m) or {} for m in df["metrics_json"]]
     for fam in ACTIVITY_FAMILIES:
         out[f"activity_{fam}"] = [float((m.get("activity") or {}).get(fam, np.nan)) for m in metrics]

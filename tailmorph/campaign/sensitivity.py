@@ -35,7 +35,7 @@ import pandas as pd
 from ..dynamics.collision import CollisionGeometry
 from ..model.config import Limits
 from ..targets import TargetError, scaled_target, with_duration
-from ..trajopt.problem import START_KINDS, Grid, SolverOptions
+from ..trajopt.problem import Grid, SolverOptions, parse_starts
 from .spec import CampaignSpec, SpecError, spec_from_toml_dict
 
 VARIANT_KEYS = {"name", "factor", "limits", "collision", "solver", "target_scale", "duration", "starts"}
@@ -62,7 +62,8 @@ class Variant:
                 name=f"{base.name}-{self.name}",
                 limits=Limits.from_dict({**base.limits.to_dict(), **dict(self.limits)}),
                 collision=CollisionGeometry(**{**base.collision.to_dict(), **dict(self.collision)}),
-                solver=SolverOptions.from_dict({**base.solver.to_dict(), **dict(self.solver)}),
+                solver=SolverOptions.from_dict({**base.solver.to_dict(), **dict(self.solver),
+                                                "extra": {**dict(base.solver.extra), **dict(self.solver).get("extra", {})}}),
                 starts=self.starts or base.starts,
             )
             targets, grid = spec.targets, spec.grid
@@ -100,15 +101,21 @@ def _variant_from(d: dict, i: int) -> Variant:
     unknown = set(d) - VARIANT_KEYS
     if unknown:
         raise SpecError(f"{where} ({d['name']!r}): unknown key(s) {sorted(unknown)}; known: {sorted(VARIANT_KEYS)}")
-    starts = d.get("starts", ())
-    if starts == "all":
-        starts = START_KINDS
+    where = f"{where} ({d['name']!r})"
     for key in ("limits", "collision", "solver"):
         if not isinstance(d.get(key, {}), dict):
-            raise SpecError(f"{where} ({d['name']!r}): {key} must be a table")
+            raise SpecError(f"{where}: {key} must be a table")
+    for key in ("target_scale", "duration"):
+        value = d.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0):
+            raise SpecError(f"{where}: {key} must be a number > 0, got {value!r}")
+    try:
+        starts = parse_starts(d["starts"], f"{where} starts") if "starts" in d else ()
+    except ValueError as exc:
+        raise SpecError(str(exc)) from exc
     return Variant(name=str(d["name"]), factor=str(d.get("factor", "base")), limits=tuple(d.get("limits", {}).items()),
                    collision=tuple(d.get("collision", {}).items()), solver=tuple(d.get("solver", {}).items()),
-                   target_scale=float(d.get("target_scale", 1.0)), duration=d.get("duration"), starts=tuple(starts))
+                   target_scale=float(d.get("target_scale", 1.0)), duration=d.get("duration"), starts=starts)
 
 
 def load_sensitivity(source: "str | Path" = "sensitivity") -> SensitivityStudy:

@@ -69,7 +69,7 @@ from ..targets import (
     load_targets_csv,
     target_from_dict,
 )
-from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
+from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions, parse_starts
 
 PRESETS = ("tiny", "quick", "paper")
 LENGTHS_MODES = ("uniform", "variable", "explicit")
@@ -118,7 +118,10 @@ class Configuration:
         if self.lengths_mode not in LENGTHS_MODES:
             raise SpecError(f"configuration {self.name!r}: lengths_mode {self.lengths_mode!r} is not one of {LENGTHS_MODES}")
         object.__setattr__(self, "starts", tuple(self.starts))
-        object.__setattr__(self, "solver", tuple(sorted(dict(self.solver).items())))
+        solver = dict(self.solver)
+        if isinstance(solver.get("extra"), dict):  # hashable and order-free, like SolverOptions.extra
+            solver["extra"] = tuple(sorted(solver["extra"].items()))
+        object.__setattr__(self, "solver", tuple(sorted(solver.items())))
         bad = [k for k in self.starts if k not in START_KINDS]
         if bad:
             raise SpecError(f"configuration {self.name!r}: unknown start kind(s) {bad}; choose from {START_KINDS}")
@@ -175,7 +178,7 @@ class Configuration:
         if self.starts:  # written only when set: specs without overrides keep their hash
             d["starts"] = list(self.starts)
         if self.solver:
-            d["solver"] = dict(self.solver)
+            d["solver"] = {k: dict(v) if k == "extra" else v for k, v in self.solver}
         return d
 
     @classmethod
@@ -244,6 +247,9 @@ class CampaignSpec:
         bad = [s for s in self.starts if s not in START_KINDS]
         if bad or not self.starts:
             raise SpecError(f"starts: unknown start kind(s) {bad}; choose from {START_KINDS} or 'all'")
+        unknown = sorted(set(self.refine_targets) - set(ids))
+        if unknown:
+            raise SpecError(f"[refine] targets {unknown} are not targets of this campaign (it has {_short(ids)})")
         for t in self.targets:
             if abs(t.duration - self.grid.duration) > 1e-9:
                 raise SpecError(
@@ -285,7 +291,7 @@ class CampaignSpec:
         solver = self.solver
         if config.solver:
             over = dict(config.solver)
-            extra = {**dict(solver.extra), **(over.pop("extra", None) or {})}
+            extra = {**dict(solver.extra), **dict(over.pop("extra", None) or ())}
             solver = SolverOptions.from_dict({**solver.to_dict(), **over, "extra": extra})
         return Problem(
             design=config.design,
@@ -446,9 +452,10 @@ def _with_overrides(configs: list[Configuration], overrides: dict) -> list[Confi
             raise SpecError(f"{where}: no configuration {name!r}; the spec has {names}")
         if not isinstance(over, dict) or set(over) - {"starts", "solver"}:
             raise SpecError(f"{where}: give a table with 'starts' and/or 'solver', got {over!r}")
-        starts = over.get("starts", [])
-        if isinstance(starts, str):
-            starts = START_KINDS if starts == "all" else [k.strip() for k in starts.split(",") if k.strip()]
+        try:
+            starts = parse_starts(over["starts"], f"{where} starts") if "starts" in over else ()
+        except ValueError as exc:
+            raise SpecError(str(exc)) from exc
         solver = over.get("solver", {})
         if not isinstance(solver, dict):
             raise SpecError(f"{where} solver must be a table of SolverOptions fields, got {solver!r}")
@@ -520,11 +527,10 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
     if "targets" not in doc:
         raise SpecError("[targets] is required (ids, count, files or json)")
     targets = _targets_from(_section(doc, "targets"), base)
-    starts = doc.get("starts", "all")
-    if starts == "all":
-        starts = START_KINDS
-    elif isinstance(starts, str):
-        starts = [s.strip() for s in starts.split(",") if s.strip()]
+    try:
+        starts = parse_starts(doc.get("starts", "all"))
+    except ValueError as exc:
+        raise SpecError(str(exc)) from exc
     return CampaignSpec(
         name=str(doc.get("name", default_name)),
         description=str(doc.get("description", "")),

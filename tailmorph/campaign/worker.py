@@ -71,6 +71,16 @@ def worker_id() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
+def _refinement(sol, factor: int) -> dict:
+    """The refinement record of a kept answer; an error on the finer grid is recorded, never fatal to the answer."""
+    from ..trajopt.refine import refine
+
+    try:
+        return refine(sol, factor).to_dict()
+    except Exception as exc:  # e.g. MemoryError building the finer NLP: the coarse result stands
+        return {"status": _error_status(exc), "success": False, "cost": None, "relative_change": None}
+
+
 def run_task(payload: dict) -> dict:
     """Solve ``payload["problem"]`` (a :meth:`Problem.to_dict`) and return a result record.
 
@@ -92,11 +102,9 @@ def run_task(payload: dict) -> dict:
 
         problem = Problem.from_dict(payload["problem"])
         sol = solve(problem)
-        validation = sol.validation.to_dict() if sol.validation else None
+        validation = sol.validation_dict()
         if payload.get("refine_factor") and sol.success:
-            from ..trajopt.refine import refine
-
-            validation["refinement"] = refine(sol, int(payload["refine_factor"])).to_dict()
+            validation["refinement"] = _refinement(sol, int(payload["refine_factor"]))
         arrays = {
             "t": sol.t,
             "q": sol.q,

@@ -56,6 +56,8 @@ class CollisionGeometry:
     def __post_init__(self) -> None:
         if not isinstance(self.torso_spheres, (int, np.integer)) or isinstance(self.torso_spheres, bool) or self.torso_spheres < 1:
             raise ValueError(f"collision.torso_spheres must be an integer >= 1, got {self.torso_spheres!r}")
+        if not isinstance(self.enabled, bool):
+            raise ValueError(f"collision.enabled must be true or false, got {self.enabled!r}")
         if self.tail_radius is not None and not (isinstance(self.tail_radius, (int, float)) and self.tail_radius > 0):
             raise ValueError(f"collision.tail_radius must be a number > 0 (or unset), got {self.tail_radius!r}")
 
@@ -81,7 +83,7 @@ class CollisionGeometry:
         Tail point j = 1…n is the proximal end of link j + 1 or, for j = n, the
         tip; ``min_arc_lengths[j-1]`` is its shortest possible rest arc length
         from the attachment, m. A pair is exempt when the two spheres would
-        overlap at that rest position. None when ``enabled`` is False.
+        overlap at that rest position. Empty when ``enabled`` is False.
         """
         if not self.enabled:
             return ()

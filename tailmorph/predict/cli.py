@@ -41,7 +41,7 @@ def predict_command(
     import warnings
 
     from ..specimens import SpecimenError, is_synthetic, lengths_of, load_specimens
-    from ..trajopt.problem import START_KINDS, Grid
+    from ..trajopt.problem import Grid, parse_starts
     from .run import PredictionSettings, format_prediction, predict
 
     if not file.exists():
@@ -66,9 +66,10 @@ def predict_command(
         ids = list(specimen)
     else:
         raise typer.BadParameter(f"give --specimen ID or --all; available: {', '.join(available)}", param_hint="--specimen")
-    kinds = START_KINDS if starts == "all" else tuple(s.strip() for s in starts.split(",") if s.strip())
-    if any(k not in START_KINDS for k in kinds) or not kinds:
-        raise typer.BadParameter(f"choose from {', '.join(START_KINDS)} or 'all'", param_hint="--starts")
+    try:
+        kinds = parse_starts(starts, "--starts")
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--starts")
     try:
         grid = Grid(dt=dt)
         limits = Limits(min_link_length=min_link_length)

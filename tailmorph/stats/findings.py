@@ -51,6 +51,7 @@ class Findings:
     length_pattern: pd.DataFrame
     effort_by_joint: pd.DataFrame
     validation: pd.DataFrame
+    criterion: str = ""
 
     def tables(self) -> dict[str, pd.DataFrame]:
         return {name: getattr(self, name) for name in SECTIONS}
@@ -77,11 +78,10 @@ class Findings:
             "effort_by_joint": "Per-joint effort",
             "validation": "Validation (acceptance: per-interval gap, relative momentum; sensitivity: open loop)",
         }
-        fmt = {c: float_format.format for c in ()}
-        blocks = []
+        blocks = [f"Acceptance criterion: {self.criterion}"] if self.criterion else []
         with pd.option_context("display.width", 200, "display.max_columns", 50):
             for name, df in self.tables().items():
-                body = df.to_string(index=False, float_format=lambda x: float_format.format(x), formatters=fmt) if len(df) else "(none)"
+                body = df.to_string(index=False, float_format=lambda x: float_format.format(x)) if len(df) else "(none)"
                 blocks.append(f"{titles[name]}\n{body}")
         return "\n\n".join(blocks)
 
@@ -91,21 +91,25 @@ def _pct(new: float, ref: float) -> float:
 
 
 def by_links(results: pd.DataFrame) -> pd.DataFrame:
+    """Per (mode, n): kept/failed counts, mean/median error, % change vs n = 1 on the targets kept in both."""
     rows = []
+    one = results.loc[(results["n_links"] == 1) & results["success"]]
     for mode in LENGTHS_MODES:
         sub = results.loc[results["lengths_mode"] == mode]
         if sub.empty:
             continue
-        ref = results.loc[(results["n_links"] == 1) & results["success"]]  # n = 1: the modes coincide
-        ref_mode = ref.loc[ref["lengths_mode"] == mode] if (ref["lengths_mode"] == mode).any() else ref
-        ref_mean, ref_median = ref_mode["cost"].mean(), ref_mode["cost"].median()
+        # n = 1 is the same tail in both modes: use this mode's n = 1 when it was run, else the other's.
+        ref = one.loc[one["lengths_mode"] == mode] if (one["lengths_mode"] == mode).any() else one
+        ref_cost = ref.drop_duplicates("target").set_index("target")["cost"]
         for n, g in sub.groupby("n_links", sort=True):
             ok = g.loc[g["success"]]
+            common = ok.loc[ok["target"].isin(ref_cost.index)]
+            base = ref_cost.loc[common["target"]]
             row = dict(lengths_mode=mode, n_links=int(n), n_kept=len(ok), n_failed=int(len(g) - len(ok)),
-                       mean_cost=ok["cost"].mean(), median_cost=ok["cost"].median())
-            row["pct_mean_vs_1"] = _pct(row["mean_cost"], ref_mean)
-            row["pct_median_vs_1"] = _pct(row["median_cost"], ref_median)
-            row["mean_tip_speed"] = ok["tip_speed_max"].mean()
+                       mean_cost=ok["cost"].mean(), median_cost=ok["cost"].median(), n_common=len(common),
+                       pct_mean_vs_1=_pct(common["cost"].mean(), base.mean()),
+                       pct_median_vs_1=_pct(common["cost"].median(), base.median()),
+                       mean_tip_speed=ok["tip_speed_max"].mean())
             if "activity_total_effort" in ok:
                 row["effort_limit_active"] = ok["activity_total_effort"].mean()
             rows.append(row)
@@ -134,18 +138,29 @@ def variable_vs_uniform(results: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index(drop=True)
 
 
-def length_pattern(lengths: pd.DataFrame) -> pd.DataFrame:
-    """Per (n, position) of successful variable-length solutions: mean, SD, fraction shortest / longest."""
+#: Optimised lengths closer than this (m) tie for shortest / longest (links at the 0.2 m bound differ by round-off).
+LENGTH_TIE_TOL = 1e-4
+
+
+def length_pattern(lengths: pd.DataFrame, tie_tol: float = LENGTH_TIE_TOL) -> pd.DataFrame:
+    """Per (n, position) of successful variable-length solutions: mean, SD, fraction shortest / longest.
+
+    Positions within ``tie_tol`` m of the shortest (longest) length share that target: each of k tied
+    positions gets 1/k, so the fractions of a chain sum to 1.
+    """
     var = lengths.loc[(lengths["lengths_mode"] == "variable") & lengths["success"].astype(bool) & (lengths["n_links"] > 1)]
     rows = []
     for n, g in var.groupby("n_links", sort=True):
         wide = g.pivot(index="target", columns="link", values="length").sort_index(axis=1)
-        shortest = wide.to_numpy().argmin(axis=1)
-        longest = wide.to_numpy().argmax(axis=1)
+        L = wide.to_numpy()
+        is_short = L <= L.min(axis=1, keepdims=True) + tie_tol
+        is_long = L >= L.max(axis=1, keepdims=True) - tie_tol
+        short_share = is_short / is_short.sum(axis=1, keepdims=True)
+        long_share = is_long / is_long.sum(axis=1, keepdims=True)
         for i, pos in enumerate(wide.columns):
             rows.append(dict(n_links=int(n), position=int(pos), n_targets=len(wide), mean_length=wide[pos].mean(),
                              sd_length=wide[pos].std(ddof=1) if len(wide) > 1 else np.nan,
-                             frac_shortest=float(np.mean(shortest == i)), frac_longest=float(np.mean(longest == i))))
+                             frac_shortest=float(short_share[:, i].mean()), frac_longest=float(long_share[:, i].mean())))
     return pd.DataFrame(rows)
 
 
@@ -159,25 +174,38 @@ def effort_by_joint(effort: pd.DataFrame) -> pd.DataFrame:
 
 
 def validation_summary(results: pd.DataFrame) -> pd.DataFrame:
+    """Per configuration: kept / rejected counts, acceptance and sensitivity figures, refinement outcomes."""
+    from ..trajopt.solve import VALIDATION_FAILED
+
     rows = []
     for config, g in results.groupby("config", sort=False):
         ok = g.loc[g["success"]]
-        val = g.loc[g["status"] == "Validation_Failed"]
+        val = g.loc[g["status"] == VALIDATION_FAILED]
         row = dict(config=config, n_kept=len(ok), n_validation_failed=len(val), n_not_converged=len(g) - len(ok) - len(val),
                    max_local_gap=ok["max_local_angle_error"].max(),
                    max_relative_momentum=ok["relative_angular_momentum"].max() if "relative_angular_momentum" in ok else np.nan,
                    median_open_loop_gap=ok["max_angle_error"].median(),
                    median_open_loop_cost_ratio=(ok["open_loop_cost"] / ok["cost"]).median() if "open_loop_cost" in ok else np.nan)
-        if "refine_relative_change" in g:
-            ref = g["refine_relative_change"].dropna()
-            row["n_refined"] = len(ref)
-            row["max_abs_refine_change"] = ref.abs().max() if len(ref) else np.nan
+        if "refine_status" in g:
+            tried = g.loc[g["refine_status"].notna()]
+            row["n_refined"] = len(tried)
+            row["n_refine_failed"] = int((tried["refine_status"] != "Solve_Succeeded").sum())
+            row["max_abs_refine_change"] = tried["refine_relative_change"].abs().max() if len(tried) else np.nan
         rows.append(row)
     return pd.DataFrame(rows)
 
 
+def criterion_text(solver) -> str:
+    """One line naming the acceptance criterion of ``solver`` (:class:`SolverOptions`)."""
+    if solver.validation_mode == "open_loop":
+        return (f"open-loop replay within {solver.validation_tol:g} rad (the former criterion: long chains are "
+                "dropped for their sensitivity, not for being wrong)")
+    return (f"every interval within {solver.validation_tol:g} rad and angular momentum within "
+            f"{solver.momentum_tol:g} of the largest body's")
+
+
 def compute_findings(results: pd.DataFrame, effort: pd.DataFrame | None = None,
-                     lengths: pd.DataFrame | None = None) -> Findings:
+                     lengths: pd.DataFrame | None = None, criterion: str = "") -> Findings:
     """The findings of one campaign's tables (only ``uniform`` and ``variable`` configurations).
 
     ``results``, ``effort``, ``lengths`` as returned by :func:`~tailmorph.campaign.load.load`,
@@ -194,11 +222,19 @@ def compute_findings(results: pd.DataFrame, effort: pd.DataFrame | None = None,
         effort_by_joint=effort_by_joint(effort.loc[effort["lengths_mode"].isin(LENGTHS_MODES)])
         if effort is not None and len(effort) else empty,
         validation=validation_summary(res),
+        criterion=criterion,
     )
 
 
 def findings_from_store(store) -> Findings:
     """:func:`compute_findings` of a results store (path or open store)."""
     from ..campaign.load import load, load_effort, load_lengths
+    from ..campaign.store import open_store
 
-    return compute_findings(load(store), load_effort(store), load_lengths(store))
+    s = open_store(store)
+    try:
+        criterion = criterion_text(s.spec().solver)
+        return compute_findings(load(s), load_effort(s), load_lengths(s), criterion)
+    finally:
+        if s is not store:
+            s.close()

@@ -180,7 +180,7 @@ class TranscribedNLP:
         out["lengths"] = w[n_grid:] if self.key.variable_lengths else None
         return out
 
-    def params(self, target_angles: np.ndarray, lengths, objective_weight: float = 1.0) -> np.ndarray:
+    def params(self, target_angles: np.ndarray, lengths, objective_weight: float) -> np.ndarray:
         """(2N+1, 3) target roll/pitch/yaw, (n,) lengths and the objective's scale factor → p."""
         return np.concatenate([np.asarray(target_angles, float).ravel(), np.asarray(lengths, float), [float(objective_weight)]])
 

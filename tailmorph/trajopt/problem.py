@@ -10,8 +10,22 @@ from ..targets import FourierTarget, SampledTarget, default_targets, target_from
 
 #: Initial-guess kinds of docs/model.md §4, in the order they are tried.
 START_KINDS = ("zero", "feasible", "line", "random1", "random2", "random3")
-#: Extra start kinds (issue 4): continuation from a smaller chain's solution.
+#: Extra start kinds: continuation from a smaller chain's solution.
 EXTRA_START_KINDS = ("continuation",)
+
+
+def parse_starts(value, where: str = "starts") -> tuple[str, ...]:
+    """Start kinds from ``"all"``, a comma-separated string or a list; ``ValueError`` naming ``where`` otherwise."""
+    if value == "all":
+        return START_KINDS
+    if isinstance(value, str):
+        value = [k.strip() for k in value.split(",") if k.strip()]
+    if not isinstance(value, (list, tuple)) or not all(isinstance(k, str) for k in value):
+        raise ValueError(f"{where}: give 'all', a comma-separated string or a list of start kinds, got {value!r}")
+    bad = [k for k in value if k not in START_KINDS]
+    if bad or not value:
+        raise ValueError(f"{where}: unknown start kind(s) {bad}; choose from {', '.join(START_KINDS)} or 'all'")
+    return tuple(value)
 
 
 @dataclass(frozen=True)
@@ -36,6 +50,10 @@ class Grid:
 
     def to_dict(self) -> dict:
         return {"dt": self.dt, "duration": self.duration, "intervals": self.intervals}
+
+
+#: Upper bound of the ``obj_scaling = "auto"`` weight (400× the factor of a median default target).
+MAX_OBJECTIVE_WEIGHT = 4.0e4
 
 
 @dataclass(frozen=True)
@@ -205,11 +223,12 @@ class SolverOptions:
         """Factor on the objective for a target whose rest-pose tracking error is ``rest_cost`` (rad²·s).
 
         1 for a numeric ``obj_scaling`` (IPOPT applies it); ``obj_scaling_reference / rest_cost``
-        for ``"auto"`` (a target that is zero everywhere gets 1).
+        for ``"auto"``, at most ``MAX_OBJECTIVE_WEIGHT`` (a target that is almost zero everywhere
+        must not get an unbounded weight).
         """
         if self.obj_scaling != "auto" or not rest_cost > 0:
             return 1.0
-        return self.obj_scaling_reference / rest_cost
+        return min(self.obj_scaling_reference / rest_cost, MAX_OBJECTIVE_WEIGHT)
 
     @classmethod
     def from_dict(cls, d: dict) -> "SolverOptions":

@@ -7,17 +7,20 @@ and wall time are recorded. The answer is the lowest-cost **converged** start
 ``SolverOptions.accept_acceptable``). A start that did not converge is never
 the answer; if none converged the solution has ``success = False``, the
 status of the best failed start, and no metrics or validation. A converged
-answer whose re-simulated angles differ from the collocation angles by more
-than ``SolverOptions.validation_tol`` (rad) when each interval is re-simulated
-from its knot, or whose angular momentum about the pivot is not zero within
-``SolverOptions.momentum_tol`` (see :mod:`tailmorph.trajopt.validation`), is
-reported as failed too, with status ``Validation_Failed``.
+start whose trajectory fails validation — its angles differ from the
+collocation angles by more than ``SolverOptions.validation_tol`` (rad) when
+each interval is re-simulated from its knot, or its angular momentum about the
+pivot is not zero within ``SolverOptions.momentum_tol`` (see
+:mod:`tailmorph.trajopt.validation`) — is not a result either: its start record
+reads ``Validation_Failed`` and the next-cheapest converged start is validated.
+If none passes, the solution is failed with status ``Validation_Failed`` (and
+keeps the lowest-cost trajectory for inspection).
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -135,8 +138,7 @@ class Solution:
             "dt": p.grid.dt,
             "duration": p.grid.duration,
             "joint_names": self.joint_names,
-            "validation": self.validation.to_dict() if self.validation else None,
-            "refinement": self.refinement.to_dict() if self.refinement else None,
+            "validation": self.validation_dict(),
             "tip_speed_max": self.metrics.tip_speed_max if self.metrics else None,
             "joint_effort": list(self.metrics.joint_effort) if self.metrics else None,
             "max_total_effort": self.metrics.max_total_effort if self.metrics else None,
@@ -152,6 +154,15 @@ class Solution:
                 "u": None if self.u is None else self.u.tolist(),
                 "target": self.target.tolist(),
             }
+        return d
+
+    def validation_dict(self) -> dict | None:
+        """The validation record, with the refinement (if any) under ``"refinement"``: the shape stores hold too."""
+        if self.validation is None:
+            return None
+        d = self.validation.to_dict()
+        if self.refinement is not None:
+            d["refinement"] = self.refinement.to_dict()
         return d
 
     def starts_frame(self) -> pd.DataFrame:
@@ -173,6 +184,14 @@ class Solution:
         for i, ax in enumerate(("roll", "pitch", "yaw")):
             cols[f"target_{ax}"] = self.target[:, i]
         return pd.DataFrame(cols)
+
+
+def _trajectory(nlp, w: np.ndarray, lengths0: np.ndarray, tail_length: float) -> tuple:
+    """(q, v, a, u, lengths) of a decision vector; optimised lengths rescaled to the exact tail length."""
+    parts = nlp.unpack(w, lengths0)
+    lengths = parts["lengths"] if parts["lengths"] is not None else lengths0
+    lengths = np.asarray(lengths) * (tail_length / float(np.sum(lengths)))  # remove IPOPT round-off
+    return parts["q"], parts["v"], parts["a"], parts["u"], lengths
 
 
 def _converged(status: str, problem: Problem) -> bool:
@@ -213,7 +232,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     params = nlp.params(target, lengths0, problem.solver.objective_weight(rest_cost))
 
     records: list[StartRecord] = []
-    best = None  # (cost, kind, w)
+    converged: list[tuple[float, str, np.ndarray, int]] = []  # (cost, kind, w, iterations)
     best_failed = None
     total_iter = 0
     t_all = time.perf_counter()
@@ -238,13 +257,13 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
         seconds = time.perf_counter() - t0
         total_iter += max(iters, 0)
         records.append(StartRecord(kind, status, bool(ok), cost, iters, seconds, evals))
-        if ok and (best is None or cost < best[0]):
-            best = (cost, kind, w, iters)
+        if ok:
+            converged.append((cost, kind, w, iters))
         if not ok and (best_failed is None or (np.isfinite(cost) and cost < best_failed[0])):
             best_failed = (cost if np.isfinite(cost) else np.inf, kind, status)
     solve_seconds = time.perf_counter() - t_all
 
-    if best is None:
+    if not converged:
         return Solution(
             problem=problem,
             success=False,
@@ -263,19 +282,23 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             solve_seconds=solve_seconds,
             iterations=total_iter,
         )
-    cost, kind, w, iters = best
-    parts = nlp.unpack(w, lengths0)
-    lengths = parts["lengths"] if parts["lengths"] is not None else lengths0
-    lengths = np.asarray(lengths) * (problem.design.body.tail_length / float(np.sum(lengths)))  # remove IPOPT round-off
-    q, v, a, u = parts["q"], parts["v"], parts["a"], parts["u"]
+    # Lowest cost first; a converged start whose trajectory fails validation is not a result, so the
+    # next one is validated (validation runs only until one passes).
+    converged.sort(key=lambda c: c[0])
+    checked = []  # (candidate, arrays, validation)
+    for candidate in converged:
+        arrays = _trajectory(nlp, candidate[2], lengths0, problem.design.body.tail_length)
+        q, v, _, u, lengths = arrays
+        validation = validate(problem, t, q, v, u, lengths, target) if validate_solution else None
+        checked.append((candidate, arrays, validation))
+        if validation is None or validation.passes(problem.solver):
+            break
+        records = [replace(r, success=False, status=VALIDATION_FAILED) if r.kind == candidate[1] else r for r in records]
+    success = validation is None or validation.passes(problem.solver)
+    # The answer: the first that passed, or (none passed) the lowest-cost one, kept for inspection as failed.
+    (cost, kind, w, iters), (q, v, a, u, lengths), validation = checked[-1] if success else checked[0]
     metrics = compute_metrics(problem, t, q, v, u, target, lengths)
-    validation = validate(problem, t, q, v, u, lengths, target) if validate_solution else None
-    status = next(r.status for r in records if r.kind == kind)
-    success = True
-    if validation is not None and not validation.passes(problem.solver):
-        # Converged, but the collocation trajectory is not what the model does: not a result.
-        success = False
-        status = VALIDATION_FAILED
+    status = VALIDATION_FAILED if not success else next(r.status for r in records if r.kind == kind)
     return Solution(
         problem=problem,
         success=success,
