@@ -1,4 +1,4 @@
-"""Specimens: import caudal-vertebra spreadsheets, check them, and measure the crescendo (MODEL_SPEC §7).
+"""Specimens: import caudal-vertebra spreadsheets, check them, and measure the crescendo (docs/model.md §7).
 
 Data flow::
 

@@ -1,4 +1,4 @@
-"""Per-specimen morphometrics of the caudal length profile (MODEL_SPEC §7).
+"""Per-specimen morphometrics of the caudal length profile (docs/model.md §7).
 
 Definitions
 -----------

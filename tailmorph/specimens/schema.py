@@ -43,7 +43,7 @@ matched with :func:`header_key` too (so ``"Non-specialist"``, ``"non specialist"
 and ``"NS"`` all mean ``"non_specialist"``).
 
 :data:`GROUPS` are the two groups that :func:`~tailmorph.specimens.compare_groups`
-compares (MODEL_SPEC §7). :data:`OTHER_GROUPS` are accepted labels for tails that
+compares (docs/model.md §7). :data:`OTHER_GROUPS` are accepted labels for tails that
 belong to neither, e.g. ``"aquatic"`` for cetacean tails (the shipped real example,
 Gillet et al. 2022): such specimens load, get metrics and appear in every figure,
 and the group comparison leaves them out with a note saying how many.
@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import re
 
-#: Canonical group labels (MODEL_SPEC §7).
+#: Canonical group labels (docs/model.md §7).
 INERTIAL = "inertial_manoeuvrer"
 NON_SPECIALIST = "non_specialist"
 #: The two groups compared by the statistics (Welch's t-test).
