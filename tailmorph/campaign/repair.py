@@ -1,4 +1,4 @@
-"""Monotonicity repair: continuation starts where adding a link made the optimum worse (issue 4).
+"""Monotonicity repair: continuation starts where adding a link made the optimum worse.
 
 Issue 4 asks that, on every target (same body plan, limits and grid),
 

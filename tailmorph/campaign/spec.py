@@ -71,7 +71,6 @@ from ..targets import (
 )
 from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions, parse_starts
 
-PRESETS = ("tiny", "quick", "paper")
 LENGTHS_MODES = ("uniform", "variable", "explicit")
 SPEC_VERSION = 1
 

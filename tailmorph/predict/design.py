@@ -1,4 +1,4 @@
-"""Skeleton → tail design (issue 8).
+"""Skeleton → tail design.
 
 Grouping (``--links k``): the measured series Ca1…CaN is cut into k contiguous
 groups with **equal numbers of vertebrae** (sizes differ by at most one; the

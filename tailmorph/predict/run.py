@@ -1,4 +1,4 @@
-"""Predict a specimen's inertial-manoeuvring capability (issue 8).
+"""Predict a specimen's inertial-manoeuvring capability.
 
 For each specimen: its skeletal design (:mod:`.design`) and an equal-length
 tail with the same number of links, body plan and limits are solved over the
@@ -32,7 +32,7 @@ import pandas as pd
 from scipy import stats as sps
 
 from ..campaign import CampaignSpec, Configuration, load, load_effort, run_campaign
-from ..model.config import BodyPlan, Limits
+from ..model.config import Limits
 from ..targets import default_targets
 from ..trajopt.problem import START_KINDS, Grid, SolverOptions
 from .design import PredictError, SkeletalDesign
@@ -231,6 +231,3 @@ def format_prediction(doc: dict) -> str:
                      f"joint effort {', '.join(f'{e:.3g}' for e in p['joint_effort'][:8])}")
     return "\n".join(lines)
 
-
-def default_body() -> BodyPlan:
-    return BodyPlan()

@@ -12,7 +12,7 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..model.config import BodyPlan, Limits, TailDesign
+from ..model.config import BodyPlan, Limits
 from ..targets import AXES
 
 AXIS_COLOURS = {"roll": "#1b9e77", "pitch": "#d95f02", "yaw": "#7570b3"}
@@ -200,7 +200,3 @@ def plot_lengths(lengths_by_n: dict, ax=None, palette=None):
     ax.figure.tight_layout()
     return ax
 
-
-def design_of(sol: dict, body: BodyPlan = BodyPlan()) -> TailDesign:
-    lengths = np.asarray(sol["lengths"], float)
-    return TailDesign(tuple(lengths * body.tail_length / lengths.sum()), body)

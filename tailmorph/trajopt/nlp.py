@@ -41,7 +41,7 @@ midpoint defect is then identically zero and is dropped, and the midpoint
 state bounds become a ``midpoint_state_bounds`` constraint group. ``pack`` /
 ``unpack`` hide the layout. Measured slower overall (``benchmarks/README.md``).
 
-Speed notes (issue 4, measured in ``benchmarks/README.md``): the IPOPT
+Speed notes (measured in ``benchmarks/README.md``): the IPOPT
 objective is scaled ×100 (``SolverOptions.obj_scaling``) and the OpenBLAS under
 MUMPS is limited to ``SolverOptions.blas_threads`` threads.
 """

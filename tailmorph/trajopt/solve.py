@@ -31,6 +31,7 @@ from .guesses import make_guess
 from .metrics import Metrics, compute_metrics, tracking_cost
 from .nlp import build_nlp
 from .problem import Problem
+from .refine import Refinement
 from .validation import Validation, validate
 
 CONVERGED = ("Solve_Succeeded",)

@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 
-NAME = "hermite-simpson"
-
 
 def n_intervals(duration: float, dt: float) -> int:
     """Number of intervals; ``duration`` must be a whole number of ``dt`` (within 1e-9 relative)."""
