@@ -64,17 +64,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..schema import CONSTRAINT_FAMILIES, KEY_COLUMNS
 from .store import Store, open_store
 from .worker import decode_arrays
 
-KEY_COLUMNS = ["config", "n_links", "lengths_mode", "target"]
-RESULT_COLUMNS = KEY_COLUMNS + [
-    "target_label", "success", "status", "cost", "tip_speed_max", "max_total_effort", "best_start", "iterations",
-    "n_starts", "n_converged", "lengths", "build_seconds", "solve_seconds", "wall_seconds", "max_state_error",
-    "max_angle_error", "max_local_angle_error", "relative_angular_momentum", "open_loop_cost", "refine_status",
-    "refine_cost", "refine_relative_change",
-]
-ACTIVITY_FAMILIES = ("joint_angle", "joint_velocity", "torque", "torque_rate", "total_effort", "collision")
 
 
 def _with_store(store, fn):
@@ -114,7 +107,7 @@ def load(store: "str | Path | Store", include_pending: bool = False) -> pd.DataF
 def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     pending = df["state"] != "done"
     problems = [json.loads(p) for p in df["problem_json"]]
-    out = df[["config", "n_links", "lengths_mode", "target"]].copy()
+    out = df[list(KEY_COLUMNS)].copy()
     out["n_links"] = out["n_links"].astype(int)
     out["target"] = out["target"].astype(int)
     out["target_label"] = [p["target"].get("label", "") for p in problems]
@@ -141,7 +134,7 @@ def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     out["refine_cost"] = [_float(r.get("cost")) for r in refinements]
     out["refine_relative_change"] = [_float(r.get("relative_change")) for r in refinements]
     metrics = [_loads(m) or {} for m in df["metrics_json"]]
-    for fam in ACTIVITY_FAMILIES:
+    for fam in CONSTRAINT_FAMILIES:
         out[f"activity_{fam}"] = [float((m.get("activity") or {}).get(fam, np.nan)) for m in metrics]
     out["worker"] = df["worker"]
     out["finished_at"] = df["finished_at"]
@@ -179,7 +172,7 @@ def load_effort(store: "str | Path | Store") -> pd.DataFrame:
         for config, n, mode, target, mj in rows:
             for j, e in enumerate(json.loads(mj)["joint_effort"], start=1):
                 out.append((config, int(n), mode, int(target), j, float(e)))
-        return pd.DataFrame(out, columns=KEY_COLUMNS + ["joint", "effort"]).astype(
+        return pd.DataFrame(out, columns=[*KEY_COLUMNS, "joint", "effort"]).astype(
             {"n_links": int, "target": int, "joint": int, "effort": float}
         )
 
@@ -194,7 +187,7 @@ def load_lengths(store: "str | Path | Store") -> pd.DataFrame:
         for r in res.itertuples()
         for i, l in enumerate(r.lengths, start=1)
     ]
-    return pd.DataFrame(rows, columns=KEY_COLUMNS + ["success", "link", "length"])
+    return pd.DataFrame(rows, columns=[*KEY_COLUMNS, "success", "link", "length"])
 
 
 def load_solution(store: "str | Path | Store", config: str, target: int) -> dict:

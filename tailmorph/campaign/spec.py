@@ -69,9 +69,9 @@ from ..targets import (
     load_targets_csv,
     target_from_dict,
 )
+from ..schema import LENGTHS_MODES
 from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions, parse_starts
 
-LENGTHS_MODES = ("uniform", "variable", "explicit")
 SPEC_VERSION = 1
 
 

@@ -9,11 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..schema import COMPARED_MODES, KEY_COLUMNS
+
 #: Columns every results table must carry.
-RESULTS_COLUMNS = ("config", "n_links", "lengths_mode", "target", "success")
+RESULTS_COLUMNS = KEY_COLUMNS + ("success",)
 #: Columns every effort table must carry.
-EFFORT_COLUMNS = ("config", "n_links", "lengths_mode", "target", "joint", "effort")
-LENGTHS_MODES = ("uniform", "variable")
+EFFORT_COLUMNS = KEY_COLUMNS + ("joint", "effort")
+#: The lengths modes the statistics accept.
+LENGTHS_MODES = COMPARED_MODES
 
 #: Axis labels with units, keyed by metric column name.
 METRIC_LABELS = {

@@ -20,12 +20,13 @@ import pandas as pd
 
 from ..dynamics.collision import collision_function
 from ..dynamics.symbolic import tip_kinematics
+from ..schema import CONSTRAINT_FAMILIES
 from ..transcription import hermite_simpson as hs
 from .nlp import TORSO_SELECT, collision_pairs
 from .problem import Problem
 
 ACTIVE_TOL = 1e-3
-FAMILIES = ("joint_angle", "joint_velocity", "torque", "torque_rate", "total_effort", "collision")
+FAMILIES = CONSTRAINT_FAMILIES
 
 
 @dataclass(frozen=True)
