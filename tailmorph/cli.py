@@ -169,6 +169,9 @@ def solve_command(
         hint = "--tol/--max-iter/--validation-tol/--validation-mode/--dynamics" if str(exc).startswith("solver") else "--links"
         raise typer.BadParameter(str(exc), param_hint=hint)
     check_output_path(json_out, "--json")
+    if refine and dynamics == "explicit":
+        raise typer.BadParameter("explicit-dynamics solutions are not refined (memory); drop --refine or use "
+                                 "--dynamics implicit", param_hint="--refine")
     sol = solve(problem)
     if refine and sol.success:
         from .trajopt.refine import refine as refine_solution

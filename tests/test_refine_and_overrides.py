@@ -112,3 +112,14 @@ def test_campaign_stores_the_refinement_and_both_validation_figures(tmp_path):
         assert np.isfinite(row["refine_relative_change"]) and np.isfinite(row["refine_cost"])
         assert np.isfinite(row["open_loop_cost"]) and np.isfinite(row["relative_angular_momentum"])
         assert np.isfinite(row["max_local_angle_error"]) and np.isfinite(row["max_angle_error"])
+
+
+def test_explicit_dynamics_are_not_refined_and_the_reason_is_given():
+    from typer.testing import CliRunner
+
+    from tailmorph.cli import app
+
+    res = CliRunner().invoke(app, ["solve", "--links", "1", "--dt", "0.05", "--starts", "zero", "--dynamics", "explicit", "--refine"])
+    assert res.exit_code != 0 and "not refined" in res.output
+    spec = spec_from_toml_dict(TOML)
+    assert [t.config for t in spec.tasks() if spec.refines(t)] == ["uniform-1"]  # variable-2 is explicit here

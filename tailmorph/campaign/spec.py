@@ -305,8 +305,13 @@ class CampaignSpec:
         )
 
     def refines(self, task: Task) -> bool:
-        """Whether ``task``'s converged answer is re-solved on a finer grid (``[refine] targets``)."""
-        return int(task.target) in self.refine_targets
+        """Whether ``task``'s converged answer is re-solved on a finer grid (``[refine] targets``).
+
+        Configurations solved with explicit dynamics are not refined: the expanded articulated-body
+        NLP on the finer grid does not fit in memory (measured: a uniform-5 refinement at dt = 0.002 s
+        reached 17.8 GB and was killed on a 24 GB machine).
+        """
+        return int(task.target) in self.refine_targets and self.problem(task).solver.dynamics != "explicit"
 
     def problem(self, task: Task) -> Problem:
         """The :class:`Problem` of ``task``."""

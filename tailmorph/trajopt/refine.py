@@ -72,6 +72,10 @@ def refine(solution, factor: int = 2) -> Refinement:
     if solution.q is None:
         raise ValueError("refine needs a converged solution (this one has no trajectory)")
     p = solution.problem
+    if p.solver.dynamics == "explicit":
+        raise ValueError("refine: explicit-dynamics solutions are not refined — the finer grid's expanded "
+                         "articulated-body NLP does not fit in memory (a uniform-5 refinement reached 17.8 GB); "
+                         "solve with implicit dynamics to refine")
     grid = Grid(dt=p.grid.dt / factor, duration=p.grid.duration)
     solver = p.solver.__class__.from_dict({**p.solver.to_dict(), "extra": {**dict(p.solver.extra), **dict(WARM_IPOPT)}})
     fine = p.with_(grid=grid, solver=solver)
