@@ -207,11 +207,13 @@ def test_findings_cli_prints_and_writes_csv(tmp_path):
 
     store = tmp_path / "tiny.sqlite"
     run_campaign(load_spec("tiny"), store, workers=1, progress=False)
-    out = tmp_path / "f.csv"
-    res = CliRunner().invoke(app, ["findings", "--store", str(store), "--csv", str(out)])
+    out, md = tmp_path / "f.csv", tmp_path / "f.md"
+    res = CliRunner().invoke(app, ["findings", "--store", str(store), "--csv", str(out), "--markdown", str(md)])
     assert res.exit_code == 0, res.output
     assert "Variable vs uniform lengths" in res.output and "Optimised link lengths" in res.output
     long = pd.read_csv(out)
+    text = md.read_text()
+    assert "Acceptance criterion" in text and "| lengths_mode | n_links |" in text
     assert {"by_links", "variable_vs_uniform", "length_pattern", "effort_by_joint", "validation"} == set(long.section)
     missing = CliRunner().invoke(app, ["findings", "--store", str(tmp_path / "nope.sqlite")])
     assert missing.exit_code != 0 and "nope.sqlite" in missing.output

@@ -16,6 +16,7 @@ def _check_out(path: Optional[Path], option: str) -> None:
 def findings_command(
     store: Path = typer.Option(..., "--store", "-s", help="Campaign store (SQLite), e.g. from 'campaign run study'."),
     csv: Optional[Path] = typer.Option(None, "--csv", "-o", help="Also write the findings as one long tidy CSV here."),
+    markdown: Optional[Path] = typer.Option(None, "--markdown", help="Also write the tables as GitHub markdown here."),
 ) -> None:
     """Print the findings table of a campaign: error by n, variable vs uniform, length pattern, effort, validation."""
     from ..campaign.store import StoreError
@@ -24,6 +25,7 @@ def findings_command(
     if not store.exists():
         raise typer.BadParameter(f"{store} not found", param_hint="--store")
     _check_out(csv, "--csv")
+    _check_out(markdown, "--markdown")
     try:
         f = findings_from_store(store)
     except (StoreError, ValueError) as exc:
@@ -33,6 +35,9 @@ def findings_command(
     if csv is not None:
         f.to_frame().to_csv(csv, index=False)
         typer.echo(f"\nwrote {csv}")
+    if markdown is not None:
+        markdown.write_text(f.to_markdown() + "\n")
+        typer.echo(f"wrote {markdown}")
 
 
 def sensitivity_command(

@@ -40,6 +40,26 @@ from ._schema import LENGTHS_MODES
 from .paired import paired_variable_vs_uniform
 
 SECTIONS = ("by_links", "variable_vs_uniform", "length_pattern", "effort_by_joint", "validation")
+TITLES = {
+    "by_links": "Tracking error by number of links (change against n = 1 of the same mode)",
+    "variable_vs_uniform": "Variable vs uniform lengths (paired t-test on the tracking error, variable − uniform)",
+    "length_pattern": "Optimised link lengths (variable mode), base = position 1",
+    "effort_by_joint": "Per-joint effort",
+    "validation": "Validation (acceptance: per-interval gap, relative momentum; sensitivity: open loop)",
+}
+
+
+def markdown_table(df: pd.DataFrame, float_format: str = "{:.4g}") -> str:
+    """A DataFrame as a GitHub markdown table (floats by ``float_format``, NaN as an empty cell)."""
+    def cell(x) -> str:
+        if isinstance(x, float):
+            return "" if np.isnan(x) else float_format.format(x)
+        return str(x)
+
+    head = "| " + " | ".join(map(str, df.columns)) + " |"
+    rule = "|" + "---|" * len(df.columns)
+    rows = ["| " + " | ".join(cell(x) for x in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join([head, rule, *rows])
 
 
 @dataclass(frozen=True)
@@ -69,20 +89,21 @@ class Findings:
     def to_dict(self) -> dict:
         return {name: df.to_dict(orient="records") for name, df in self.tables().items()}
 
+    def to_markdown(self, float_format: str = "{:.4g}", sections=SECTIONS) -> str:
+        """The tables as GitHub markdown, one titled block per section (for READMEs and papers' notes)."""
+        blocks = [f"Acceptance criterion: {self.criterion}."] if self.criterion else []
+        for name in sections:
+            df = getattr(self, name)
+            blocks.append(f"**{TITLES[name]}**\n\n{markdown_table(df, float_format)}" if len(df) else f"**{TITLES[name]}**: none")
+        return "\n\n".join(blocks)
+
     def to_text(self, float_format: str = "{:.4g}") -> str:
         """The tables as plain text, one titled block per section."""
-        titles = {
-            "by_links": "Tracking error by number of links (change against n = 1 of the same mode)",
-            "variable_vs_uniform": "Variable vs uniform lengths (paired t-test on the tracking error, variable − uniform)",
-            "length_pattern": "Optimised link lengths (variable mode), base = position 1",
-            "effort_by_joint": "Per-joint effort",
-            "validation": "Validation (acceptance: per-interval gap, relative momentum; sensitivity: open loop)",
-        }
         blocks = [f"Acceptance criterion: {self.criterion}"] if self.criterion else []
         with pd.option_context("display.width", 200, "display.max_columns", 50):
             for name, df in self.tables().items():
                 body = df.to_string(index=False, float_format=lambda x: float_format.format(x)) if len(df) else "(none)"
-                blocks.append(f"{titles[name]}\n{body}")
+                blocks.append(f"{TITLES[name]}\n{body}")
         return "\n\n".join(blocks)
 
 
