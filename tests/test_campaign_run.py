@@ -333,3 +333,30 @@ def test_repair_replaces_a_failed_larger_chain_by_a_continuation_solve(local_sto
     assert find_violations(path) == []
     again = CliRunner().invoke(app, ["campaign", "repair", "--store", str(path), "--no-progress"])
     assert "nothing to repair" in again.output
+
+
+def test_a_killed_worker_is_replaced_and_its_task_rerun_on_fewer_workers(tmp_path):
+    # The kernel's OOM killer ends a worker with SIGKILL; the pool breaks. The run must restart the pool
+    # (with half the workers) and finish every task in the same run — nothing is lost or duplicated.
+    path = tmp_path / "oom.sqlite"
+    exe = Path(sys.executable).with_name("tailmorph")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "tailmorph"]
+    proc = subprocess.Popen(
+        cmd + ["campaign", "run", "tiny", "--store", str(path), "--workers", "2", "--no-progress"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    try:
+        wait_for(path, 1, timeout=120)
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+        assert children, "the pool's workers should be running"
+        os.kill(int(children[0]), signal.SIGKILL)  # one worker, mid-campaign
+        out, err = proc.communicate(timeout=300)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+    assert proc.returncode == 0, err
+    assert "0 pending" in out
+    rows = snapshot(path)
+    assert sorted(rows) == sorted((t.config, t.target) for t in TINY.tasks())

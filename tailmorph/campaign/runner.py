@@ -22,7 +22,11 @@ Outcomes
 * A lost task (a worker process died, ``BrokenProcessPool``; Dask's
   ``KilledWorker``; a cancelled future) is not a result of the solve: it stays
   ``pending`` and the next run retries it. The local pool is restarted up to
-  ``max_pool_restarts`` times per run for such tasks.
+  ``max_pool_restarts`` times per run for such tasks, each time with half the
+  workers (at least one): the usual killer is the kernel's out-of-memory
+  killer, and fewer solves in parallel need less memory (measured: two
+  workers building the explicit-dynamics uniform-6 NLP at once, ≈ 12 GB each,
+  do not fit in 24 GB; one does).
 * Ctrl-C (KeyboardInterrupt) or SIGKILL of the client loses at most the tasks
   in flight; running the same spec on the same store resumes. Local workers
   watch the client's pid and exit within a second of its death.
@@ -175,9 +179,11 @@ def _terminate(executor: ProcessPoolExecutor) -> None:
 def _run_local(payloads: list[dict], workers: int, handle, max_restarts: int) -> list[dict]:
     """Run ``payloads`` on a process pool; ``handle(rec)`` per result; returns lost payloads."""
     todo = payloads
-    for _ in range(max_restarts + 1):
+    for attempt in range(max_restarts + 1):
         if not todo:
             break
+        if attempt:  # a broken pool (usually out of memory): retry its lost tasks on fewer workers
+            workers = max(1, workers // 2)
         lost = []
         ex = ProcessPoolExecutor(
             max_workers=min(workers, len(todo)), mp_context=_mp_context(), initializer=watch_client, initargs=(os.getpid(),)
@@ -227,7 +233,7 @@ def run_campaign(
     workers: int | None = None,
     scheduler=None,
     progress: bool = True,
-    max_pool_restarts: int = 1,
+    max_pool_restarts: int = 2,
     extend: bool = False,
 ) -> CampaignSummary:
     """Run (or resume) a campaign into a results store.
