@@ -1,9 +1,9 @@
 """The REAL example (Gillet et al. 2022 via MorphoRegions) and the script that converts it (issue 16).
 
 Tests on the shipped workbook always run. Tests that re-run the conversion need
-the raw MorphoRegions files next to the repository (``../shared/data/morphoregions``,
-as on developer machines and in CI); they are skipped, saying so, where the
-folder is absent. Expected values come from the raw ``.rda`` files (read here
+the raw MorphoRegions files, which are not part of the repository: set
+``TAILMORPH_MORPHOREGIONS_DIR`` to the folder holding them; without it those
+tests are skipped, saying so. Expected values come from the raw ``.rda`` files (read here
 with ``rdata``, independently of the script) or from the shipped workbook,
 never typed in.
 """
@@ -11,6 +11,7 @@ never typed in.
 from __future__ import annotations
 
 import importlib.util
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -24,9 +25,9 @@ from tailmorph.specimens import AQUATIC, check_specimens, lengths_of, load_speci
 from tailmorph.specimens.examples import DEMO_REAL_SPECIMEN, example_path
 
 REPO = Path(__file__).resolve().parents[1]
-RAW = REPO.parent / "shared" / "data" / "morphoregions"
+RAW = Path(os.environ.get("TAILMORPH_MORPHOREGIONS_DIR", "/nonexistent-morphoregions"))
 SHIPPED = REPO / "data" / "specimens" / "real_example_delphinoids_gillet2022.xlsx"
-needs_raw = pytest.mark.skipif(not (RAW / "porpoise.rda").is_file(), reason=f"raw MorphoRegions files not at {RAW}")
+needs_raw = pytest.mark.skipif(not (RAW / "porpoise.rda").is_file(), reason="set TAILMORPH_MORPHOREGIONS_DIR to the raw MorphoRegions files to re-run the conversion")
 
 
 def _tool():

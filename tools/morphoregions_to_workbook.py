@@ -1,8 +1,8 @@
 """Convert the MorphoRegions delphinoid datasets into tailmorph's REAL example workbook.
 
 Input: the raw files of the R package MorphoRegions (A. Gillet, K. Jones,
-N. Greifer, S. Pierce), copied unchanged into a folder (by default
-``../shared/data/morphoregions`` next to the repository): ``dolphin.rda``,
+N. Greifer, S. Pierce), copied unchanged into a folder given as ``--input`` (they are not part of
+this repository; get them from the MorphoRegions repository): ``dolphin.rda``,
 ``porpoise.rda``, ``Dolphin.txt``, ``dolphin.Rd``, ``porpoise.Rd``,
 ``MorphoRegions_vignette.Rmd`` and ``README.md``. The measurements are from
 Gillet, Frederich, Pierce & Parmentier (2022) *J. Mammal. Evol.* 29:931-946.
@@ -56,7 +56,6 @@ from pathlib import Path
 import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
-DEFAULT_INPUT = REPO.parent / "shared" / "data" / "morphoregions"
 DEFAULT_OUTPUT = REPO / "data" / "specimens" / "real_example_delphinoids_gillet2022.xlsx"
 DATA_SHEET = "measurements"
 WORKBOOK_COLUMNS = ("specimen", "species", "group", "family", "vertebra", "length_cm", "source", "notes")
@@ -393,7 +392,7 @@ def write_workbook(rows: pd.DataFrame, caudals: list[Caudal], facts: dict, path:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description="Convert the MorphoRegions dolphin/porpoise datasets into the real example workbook.")
-    p.add_argument("--input", type=Path, default=DEFAULT_INPUT, help=f"raw MorphoRegions files (default {DEFAULT_INPUT})")
+    p.add_argument("--input", type=Path, required=True, help="folder with the raw MorphoRegions files")
     p.add_argument("-o", "--output", type=Path, default=DEFAULT_OUTPUT, help=f"workbook to write (default {DEFAULT_OUTPUT})")
     args = p.parse_args(argv)
     try:
