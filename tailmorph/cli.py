@@ -131,6 +131,7 @@ def solve_command(
     max_iter: int = typer.Option(1000, "--max-iter", help="IPOPT max_iter per start."),
     seed: int = typer.Option(0, "--seed", help="Seed of the random starts."),
     validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a converged solve to count."),
+    momentum_tol: float = typer.Option(1e-3, "--momentum-tol", help="Largest |angular momentum| along the trajectory relative to the largest body's, for a converged solve to count."),
     validation_mode: str = typer.Option("local", "--validation-mode", help="Acceptance: local (each interval from its knot within --validation-tol, and angular momentum conserved; default) or open_loop (torques replayed from rest)."),
     dynamics: str = typer.Option("implicit", "--dynamics", help="implicit (RNEA constraints, default) or explicit (ABA accelerations)."),
     refine: bool = typer.Option(False, "--refine", help="Re-solve the answer on a grid twice as fine and report the relative cost change."),
@@ -163,10 +164,10 @@ def solve_command(
         raise typer.BadParameter(str(exc), param_hint="--targets-file" if targets_file else "--target")
     try:
         problem = Problem(design=design, target=tgt, variable_lengths=variable_lengths, grid=grid,
-                          solver=SolverOptions(tol=tol, max_iter=max_iter, validation_tol=validation_tol,
+                          solver=SolverOptions(tol=tol, max_iter=max_iter, validation_tol=validation_tol, momentum_tol=momentum_tol,
                                                 validation_mode=validation_mode, dynamics=dynamics), starts=kinds, seed=seed)
     except ValueError as exc:
-        hint = "--tol/--max-iter/--validation-tol/--validation-mode/--dynamics" if str(exc).startswith("solver") else "--links"
+        hint = "--tol/--max-iter/--validation-tol/--momentum-tol/--validation-mode/--dynamics" if str(exc).startswith("solver") else "--links"
         raise typer.BadParameter(str(exc), param_hint=hint)
     check_output_path(json_out, "--json")
     if refine and dynamics == "explicit":

@@ -94,7 +94,7 @@ def test_predict_cli_needs_exactly_one_mode():
 def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
     out = tmp_path / "pred"
     args = ["predict", str(SYNTHETIC), "--links", "2", "--targets", "2", "--dt", "0.05", "--starts", "zero", "--validation-tol", "1",
-            "-o", str(out), "--workers", "1"]
+            "--momentum-tol", "1", "-o", str(out), "--workers", "1"]
     res = runner.invoke(app, [*args, "--specimen", "SYN-001"])
     assert res.exit_code == 0, res.output
     assert "SYNTHETIC" in res.output and "SYN-001" in res.output and "improv" in res.output
@@ -121,7 +121,7 @@ def test_predict_cli_solver_file_reaches_the_store_and_flags_override(tmp_path):
     import sqlite3
 
     solver_toml = tmp_path / "solver.toml"
-    solver_toml.write_text('[solver]\nmu_strategy = "monotone"\nmax_cpu_time = 77.0\nvalidation_tol = 1.0\n[solver.extra]\nmu_init = 0.01\n')
+    solver_toml.write_text('[solver]\nmu_strategy = "monotone"\nmax_cpu_time = 77.0\nvalidation_tol = 1.0\nmomentum_tol = 1.0\n[solver.extra]\nmu_init = 0.01\n')
     out = tmp_path / "pred"
     res = runner.invoke(app, ["predict", str(SYNTHETIC), "--specimen", "SYN-001", "--links", "1", "--targets", "1", "--dt", "0.05",
                               "--starts", "zero", "--solver-file", str(solver_toml), "--max-seconds", "120", "-o", str(out),

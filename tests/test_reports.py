@@ -101,7 +101,8 @@ def test_report_cli_resumes_store_and_rebuilds(tiny_store, tmp_path):
 
 def test_animate_cli(tmp_path):
     sol = tmp_path / "s.json"
-    res = CliRunner().invoke(app, ["solve", "--links", "2", "--starts", "zero", "--dt", "0.02", "--validation-tol", "1", "--json", str(sol)])
+    res = CliRunner().invoke(app, ["solve", "--links", "2", "--starts", "zero", "--dt", "0.02", "--validation-tol", "1", "--momentum-tol", "1",
+                                   "--json", str(sol)])
     assert res.exit_code == 0, res.output
     gif = tmp_path / "m.gif"
     res = CliRunner().invoke(app, ["animate", str(sol), "-o", str(gif), "--frames", "6"])

@@ -36,7 +36,7 @@ def two_link_variable_coarse():
 
 
 def test_tiny_problem_converges_and_reports_every_start():
-    sol = solve(default_problem(1, 2, grid=COARSE, starts=("zero", "feasible", "line", "random1")))
+    sol = solve(default_problem(1, 2, grid=COARSE, starts=("zero", "feasible", "line", "random1"), solver=LOOSE))
     assert sol.success and sol.status == "Solve_Succeeded"
     assert [s.kind for s in sol.starts] == ["zero", "feasible", "line", "random1"]
     for s in sol.starts:
@@ -188,7 +188,8 @@ def test_solve_cli_rejects_bad_input(args, hint):
 
 def test_solve_cli_writes_json(tmp_path):
     out = tmp_path / "s.json"
-    res = runner.invoke(app, ["solve", "--links", "1", "--starts", "zero", "--dt", "0.02", "--json", str(out)])
+    # dt = 0.02 s: not accurate enough to be a result (momentum), so the machinery is run with loose tolerances.
+    res = runner.invoke(app, ["solve", "--links", "1", "--starts", "zero", "--dt", "0.02", "--momentum-tol", "1", "--json", str(out)])
     assert res.exit_code == 0, res.output
     assert "tracking error" in res.output
     d = json.loads(out.read_text())

@@ -31,7 +31,8 @@ def predict_command(
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
     body_file: Optional[Path] = typer.Option(None, "--body-file", help="TOML with BodyPlan fields (torso_mass, torso_box, tail_mass, tail_box)."),
     validation_tol: Optional[float] = typer.Option(None, "--validation-tol", help="Max re-simulation angle gap, rad, for a solve to count [default: 0.001]."),
-    validation_mode: Optional[str] = typer.Option(None, "--validation-mode", help="Gap that --validation-tol bounds: open_loop (from rest, whole horizon; default) or local (each interval from its knot)."),
+    validation_mode: Optional[str] = typer.Option(None, "--validation-mode", help="Acceptance: local (each interval from its knot within --validation-tol and angular momentum conserved; default) or open_loop (torques replayed from rest)."),
+    momentum_tol: Optional[float] = typer.Option(None, "--momentum-tol", help="Largest |angular momentum| relative to the largest body's for a solve to count [default: 0.001]."),
     max_seconds: Optional[float] = typer.Option(None, "--max-seconds", help="IPOPT wall limit per start, s [default: 600] (raise it for per-vertebra chains)."),
     solver_file: Optional[Path] = typer.Option(None, "--solver-file", help="TOML with a [solver] table of SolverOptions fields, as in campaign specs (raw IPOPT options under [solver.extra]); the three flags above override it."),
     min_link_length: float = typer.Option(Limits().min_link_length, "--min-link-length", help="Shortest allowed lumped link, m."),
@@ -111,14 +112,15 @@ def predict_command(
         if not isinstance(doc.get("solver"), dict):
             raise typer.BadParameter(f"{solver_file}: needs a [solver] table", param_hint="--solver-file")
         solver_fields = dict(doc["solver"])
-    for name, value in (("validation_tol", validation_tol), ("validation_mode", validation_mode), ("max_cpu_time", max_seconds)):
+    for name, value in (("validation_tol", validation_tol), ("validation_mode", validation_mode), ("momentum_tol", momentum_tol),
+                        ("max_cpu_time", max_seconds)):
         if value is not None:
             solver_fields[name] = value
     try:
         solver = SolverOptions.from_dict(solver_fields)
     except (ValueError, TypeError, AttributeError) as exc:
         where = f"solver options (from {solver_file} and the flags)" if solver_file is not None else "solver options"
-        raise typer.BadParameter(f"{where}: {exc}", param_hint="--solver-file/--validation-tol/--validation-mode/--max-seconds")
+        raise typer.BadParameter(f"{where}: {exc}", param_hint="--solver-file/--validation-tol/--validation-mode/--momentum-tol/--max-seconds")
     settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver)
     try:
         doc = predict(designs, store, out, settings, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))
