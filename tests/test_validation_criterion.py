@@ -106,3 +106,17 @@ def test_a_start_that_fails_validation_gives_way_to_the_next_converged_one():
     # A passing solve keeps IPOPT's status on the start it kept.
     good = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero", "line"), solver=SolverOptions(validation_tol=1.0, momentum_tol=1.0)))
     assert good.success and [r.status for r in good.starts] == ["Solve_Succeeded", "Solve_Succeeded"]
+
+
+def test_torso_drift_measures_the_tracked_angles_own_accuracy(two_links_study_grid):
+    # Given the tail's collocated motion, h = 0 fixes the torso's: integrating it must reproduce the
+    # collocation torso angles on a correct solution, and expose torso angles that were shifted by hand.
+    from tailmorph.trajopt.validation import torso_drift
+
+    sol = two_links_study_grid
+    assert sol.validation.max_torso_drift < 1e-4
+    pm = PinocchioModel.from_design(TailDesign(tuple(sol.lengths), sol.problem.design.body))
+    q = sol.q.copy()
+    q[:, 0] += 0.01 * sol.t  # torso yaw drifting by 5 mrad over the trial, tail untouched
+    drift = torso_drift(pm, pm.create_data(), sol.t, q, sol.v, sol.a)
+    assert drift == pytest.approx(0.005, rel=0.1)

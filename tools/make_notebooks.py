@@ -268,8 +268,10 @@ STUDY = nb([
     ("params", PARAMS),
     ("code", SETUP),
     ("code", '''from tailmorph.campaign import load, load_effort, load_lengths, load_starts
+from tailmorph.campaign.load import with_torso_drift
 from tailmorph.stats.findings import compute_findings
-results, effort, lengths, starts = load(store), load_effort(store), load_lengths(store), load_starts(store)
+results = with_torso_drift(load(store), store)   # fills the torso drift for records written before it existed
+effort, lengths, starts = load_effort(store), load_lengths(store), load_starts(store)
 f = compute_findings(results, effort, lengths)
 display(Markdown(f"**Store** `{store}` (preset `{preset}`): {len(results)} (configuration, target) results on "
                  f"{results.target.nunique()} targets; {int(results.success.sum())} kept, "
@@ -309,15 +311,17 @@ g = sns.catplot(data=f.effort_by_joint, x="joint", y="mean_share", hue="lengths_
                 height=3, aspect=0.9)
 g.set_axis_labels("joint (1 = base)", "share of total effort")
 g.savefig(out / "study_effort_share.png", dpi=120)'''),
-    ("md", "## 5. Validation and sensitivity figures\nAcceptance: the largest per-interval angle gap (≤ 1e-3 rad) and the largest angular momentum relative to the largest single body's (≤ 1e-3). Sensitivity (never a reason to drop a result): the open-loop replay's angle gap and its tracking error relative to the optimum. Mesh refinement: relative change of the tracking error when the sampled targets are re-solved on a grid twice as fine."),
+    ("md", "## 5. Validation and sensitivity figures\nAcceptance: the largest per-interval angle gap (≤ 1e-3 rad) and the largest angular momentum relative to the largest single body's (≤ 1e-3); kept (True) and rejected (False) results are both drawn. The torso drift is the torso orientation the collocated tail motion really produces (integrated through h = 0) against the collocation's: the accuracy of the tracked angles themselves. Sensitivity (never a reason to drop a result): the open-loop replay's angle gap and its tracking error relative to the optimum. Mesh refinement: relative change of the tracking error when the sampled targets are re-solved on a grid twice as fine."),
     ("code", '''display(f.validation)
-ok = results[results.success]
-fig, axes = plt.subplots(1, 3, figsize=(16, 4), constrained_layout=True)
-sns.stripplot(data=ok, x="config", y="max_local_angle_error", ax=axes[0]); axes[0].set(yscale="log", ylabel="per-interval angle gap [rad]")
+ok = results[results.status.isin(["Solve_Succeeded", "Validation_Failed"])]
+fig, axes = plt.subplots(1, 4, figsize=(20, 4), constrained_layout=True)
+sns.stripplot(data=ok, x="config", y="max_local_angle_error", hue="success", ax=axes[0]); axes[0].set(yscale="log", ylabel="per-interval angle gap [rad]")
 axes[0].axhline(1e-3, color="k", ls=":")
-sns.stripplot(data=ok, x="config", y="relative_angular_momentum", ax=axes[1]); axes[1].set(yscale="log", ylabel="|h| / largest body |h|")
+sns.stripplot(data=ok, x="config", y="relative_angular_momentum", hue="success", ax=axes[1]); axes[1].set(yscale="log", ylabel="|h| / largest body |h|")
 axes[1].axhline(1e-3, color="k", ls=":")
-sns.stripplot(data=ok, x="config", y="max_angle_error", ax=axes[2]); axes[2].set(yscale="log", ylabel="open-loop angle gap [rad] (sensitivity)")
+sns.stripplot(data=ok, x="config", y="max_torso_drift", hue="success", ax=axes[2]); axes[2].set(yscale="log", ylabel="torso drift implied by the tail [rad]")
+axes[2].axhline(1e-3, color="k", ls=":")
+sns.stripplot(data=ok, x="config", y="max_angle_error", hue="success", ax=axes[3]); axes[3].set(yscale="log", ylabel="open-loop angle gap [rad] (sensitivity)")
 for ax in axes: ax.tick_params(axis="x", rotation=60)
 fig.savefig(out / "study_validation.png", dpi=120)
 refined = results[results.refine_status.notna()][["config", "target", "cost", "refine_cost", "refine_relative_change", "refine_status"]]

@@ -35,6 +35,7 @@ column                dtype    meaning
 ``max_local_angle_error`` float  per-interval (one-interval shooting) angle gap, rad (bounded by ``validation_tol``)
 ``relative_angular_momentum`` float  max ‖h‖ along the collocation trajectory ÷ largest single-body ‖h‖ (bounded by ``momentum_tol``)
 ``open_loop_cost``    float    tracking error of the open-loop replay, rad²·s (a sensitivity measure)
+``max_torso_drift``   float    torso angles implied by the tail motion through h = 0 vs the collocation ones, rad
 ``refine_status``     str      status of the re-solve on a finer grid (None when not refined)
 ``refine_cost``       float    its tracking error, rad²·s
 ``refine_relative_change`` float  (refine_cost − cost) / cost
@@ -129,6 +130,7 @@ def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     out["max_local_angle_error"] = [float(v.get("max_local_angle_error", np.nan)) for v in val]
     out["relative_angular_momentum"] = [float(v.get("relative_angular_momentum", np.nan)) for v in val]
     out["open_loop_cost"] = [float(v.get("open_loop_cost", np.nan)) for v in val]
+    out["max_torso_drift"] = [_float(v.get("max_torso_drift")) for v in val]
     refinements = [v.get("refinement") or {} for v in val]
     out["refine_status"] = [r.get("status") for r in refinements]
     out["refine_cost"] = [_float(r.get("cost")) for r in refinements]
@@ -249,6 +251,29 @@ def load_solution(store: "str | Path | Store", config: str, target: int) -> dict
 
 # ----------------------------------------------------------------- export
 TABLES = {"results": load, "starts": load_starts, "effort": load_effort, "lengths": load_lengths}
+
+
+def with_torso_drift(results: pd.DataFrame, store: "str | Path | Store") -> pd.DataFrame:
+    """``results`` with ``max_torso_drift`` filled from the stored trajectories where the record lacks it.
+
+    Stores written before the figure existed hold everything needed (q, v, a, lengths): the drift is
+    recomputed with :func:`tailmorph.trajopt.validation.torso_drift` (about a second per result).
+    """
+    from ..dynamics.reference import PinocchioModel
+    from ..model.config import TailDesign
+    from ..trajopt.problem import Problem
+    from ..trajopt.validation import torso_drift
+
+    out = results.copy()
+    missing = out["max_torso_drift"].isna() & out["status"].isin(["Solve_Succeeded", "Validation_Failed"])
+    for i in out.index[missing]:
+        sol = load_solution(store, out.at[i, "config"], int(out.at[i, "target"]))
+        if sol.get("q") is None or sol.get("a") is None:
+            continue
+        p = Problem.from_dict(sol["problem"])
+        pm = PinocchioModel.from_design(TailDesign(tuple(sol["lengths"]), p.design.body))
+        out.at[i, "max_torso_drift"] = torso_drift(pm, pm.create_data(), sol["t"], sol["q"], sol["v"], sol["a"])
+    return out
 
 
 def export(store: "str | Path | Store", out: str | Path, fmt: str = "parquet", table: str = "results") -> list[Path]:

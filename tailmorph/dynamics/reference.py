@@ -59,6 +59,13 @@ class PinocchioModel:
         pin.computeCentroidalMomentum(self.model, data, q, v)
         return np.array(data.hg.angular + np.cross(data.com[0], data.hg.linear))
 
+    def momentum_map(self, data, q) -> np.ndarray:
+        """(3, nv) matrix A(q) with h = A(q) v: the angular momentum about the pivot (world origin), world frame."""
+        ag = pin.computeCentroidalMap(self.model, data, q)
+        c = pin.centerOfMass(self.model, data, q)
+        skew = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+        return np.array(ag[3:] + skew @ ag[:3])
+
     def body_angular_momenta(self, data, q, v) -> np.ndarray:
         """(bodies, 3) each body's angular momentum about the pivot (world origin), world frame, kg·m²/s.
 

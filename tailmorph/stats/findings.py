@@ -21,7 +21,8 @@ a :class:`Findings` with one DataFrame per question:
     share of the chain's total effort.
 ``validation``
     per configuration: results kept, the acceptance figures (per-interval angle
-    gap, relative angular momentum) and the sensitivity figures (open-loop gap,
+    gap, relative angular momentum), the torso drift the tail motion implies
+    (rad), the sensitivity figures (open-loop gap,
     open-loop tracking error ÷ tracking error), and the mesh-refinement change
     where it was computed.
 
@@ -205,6 +206,7 @@ def validation_summary(results: pd.DataFrame) -> pd.DataFrame:
         row = dict(config=config, n_kept=len(ok), n_validation_failed=len(val), n_not_converged=len(g) - len(ok) - len(val),
                    max_local_gap=ok["max_local_angle_error"].max(),
                    max_relative_momentum=ok["relative_angular_momentum"].max() if "relative_angular_momentum" in ok else np.nan,
+                   max_torso_drift=ok["max_torso_drift"].max() if "max_torso_drift" in ok else np.nan,
                    median_open_loop_gap=ok["max_angle_error"].median(),
                    median_open_loop_cost_ratio=(ok["open_loop_cost"] / ok["cost"]).median() if "open_loop_cost" in ok else np.nan)
         if "refine_status" in g:
@@ -249,13 +251,13 @@ def compute_findings(results: pd.DataFrame, effort: pd.DataFrame | None = None,
 
 def findings_from_store(store) -> Findings:
     """:func:`compute_findings` of a results store (path or open store)."""
-    from ..campaign.load import load, load_effort, load_lengths
+    from ..campaign.load import load, load_effort, load_lengths, with_torso_drift
     from ..campaign.store import open_store
 
     s = open_store(store)
     try:
         criterion = criterion_text(s.spec().solver)
-        return compute_findings(load(s), load_effort(s), load_lengths(s), criterion)
+        return compute_findings(with_torso_drift(load(s), s), load_effort(s), load_lengths(s), criterion)
     finally:
         if s is not store:
             s.close()

@@ -289,8 +289,8 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     checked = []  # (candidate, arrays, validation)
     for candidate in converged:
         arrays = _trajectory(nlp, candidate[2], lengths0, problem.design.body.tail_length)
-        q, v, _, u, lengths = arrays
-        validation = validate(problem, t, q, v, u, lengths, target) if validate_solution else None
+        q, v, a, u, lengths = arrays
+        validation = validate(problem, t, q, v, u, lengths, target, a) if validate_solution else None
         checked.append((candidate, arrays, validation))
         if validation is None or validation.passes(problem.solver):
             break

@@ -17,7 +17,14 @@
    the scale it is judged against: the largest angular momentum about the pivot
    that any single body carries at any collocation point (the bodies' momenta
    cancel; a residual small against each of them is conservation).
-3. **Open-loop tracking error**: the tracking error (Simpson, rad²·s) of the
+3. **Torso drift implied by the tail motion** (a figure, not a criterion):
+   the torso is unactuated, so given the tail's collocated motion its rates
+   follow from h = 0, v_torso = −A_torso(q)⁻¹ A_tail(q) v_tail (Pinocchio's
+   momentum map). Integrating that from rest (DOP853, the tail's cubic
+   Hermite interpolant) gives the torso orientation the collocated tail motion
+   really produces; its largest difference from the collocation torso angles,
+   rad, is the accuracy of the tracked angles themselves.
+4. **Open-loop tracking error**: the tracking error (Simpson, rad²·s) of the
    open-loop replay against the same target — what the torques achieve when
    applied blind. With the open-loop gap it measures sensitivity, not
    correctness, and never decides whether a result is kept.
@@ -65,6 +72,8 @@ class Validation:
         about the pivot, kg·m²/s (the scale of ``relative_angular_momentum``).
     open_loop_cost : float
         Tracking error of the open-loop replay against the same target, rad²·s.
+    max_torso_drift : float
+        max |torso angle implied by the tail motion through h = 0 − collocation torso angle|, rad.
     """
 
     max_state_error: float
@@ -74,6 +83,7 @@ class Validation:
     max_local_angle_error: float = float("nan")
     body_angular_momentum: float = float("nan")
     open_loop_cost: float = float("nan")
+    max_torso_drift: float = float("nan")
 
     @property
     def relative_angular_momentum(self) -> float:
@@ -102,10 +112,11 @@ class Validation:
 
 
 def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, lengths,
-             target: np.ndarray | None = None) -> Validation:
+             target: np.ndarray | None = None, a: np.ndarray | None = None) -> Validation:
     """Re-simulate ``u`` (2N+1, 2n) and compare with the collocation states ``q``, ``v`` (2N+1, nq).
 
-    ``target`` (2N+1, 3) roll/pitch/yaw, rad, is the tracked target (default: the problem's, on ``t``).
+    ``target`` (2N+1, 3) roll/pitch/yaw, rad, is the tracked target (default: the problem's, on ``t``);
+    with the collocation accelerations ``a`` (2N+1, nq) the torso drift is computed too.
     """
     from .metrics import tracking_cost
 
@@ -126,7 +137,32 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
         max_local_angle_error=local_angle_error(pm, data, t, q, v, u),
         body_angular_momentum=h_body,
         open_loop_cost=tracking_cost(t, q_sim, target),
+        max_torso_drift=torso_drift(pm, data, t, q, v, a) if a is not None else float("nan"),
     )
+
+
+def torso_drift(pm: PinocchioModel, data, t: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                rtol: float = 1e-10, atol: float = 1e-10) -> float:
+    """Largest gap, rad, between the collocation torso angles and those the tail motion implies through h = 0.
+
+    The tail's (q, v) follow the transcription's cubic Hermite interpolant of the collocation
+    points (``q``, ``v``, ``a``: (2N+1, nq)); the torso angles (the first three coordinates,
+    whose rates are their velocities) are integrated from rest with v_torso = −A_t⁻¹ A_tail v_tail.
+    """
+    x, f = np.hstack([q, v]), np.hstack([v, a])
+    nq = q.shape[1]
+
+    def rhs(time, torso):
+        X = hs.interpolate_state(t, x, f, np.array([time]))[0]
+        qk = X[:nq].copy()
+        qk[:3] = torso
+        A = pm.momentum_map(data, qk)
+        return -np.linalg.solve(A[:, :3], A[:, 3:] @ X[nq + 3 :])
+
+    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(3), method="DOP853", t_eval=t, rtol=rtol, atol=atol)
+    if not sol.success:
+        return float("nan")
+    return float(np.abs(sol.y.T - q[:, :3]).max())
 
 
 def local_angle_error(pm: PinocchioModel, data, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray,
