@@ -205,20 +205,33 @@ def headline(results: pd.DataFrame, lengths: pd.DataFrame) -> dict:
 
 
 def compare_variants(stores: dict[str, Path], study: SensitivityStudy | None = None) -> pd.DataFrame:
-    """One row per variant: its factor and the :func:`headline` findings (variants with no store yet are skipped)."""
+    """One row per variant: its factor, whether its campaign is ``complete``, and the :func:`headline` findings.
+
+    Variants with no store yet are skipped; a store still running is listed with ``complete = False``
+    (and left out of :func:`robustness`).
+    """
     from .load import load, load_lengths
 
     factors = {v.name: v.factor for v in study.variants} if study else {}
+    expected = {name: spec.n_tasks for name, spec in study.specs().items()} if study else {}
     rows = []
     for name, path in stores.items():
         if not Path(path).exists():
             continue
-        rows.append({"variant": name, "factor": factors.get(name, ""), **headline(load(path), load_lengths(path))})
+        results = load(path)
+        complete = len(results) == expected.get(name, len(results))
+        rows.append({"variant": name, "factor": factors.get(name, ""), "complete": complete,
+                     **headline(results, load_lengths(path))})
     return pd.DataFrame(rows)
 
 
 def robustness(table: pd.DataFrame) -> pd.DataFrame:
-    """Which headline findings hold in every variant: one row per finding with ``holds_in`` / ``of`` and a verdict."""
+    """Which headline findings hold in every variant: one row per finding with ``holds_in`` / ``of`` and a verdict.
+
+    Only complete variants count (``complete`` column, when present).
+    """
+    if "complete" in table:
+        table = table.loc[table["complete"].astype(bool)].reset_index(drop=True)
     checks = {
         "more links track better (uniform n vs 1 lowers the mean error)": table.get("gain_links_pct", pd.Series(dtype=float)) < 0,
         "optimised lengths track better than equal ones (mean change < 0)": table.get("gain_variable_pct", pd.Series(dtype=float)) < 0,
