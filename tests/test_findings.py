@@ -167,7 +167,7 @@ def test_sensitivity_runs_each_variant_into_its_own_store_and_compares(tiny_sens
     base, gentle = load(stores["base"]), load(stores["gentle"])
     assert (gentle.cost.to_numpy() < base.cost.to_numpy()).all()
     table = compare_variants(stores, study)
-    assert list(table.variant) == ["base", "E25", "gentle", "no-collision"]
+    assert list(table.variant) == ["base", "E25", "gentle", "no-collision"] and table["complete"].all()
     rob = robustness(table)
     assert set(rob.columns) == {"finding", "holds_in", "of", "verdict"} and (rob["of"] == 4).all()
 
