@@ -167,7 +167,13 @@ def solve_command(
                           solver=SolverOptions(tol=tol, max_iter=max_iter, validation_tol=validation_tol, momentum_tol=momentum_tol,
                                                 validation_mode=validation_mode, dynamics=dynamics), starts=kinds, seed=seed)
     except ValueError as exc:
-        hint = "--tol/--max-iter/--validation-tol/--momentum-tol/--validation-mode/--dynamics" if str(exc).startswith("solver") else "--links"
+        import re
+
+        named = re.match(r"solver\.(\w+)", str(exc))
+        flags = {"tol": "--tol", "max_iter": "--max-iter", "validation_tol": "--validation-tol", "momentum_tol": "--momentum-tol",
+                 "validation_mode": "--validation-mode", "dynamics": "--dynamics"}
+        hint = flags.get(named.group(1), "--tol/--max-iter/--validation-tol/--momentum-tol/--validation-mode/--dynamics") \
+            if named else "--links"
         raise typer.BadParameter(str(exc), param_hint=hint)
     check_output_path(json_out, "--json")
     if refine and dynamics == "explicit":

@@ -1,6 +1,7 @@
 """Mesh refinement (solve and campaign) and per-configuration overrides in campaign specs."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from tailmorph.campaign import load, run_campaign
@@ -106,12 +107,15 @@ def test_campaign_stores_the_refinement_and_both_validation_figures(tmp_path):
     run_campaign(spec, tmp_path / "r.sqlite", workers=1, progress=False)
     df = load(tmp_path / "r.sqlite").set_index("config")
     assert df["success"].all()
+    u1 = df.loc["uniform-1"]
+    assert u1["refine_status"] == "Solve_Succeeded"
+    assert np.isfinite(u1["refine_relative_change"]) and np.isfinite(u1["refine_cost"])
+    assert pd.isna(df.loc["variable-2", "refine_status"])  # explicit dynamics (its override): not refined
     for config in ("uniform-1", "variable-2"):
         row = df.loc[config]
-        assert row["refine_status"] == "Solve_Succeeded"
-        assert np.isfinite(row["refine_relative_change"]) and np.isfinite(row["refine_cost"])
         assert np.isfinite(row["open_loop_cost"]) and np.isfinite(row["relative_angular_momentum"])
         assert np.isfinite(row["max_local_angle_error"]) and np.isfinite(row["max_angle_error"])
+        assert np.isfinite(row["max_torso_drift"])
 
 
 def test_explicit_dynamics_are_not_refined_and_the_reason_is_given():

@@ -132,7 +132,7 @@ def _tidy(df: pd.DataFrame) -> pd.DataFrame:
     out["open_loop_cost"] = [float(v.get("open_loop_cost", np.nan)) for v in val]
     out["max_torso_drift"] = [_float(v.get("max_torso_drift")) for v in val]
     refinements = [v.get("refinement") or {} for v in val]
-    out["refine_status"] = [r.get("status") for r in refinements]
+    out["refine_status"] = [r.get("status") or np.nan for r in refinements]  # NaN when not refined, as in CSV
     out["refine_cost"] = [_float(r.get("cost")) for r in refinements]
     out["refine_relative_change"] = [_float(r.get("relative_change")) for r in refinements]
     metrics = [_loads(m) or {} for m in df["metrics_json"]]
