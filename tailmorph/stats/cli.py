@@ -29,7 +29,7 @@ def findings_command(
     try:
         f = findings_from_store(store)
     except (StoreError, ValueError) as exc:
-        typer.echo(f"error: {store}: {exc}", err=True)
+        typer.echo(f"error: {exc}" if str(store) in str(exc) else f"error: {store}: {exc}", err=True)
         raise typer.Exit(code=2)
     typer.echo(f.to_text())
     if csv is not None:
