@@ -176,9 +176,10 @@ def solve_command(
             if named else "--links"
         raise typer.BadParameter(str(exc), param_hint=hint)
     check_output_path(json_out, "--json")
-    if refine and dynamics == "explicit":
-        raise typer.BadParameter("explicit-dynamics solutions are not refined (memory); drop --refine or use "
-                                 "--dynamics implicit", param_hint="--refine")
+    from .trajopt.refine import NOT_REFINABLE, refinable
+
+    if refine and not refinable(problem.solver):
+        raise typer.BadParameter(f"{NOT_REFINABLE}; drop --refine or use --dynamics implicit", param_hint="--refine")
     sol = solve(problem)
     if refine and sol.success:
         from .trajopt.refine import refine as refine_solution

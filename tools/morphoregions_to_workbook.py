@@ -45,7 +45,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
 import hashlib
 import math
 import re
@@ -379,15 +378,10 @@ def write_workbook(rows: pd.DataFrame, caudals: list[Caudal], facts: dict, path:
     for rec in rows.itertuples(index=False):
         ws.append([None if isinstance(v, float) and math.isnan(v) else v for v in rec])
     ws.freeze_panes = "A2"
-    fixed = _dt.datetime(2000, 1, 1)
-    wb.properties.creator = "tools/morphoregions_to_workbook.py"
-    wb.properties.title = "REAL example: caudal centrum lengths of four delphinoids (Gillet et al. 2022)"
-    wb.properties.created = fixed
-    wb.properties.modified = fixed
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    wb.save(path)
-    return path
+    from tailmorph.specimens.template import save_workbook
+
+    return save_workbook(wb, path, "tools/morphoregions_to_workbook.py",
+                         "REAL example: caudal centrum lengths of four delphinoids (Gillet et al. 2022)")
 
 
 def main(argv: list[str] | None = None) -> int:

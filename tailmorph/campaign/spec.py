@@ -307,11 +307,14 @@ class CampaignSpec:
     def refines(self, task: Task) -> bool:
         """Whether ``task``'s converged answer is re-solved on a finer grid (``[refine] targets``).
 
-        Configurations solved with explicit dynamics are not refined: the expanded articulated-body
-        NLP on the finer grid does not fit in memory (measured: a uniform-5 refinement at dt = 0.002 s
-        reached 17.8 GB and was killed on a 24 GB machine).
+        Only solutions :func:`~tailmorph.trajopt.refine.refinable` can be refined (not explicit dynamics).
         """
-        return int(task.target) in self.refine_targets and self.problem(task).solver.dynamics != "explicit"
+        if int(task.target) not in self.refine_targets:
+            return False
+        from ..trajopt.refine import refinable
+
+        dynamics = dict(self.configuration(task.config).solver).get("dynamics", self.solver.dynamics)
+        return refinable(replace(self.solver, dynamics=dynamics))
 
     def problem(self, task: Task) -> Problem:
         """The :class:`Problem` of ``task``."""

@@ -19,7 +19,6 @@ The installed package reads its copy, ``tailmorph/data/specimens/``
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +26,7 @@ import pandas as pd
 
 from .assemble import coerce_tidy
 from .schema import INERTIAL, NON_SPECIALIST, TIDY_COLUMNS
+from .template import save_workbook
 
 #: Seed of the shipped example.
 DEFAULT_SEED = 19
@@ -190,15 +190,7 @@ def write_synthetic_workbook(path: str | Path = DEFAULT_PATH, seed: int = DEFAUL
     for rec in df[list(WORKBOOK_COLUMNS)].itertuples(index=False):
         ws.append(list(rec))
     ws.freeze_panes = "A2"
-    fixed = _dt.datetime(2000, 1, 1)
-    wb.properties.creator = "tailmorph.specimens.synthetic"
-    wb.properties.title = "SYNTHETIC example specimens (not measurements)"
-    wb.properties.created = fixed
-    wb.properties.modified = fixed
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    wb.save(path)
-    return path
+    return save_workbook(wb, path, "tailmorph.specimens.synthetic", "SYNTHETIC example specimens (not measurements)")
 
 
 def main(argv: list[str] | None = None) -> None:

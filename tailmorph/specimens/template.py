@@ -81,6 +81,24 @@ def _readme_rows() -> list[list[str]]:
     return rows
 
 
+def save_workbook(wb, path: str | Path, creator: str, title: str | None = None) -> Path:
+    """Save an openpyxl workbook reproducibly: fixed creation/modification times, the writer named.
+
+    Every shipped workbook goes through here, so regenerating one changes its bytes only when
+    its content changes. Creates the parent folder.
+    """
+    fixed = _dt.datetime(2000, 1, 1)
+    wb.properties.creator = creator
+    if title is not None:
+        wb.properties.title = title
+    wb.properties.created = fixed
+    wb.properties.modified = fixed
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    wb.save(path)
+    return path
+
+
 def write_template(path: str | Path) -> Path:
     """Write the blank template workbook.
 
@@ -152,11 +170,4 @@ def write_template(path: str | Path) -> Path:
     for cell in gs[1]:
         cell.font = bold
 
-    fixed = _dt.datetime(2000, 1, 1)
-    wb.properties.creator = "tailmorph.specimens.template"
-    wb.properties.created = fixed
-    wb.properties.modified = fixed
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    wb.save(path)
-    return path
+    return save_workbook(wb, path, "tailmorph.specimens.template")

@@ -22,6 +22,16 @@ from .problem import Grid
 WARM_IPOPT = (("bound_frac", 1e-6), ("bound_push", 1e-6), ("mu_init", 1e-4))
 
 
+#: Why explicit-dynamics solutions are not refined (measured).
+NOT_REFINABLE = ("explicit-dynamics solutions are not refined — the finer grid's expanded articulated-body NLP "
+                 "does not fit in memory (a uniform-5 refinement reached 17.8 GB)")
+
+
+def refinable(solver) -> bool:
+    """Whether solutions obtained with ``solver`` (:class:`SolverOptions`) can be refined: implicit dynamics only."""
+    return solver.dynamics != "explicit"
+
+
 @dataclass(frozen=True)
 class Refinement:
     """Result of :func:`refine`.
@@ -72,10 +82,8 @@ def refine(solution, factor: int = 2) -> Refinement:
     if solution.q is None:
         raise ValueError("refine needs a converged solution (this one has no trajectory)")
     p = solution.problem
-    if p.solver.dynamics == "explicit":
-        raise ValueError("refine: explicit-dynamics solutions are not refined — the finer grid's expanded "
-                         "articulated-body NLP does not fit in memory (a uniform-5 refinement reached 17.8 GB); "
-                         "solve with implicit dynamics to refine")
+    if not refinable(p.solver):
+        raise ValueError(f"refine: {NOT_REFINABLE}; solve with implicit dynamics to refine")
     grid = Grid(dt=p.grid.dt / factor, duration=p.grid.duration)
     solver = p.solver.__class__.from_dict({**p.solver.to_dict(), "extra": {**dict(p.solver.extra), **dict(WARM_IPOPT)}})
     fine = p.with_(grid=grid, solver=solver)
