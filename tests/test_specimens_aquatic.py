@@ -77,7 +77,7 @@ def test_comparison_leaves_aquatic_out_with_a_note_and_unchanged_statistics(tmp_
     only_two = tmp_path / "two.csv"
     base.to_csv(only_two, index=False)
     reference = compare_groups(specimen_metrics(load_specimens(only_two)))
-    cols = ["n_a", "n_b", "mean_a", "mean_b", "t", "df", "p", "hedges_g"]
+    cols = ["n_a", "n_b", "mean_a", "mean_b", "statistic", "df", "pval", "hedges_g"]
     pd.testing.assert_frame_equal(comp[cols], reference[cols])
     assert (reference.note == "").all() and reference.attrs["left_out"] == {}
 
@@ -117,5 +117,5 @@ def test_only_aquatic_specimens_give_no_test_and_say_why(tmp_path, level):
     rows = ["specimen,species,group,vertebra,length_mm"] + [f"W{k},whale {k},aquatic,{v},{20 - v}" for k in range(3) for v in range(1, 6)]
     p.write_text("\n".join(rows) + "\n")
     comp = compare_groups(specimen_metrics(load_specimens(p)), level=level)
-    assert comp[["n_a", "n_b"]].eq(0).all().all() and comp.t.isna().all()
+    assert comp[["n_a", "n_b"]].eq(0).all().all() and comp.statistic.isna().all()
     assert comp.note.str.contains("no test").all() and comp.note.str.contains("3 specimen\\(s\\)").all()

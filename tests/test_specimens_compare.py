@@ -29,15 +29,15 @@ def test_welch_matches_scipy():
     res = compare_groups(metrics_frame(im, ns)).set_index("metric")
     ref = stats.ttest_ind(im, ns, equal_var=False)  # scipy reference
     row = res.loc["max_neighbour_diff"]
-    assert row["t"] == pytest.approx(ref.statistic, rel=1e-12)
-    assert row["p"] == pytest.approx(ref.pvalue, rel=1e-10)
+    assert row["statistic"] == pytest.approx(ref.statistic, rel=1e-12)
+    assert row["pval"] == pytest.approx(ref.pvalue, rel=1e-10)
     assert row["df"] == pytest.approx(ref.df, rel=1e-12)
     assert row["n_a"] == 6 and row["n_b"] == 5
     assert row["mean_a"] == pytest.approx(np.mean(im)) and row["sd_b"] == pytest.approx(np.std(ns, ddof=1))
     # vertebral counts: im 20..25, ns 25, 27, ..., 33
     ref_n = stats.ttest_ind(np.arange(20, 26), 25 + 2 * np.arange(5), equal_var=False)
-    assert res.loc["n_vertebrae", "t"] == pytest.approx(ref_n.statistic, rel=1e-12)
-    assert res.loc["n_vertebrae", "p"] == pytest.approx(ref_n.pvalue, rel=1e-10)
+    assert res.loc["n_vertebrae", "statistic"] == pytest.approx(ref_n.statistic, rel=1e-12)
+    assert res.loc["n_vertebrae", "pval"] == pytest.approx(ref_n.pvalue, rel=1e-10)
 
 
 def test_effect_sizes_by_hand():
@@ -49,16 +49,16 @@ def test_effect_sizes_by_hand():
     r = welch_test([1, 2, 3], [4, 6])
     assert r["cohen_d"] == pytest.approx(-3 / math.sqrt(4 / 3))
     assert r["hedges_g"] == pytest.approx(-3 / math.sqrt(4 / 3) * math.gamma(1.5) / math.sqrt(1.5))
-    assert r["t"] == pytest.approx(-3 / math.sqrt(4 / 3))
+    assert r["statistic"] == pytest.approx(-3 / math.sqrt(4 / 3))
     assert r["df"] == pytest.approx((4 / 3) ** 2 / ((1 / 3) ** 2 / 2 + 1.0))
     assert r["mean_diff"] == pytest.approx(-3.0)
 
 
 def test_too_few_or_constant_values_give_nan_with_a_note():
     r = welch_test([1.0], [2.0, 3.0])
-    assert math.isnan(r["t"]) and math.isnan(r["p"]) and "fewer than 2" in r["note"]
+    assert math.isnan(r["statistic"]) and math.isnan(r["pval"]) and "fewer than 2" in r["note"]
     r = welch_test([1.0, 1.0], [2.0, 2.0])
-    assert math.isnan(r["t"]) and "no variation" in r["note"]
+    assert math.isnan(r["statistic"]) and "no variation" in r["note"]
 
 
 def test_species_level_averages_specimens_first():
@@ -68,10 +68,10 @@ def test_species_level_averages_specimens_first():
     m = metrics_frame(im, ns, im_species={0: "shared", 1: "shared"})
     by_species = compare_groups(m, level="species").set_index("metric").loc["max_neighbour_diff"]
     ref = stats.ttest_ind([1.0, 0.7, 0.8], ns, equal_var=False)
-    assert by_species["n_a"] == 3 and by_species["t"] == pytest.approx(ref.statistic)
+    assert by_species["n_a"] == 3 and by_species["statistic"] == pytest.approx(ref.statistic)
     by_specimen = compare_groups(m, level="specimen").set_index("metric").loc["max_neighbour_diff"]
     assert by_specimen["n_a"] == 4
-    assert by_specimen["t"] == pytest.approx(stats.ttest_ind(im, ns, equal_var=False).statistic)
+    assert by_specimen["statistic"] == pytest.approx(stats.ttest_ind(im, ns, equal_var=False).statistic)
 
 
 def test_bad_arguments():

@@ -12,8 +12,9 @@ Reported per specimen (:func:`summarise`):
 * tracking error of the measured morphology and of the uniform tail: median and IQR, rad²·s;
 * paired improvement over uniform on the targets both solved:
   mean of 100·(cost_uniform − cost_specimen)/cost_uniform (%, > 0 = the measured
-  tail tracks better), and a paired t-test on the costs, ``ttest_rel(uniform,
-  specimen)`` (df = pairs − 1), so t > 0 also means the measured tail is better;
+  tail tracks better), and a paired t-test on the costs,
+  :func:`~tailmorph.stats.ttest.paired_t` (uniform, specimen): ``statistic``
+  (t), ``df`` (pairs − 1), ``pval``, so t > 0 also means the measured tail is better;
 * max tip speed (median, m/s) and per-joint effort (mean over targets, N²·m²·s);
 * rank among the specimens predicted in the same store *with the same mode,
   link count and body plan* (by mean improvement; 1 = best; only comparable
@@ -29,10 +30,11 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
-
 from ..campaign import CampaignSpec, Configuration, load, load_effort, run_campaign
 from ..model.config import Limits
+from ..schema import DF, PVAL, STATISTIC, TEST
+from ..stats.paired import TTEST_REL
+from ..stats.ttest import paired_t
 from ..targets import default_targets
 from ..trajopt.problem import START_KINDS, Grid, SolverOptions
 from .design import PredictError, SkeletalDesign
@@ -104,16 +106,10 @@ def summarise(results: pd.DataFrame, effort: pd.DataFrame, config: str, uniform_
     out["uniform_cost_median"], out["uniform_cost_iqr"] = med_iqr(b, "cost")
     out["tip_speed_median"], _ = med_iqr(a, "tip_speed_max")
     out["uniform_tip_speed_median"], _ = med_iqr(b, "tip_speed_max")
-    if len(pairs) >= 2:
-        ca, cb = a.loc[pairs, "cost"].to_numpy(float), b.loc[pairs, "cost"].to_numpy(float)
-        out["improvement_pct_mean"] = float(np.mean(100 * (cb - ca) / cb))
-        t = sps.ttest_rel(cb, ca)  # t > 0: the measured morphology tracks better
-        out["t"], out["df"], out["pval"] = float(t.statistic), int(len(pairs) - 1), float(t.pvalue)
-    else:
-        ca = a.loc[pairs, "cost"].to_numpy(float)
-        cb = b.loc[pairs, "cost"].to_numpy(float)
-        out["improvement_pct_mean"] = float(np.mean(100 * (cb - ca) / cb)) if len(pairs) else float("nan")
-        out["t"], out["df"], out["pval"] = float("nan"), int(max(len(pairs) - 1, 0)), float("nan")
+    ca, cb = a.loc[pairs, "cost"].to_numpy(float), b.loc[pairs, "cost"].to_numpy(float)
+    out["improvement_pct_mean"] = float(np.mean(100 * (cb - ca) / cb)) if len(pairs) else float("nan")
+    test = paired_t(cb, ca)  # uniform − specimen: statistic > 0 when the measured morphology tracks better
+    out.update({TEST: TTEST_REL, STATISTIC: test[STATISTIC], DF: test[DF], PVAL: test[PVAL]})
     for cfg, key in ((config, "joint_effort"), (uniform_config, "uniform_joint_effort")):
         e = effort[(effort.config == cfg) & effort.target.isin(pairs)]
         out[key] = e.groupby("joint")["effort"].mean().round(6).tolist()
@@ -224,7 +220,7 @@ def format_prediction(doc: dict) -> str:
         ucost = f"{p['uniform_cost_median']:.4g} [{p['uniform_cost_iqr']:.3g}]"
         rank = f"{p['rank_in_store']}/{p['specimens_in_store']}" if p.get("rank_in_store") else "-"
         lines.append(f"{p['specimen']:<22}{p['n_links']:>6}{cost:>26}{ucost:>26}{p['improvement_pct_mean']:>10.2f}"
-                     f"{p['t']:>8.2f}{p['pval']:>10.3g}{p['tip_speed_median']:>9.3g}{rank:>7}")
+                     f"{p[STATISTIC]:>8.2f}{p[PVAL]:>10.3g}{p['tip_speed_median']:>9.3g}{rank:>7}")
         lines.append(f"  grouping: {', '.join(p['grouping'][:12])}{' …' if len(p['grouping']) > 12 else ''}")
         lines.append(f"  lengths [m]: {', '.join(f'{l:.3f}' for l in p['lengths'][:12])}{' …' if len(p['lengths']) > 12 else ''}")
         lines.append(f"  converged {p['converged']}/{p['targets']} (uniform {p['uniform_converged']}), pairs {p['pairs']}; "

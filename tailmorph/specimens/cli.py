@@ -8,6 +8,8 @@ from typing import Optional
 import pandas as pd
 import typer
 
+from ..schema import DF, PVAL, STATISTIC
+
 app = typer.Typer(help="Import, check and summarise caudal-vertebra spreadsheets.", no_args_is_help=True)
 
 #: Metric columns printed by ``summarize`` (all columns go to ``-o``).
@@ -74,7 +76,7 @@ def summarize(
         comp = compare_groups(metrics, level=level)
         typer.echo("")
         typer.echo(f"Group comparison (Welch's t-test, unit = {level}; a = inertial_manoeuvrer, b = non_specialist):")
-        cols = ["metric", "n_a", "n_b", "mean_a", "sd_a", "mean_b", "sd_b", "t", "df", "p", "hedges_g"]
+        cols = ["metric", "n_a", "n_b", "mean_a", "sd_a", "mean_b", "sd_b", STATISTIC, DF, PVAL, "hedges_g"]
         typer.echo(comp[cols].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
         notes = [f"{r.metric}: {r.note}" for r in comp.itertuples() if r.note]
         for n in notes:

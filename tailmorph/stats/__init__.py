@@ -1,8 +1,10 @@
 """Statistics of a campaign (docs/model.md §6), as tidy DataFrames.
 
-Modules: :mod:`.links` (effect of the number of links: ANOVA + Tukey, and the
-repeated-measures AnovaRM + Friedman + pairwise Wilcoxon/Holm), :mod:`.paired`
-(variable vs uniform lengths, paired t-tests), :mod:`.tables` (significance
+Modules: :mod:`.links` (effect of the number of links; re-exports
+:mod:`.between` — ANOVA + Tukey — and :mod:`.repeated` — AnovaRM + Friedman +
+pairwise Wilcoxon/Holm), :mod:`.paired` (variable vs uniform lengths, paired
+t-tests), :mod:`.ttest` (the paired and Welch t-tests every layer uses),
+:mod:`.multiplicity` (p-value adjustment), :mod:`.tables` (significance
 matrix in the study's style), :mod:`.plots` (figures; ``ax=None`` in, axes out;
 shared colours for n from :func:`link_palette`).
 
@@ -36,7 +38,9 @@ Conventions shared by every function
   (it is an upstream bug, not a failure to hide).
 - Paired/repeated analyses use only targets solved in every member compared;
   targets dropped are counted (``n_excluded`` / ``n_targets_dropped``).
-- Column names: ``statistic`` (F, χ², t or W — ``test`` says which test),
+- Column names (the statistics vocabulary of :mod:`tailmorph.schema`, shared
+  with :mod:`tailmorph.specimens.compare` and :mod:`tailmorph.predict`): ``test``
+  (which test), ``statistic`` (F, χ², t or W — ``test`` says which test),
   ``df`` (the statistic's df; numerator df for F), ``df_denom`` (F's
   denominator df), ``pval`` (the p-value to read: already Tukey- or
   Holm-adjusted in pairwise tables, with the unadjusted one in ``pval_raw``),

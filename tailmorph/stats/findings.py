@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..schema import DF, PVAL, STATISTIC
 from ._schema import LENGTHS_MODES
 from .paired import paired_variable_vs_uniform
 
@@ -140,8 +141,10 @@ def by_links(results: pd.DataFrame) -> pd.DataFrame:
 
 def variable_vs_uniform(results: pd.DataFrame) -> pd.DataFrame:
     table = paired_variable_vs_uniform(results, metrics=("cost",))
-    out = table[["n_links", "n_pairs", "n_excluded", "mean_uniform", "mean_variable", "pct_change", "statistic", "df",
-                 "pval"]].rename(columns={"statistic": "t"}).copy()
+    # The printed findings table heads the statistic by its test ("t"), as the README's table does;
+    # campaign.sensitivity.headline reads that column. Every other table keeps STATISTIC.
+    out = table[["n_links", "n_pairs", "n_excluded", "mean_uniform", "mean_variable", "pct_change", STATISTIC, DF,
+                 PVAL]].rename(columns={STATISTIC: "t"}).copy()
     reasons = []
     for n in out["n_links"]:
         sel = results.loc[results["n_links"] == n]

@@ -6,50 +6,34 @@ import warnings
 
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
-
+from ..schema import DF, PVAL, STATISTIC, TEST
 from ._schema import EFFORT_COLUMNS, _require, successful
-from .links import _adjust
+from .multiplicity import adjust_pvalues
+from .ttest import paired_t
 
 __all__ = ["paired_variable_vs_uniform"]
+
+#: ``test`` of every row of :func:`paired_variable_vs_uniform`.
+TTEST_REL = "ttest_rel"
 
 def _ttest_row(uni: pd.Series, var: pd.Series, n_universe: int, confidence: float) -> dict:
     """Paired t-test of var − uni on their common index (targets)."""
     pair = pd.concat({"u": uni, "v": var}, axis=1, join="inner").dropna()
     u, v = pair["u"].to_numpy(float), pair["v"].to_numpy(float)
-    d = v - u
-    m = d.size
+    res = paired_t(v, u, confidence)
+    m = res["n_pairs"]
     row = dict(
-        n_pairs=int(m),
+        n_pairs=m,
         n_excluded=int(n_universe - m),
         mean_uniform=u.mean() if m else np.nan,
         mean_variable=v.mean() if m else np.nan,
-        mean_diff=d.mean() if m else np.nan,
-        sd_diff=d.std(ddof=1) if m > 1 else np.nan,
+        mean_diff=res["mean_diff"],
+        sd_diff=res["sd_diff"],
     )
     row["pct_change"] = (
         100.0 * row["mean_diff"] / row["mean_uniform"] if m and row["mean_uniform"] != 0 else np.nan
     )
-    if m >= 2 and row["sd_diff"] > 0:
-        res = sps.ttest_rel(v, u)
-        ci = res.confidence_interval(confidence)
-        row.update(
-            statistic=float(res.statistic),
-            df=int(res.df),
-            pval=float(res.pvalue),
-            ci_low=float(ci.low),
-            ci_high=float(ci.high),
-            cohen_dz=row["mean_diff"] / row["sd_diff"],
-        )
-    else:  # < 2 pairs, or identical members (e.g. n = 1, where lengths cannot vary)
-        row.update(
-            statistic=np.nan,
-            df=int(m - 1) if m >= 1 else np.nan,
-            pval=np.nan,
-            ci_low=np.nan,
-            ci_high=np.nan,
-            cohen_dz=np.nan,
-        )
+    row.update({k: res[k] for k in ("ci_low", "ci_high", STATISTIC, DF, PVAL, "cohen_dz")})
     return row
 
 
@@ -105,9 +89,10 @@ def paired_variable_vs_uniform(
 
     Notes
     -----
-    :func:`scipy.stats.ttest_rel` (variable, uniform). With fewer than two pairs,
-    or differences that are all identical (e.g. n = 1, where the only length
-    is fixed by the total), statistic, p and CI are NaN.
+    :func:`tailmorph.stats.ttest.paired_t` (variable, uniform), i.e.
+    :func:`scipy.stats.ttest_rel`. With fewer than two pairs, or differences
+    that are all identical (e.g. n = 1, where the only length is fixed by the
+    total), statistic, p and CI are NaN.
     """
     check_metrics = list(metrics)
     ok_all, _ = successful(results)
@@ -145,7 +130,7 @@ def paired_variable_vs_uniform(
             for m in check_metrics:
                 r = _ttest_row(uni.set_index("target")[m], var.set_index("target")[m], universe,
                                confidence)
-                rows.append(dict(test="ttest_rel", n_links=n, metric=m, joint=pd.NA, **r))
+                rows.append({TEST: TTEST_REL, "n_links": n, "metric": m, "joint": pd.NA, **r})
             if effort is None:
                 continue
             e = eff_ok.loc[eff_ok["n_links"] == n]
@@ -154,12 +139,12 @@ def paired_variable_vs_uniform(
                 eu = ej.loc[ej["lengths_mode"] == "uniform"].set_index("target")["effort"]
                 ev = ej.loc[ej["lengths_mode"] == "variable"].set_index("target")["effort"]
                 r = _ttest_row(eu, ev, universe, confidence)
-                rows.append(dict(test="ttest_rel", n_links=n, metric="effort", joint=int(j), **r))
-    cols = ["test", "n_links", "metric", "joint", "n_pairs", "n_excluded", "mean_uniform",
+                rows.append({TEST: TTEST_REL, "n_links": n, "metric": "effort", "joint": int(j), **r})
+    cols = [TEST, "n_links", "metric", "joint", "n_pairs", "n_excluded", "mean_uniform",
             "mean_variable", "mean_diff", "sd_diff", "pct_change", "ci_low", "ci_high",
-            "statistic", "df", "pval", "cohen_dz"]
+            STATISTIC, DF, PVAL, "cohen_dz"]
     out = pd.DataFrame(rows, columns=cols)
     out["joint"] = out["joint"].astype("Int64")
-    out["pval_adj"] = _adjust(out["pval"].to_numpy(float), p_adjust, 0.05)
+    out["pval_adj"] = adjust_pvalues(out[PVAL].to_numpy(float), p_adjust, 0.05)
     out["p_adjust"] = p_adjust
     return out
