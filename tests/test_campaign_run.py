@@ -90,12 +90,12 @@ def test_stored_result_equals_a_direct_solve(local_store):
     assert row["cost"] == pytest.approx(direct.cost, rel=1e-10)
     assert row["best_start"] == direct.best_start
     sol = load_solution(path, task.config, task.target)
-    assert sol["success"] and sol["target_id"] == 1 and sol["joint_names"] == direct.joint_names
-    np.testing.assert_allclose(sol["q"], direct.q, rtol=0, atol=1e-10)
-    np.testing.assert_allclose(sol["u"], direct.u, rtol=0, atol=1e-10)
-    np.testing.assert_allclose(sol["target"], direct.target, rtol=0, atol=0)
-    assert sol["t"].shape == (51,) and sol["v"].shape == sol["a"].shape == (51, 7)
-    assert Problem.from_dict(sol["problem"]) == Problem.from_dict(TINY.problem(task).to_dict())
+    assert sol.success and sol.target_id == 1 and list(sol.joint_names) == direct.joint_names
+    np.testing.assert_allclose(sol.q, direct.q, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(sol.u, direct.u, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(sol.target, direct.target, rtol=0, atol=0)
+    assert sol.t.shape == (51,) and sol.v.shape == sol.a.shape == (51, 7)
+    assert sol.problem == Problem.from_dict(TINY.problem(task).to_dict())
 
 
 def test_tables_follow_the_stats_schema(local_store):
@@ -216,14 +216,14 @@ def test_failed_solves_are_rows_with_their_status(tmp_path):
     assert len(starts) == 4 and (starts["status"] == "Maximum_Iterations_Exceeded").all() and (starts["iterations"] == 2).all()
     assert load_effort(tmp_path / "f.sqlite").empty
     sol = load_solution(tmp_path / "f.sqlite", "variable-2", 0)
-    assert not sol["success"] and sol["q"] is None and sol["t"].shape == (51,)
+    assert not sol.success and sol.q is None and sol.t.shape == (51,)
 
     # an exception inside the worker (CasADi rejects the IPOPT option) is a row too
     summary = run_campaign(broken, tmp_path / "b.sqlite", workers=1, progress=False)
     assert (summary.ran, summary.failed) == (1, 1)
     row = load(tmp_path / "b.sqlite").iloc[0]
     assert row["status"].startswith("Error: RuntimeError") and "no_such_option" in row["status"]
-    assert "Traceback" in load_solution(tmp_path / "b.sqlite", "uniform-1", 0)["error"]
+    assert "Traceback" in load_solution(tmp_path / "b.sqlite", "uniform-1", 0).error
     out = CliRunner().invoke(app, ["campaign", "status", "--store", str(tmp_path / "b.sqlite")])
     assert "failed tasks (1)" in out.output and "no_such_option" in out.output
 
@@ -328,7 +328,7 @@ def test_repair_replaces_a_failed_larger_chain_by_a_continuation_solve(local_sto
     assert len(starts) == n_starts_before + 1 and starts["kind"].iloc[-1] == "continuation(uniform-1)"
     assert starts["is_best"].iloc[-1] and starts["is_best"].sum() == 1
     sol = load_solution(path, "uniform-2", 0)
-    assert sol["cost"] == pytest.approx(row["cost"]) and sol["q"].shape[1] == 7
+    assert sol.cost == pytest.approx(row["cost"]) and sol.q.shape[1] == 7
     # Nothing left to repair; a second pass changes nothing.
     assert find_violations(path) == []
     again = CliRunner().invoke(app, ["campaign", "repair", "--store", str(path), "--no-progress"])

@@ -23,7 +23,8 @@ column                dtype    meaning
 ``tip_speed_max``     float    max tail-tip speed, m/s
 ``max_total_effort``  float    max over time of uᵀu, (N·m)²
 ``best_start``        str      start kind of the answer (None when failed)
-``iterations``        int      IPOPT iterations of the answer (all starts when failed)
+``iterations``        int      IPOPT iterations of the start ``status`` describes (the answer's, or the
+                               lowest-cost failed start's; stores written before this rule: all starts when failed)
 ``n_starts``          int      starts tried
 ``n_converged``       int      starts that converged
 ``lengths``           list     link lengths of the answer, m, base to tip (optimised when variable)
@@ -66,9 +67,9 @@ import numpy as np
 import pandas as pd
 
 from ..schema import CONSTRAINT_FAMILIES, KEY_COLUMNS
+from ..trajopt.record import SolutionRecord
 from .store import Store, open_store
-from .worker import decode_arrays
-
+from .store_schema import from_json as _loads
 
 
 def _with_store(store, fn):
@@ -85,24 +86,10 @@ def _float(x) -> float:
     return np.nan if x is None else float(x)
 
 
-def _loads(x):
-    return json.loads(x) if isinstance(x, (str, bytes)) else None
-
-
 def load(store: "str | Path | Store", include_pending: bool = False) -> pd.DataFrame:
     """Results table, one row per (configuration, target), in spec order (see module docstring)."""
 
-    def read(s: Store) -> pd.DataFrame:
-        where = "" if include_pending else "WHERE t.state = 'done'"
-        df = pd.read_sql_query(
-            "SELECT t.*, COUNT(s.idx) AS n_starts, COALESCE(SUM(s.success), 0) AS n_converged "
-            "FROM tasks t LEFT JOIN starts s ON s.config = t.config AND s.target = t.target "
-            f"{where} GROUP BY t.config, t.target ORDER BY t.position",
-            s.con,
-        )
-        return _tidy(df)
-
-    return _with_store(store, read)
+    return _with_store(store, lambda s: _tidy(s.results_frame(include_pending)))
 
 
 def _tidy(df: pd.DataFrame) -> pd.DataFrame:
@@ -147,13 +134,7 @@ def load_starts(store: "str | Path | Store") -> pd.DataFrame:
     """Per-start table of the finished tasks (see module docstring)."""
 
     def read(s: Store) -> pd.DataFrame:
-        df = pd.read_sql_query(
-            "SELECT t.config, t.n_links, t.lengths_mode, t.target, s.idx AS start, s.kind, s.status, s.success, "
-            "s.cost, s.iterations, s.seconds, (t.success = 1 AND s.kind = t.best_start) AS is_best "
-            "FROM starts s JOIN tasks t ON s.config = t.config AND s.target = t.target "
-            "ORDER BY t.position, s.idx",
-            s.con,
-        )
+        df = s.starts_frame()
         for c in ("success", "is_best"):
             df[c] = df[c].fillna(0).astype(bool)
         df["cost"] = pd.to_numeric(df["cost"], errors="coerce").astype(float)
@@ -166,14 +147,10 @@ def load_effort(store: "str | Path | Store") -> pd.DataFrame:
     """Long per-joint effort table of the converged tasks (see module docstring)."""
 
     def read(s: Store) -> pd.DataFrame:
-        rows = s.con.execute(
-            "SELECT config, n_links, lengths_mode, target, metrics_json FROM tasks "
-            "WHERE state = 'done' AND success = 1 ORDER BY position"
-        ).fetchall()
         out = []
-        for config, n, mode, target, mj in rows:
-            for j, e in enumerate(json.loads(mj)["joint_effort"], start=1):
-                out.append((config, int(n), mode, int(target), j, float(e)))
+        for config, n, mode, target, metrics in s.converged_metrics():
+            for j, e in enumerate(metrics["joint_effort"], start=1):
+                out.append((config, n, mode, target, j, float(e)))
         return pd.DataFrame(out, columns=[*KEY_COLUMNS, "joint", "effort"]).astype(
             {"n_links": int, "target": int, "joint": int, "effort": float}
         )
@@ -192,61 +169,23 @@ def load_lengths(store: "str | Path | Store") -> pd.DataFrame:
     return pd.DataFrame(rows, columns=[*KEY_COLUMNS, "success", "link", "length"])
 
 
-def load_solution(store: "str | Path | Store", config: str, target: int) -> dict:
-    """One task's solution: grid arrays and what was solved.
+def load_solution(store: "str | Path | Store", config: str, target: int) -> SolutionRecord:
+    """One task's :class:`~tailmorph.trajopt.record.SolutionRecord`: what was solved and its arrays.
 
-    Returns
-    -------
-    dict with ``config, target_id, success, status, cost, best_start, metrics,
-    validation, error, problem`` (:meth:`Problem.to_dict`; ``Problem.from_dict``
-    rebuilds it) and, as in :class:`~tailmorph.trajopt.solve.Solution`, the
-    arrays ``t`` (2N+1,) s, ``q, v, a`` (2N+1, nq) rad, rad/s, rad/s², ``u``
-    (2N+1, 2n) N·m, ``target`` (2N+1, 3) target roll/pitch/yaw, rad,
-    ``lengths`` (n,) m, and ``joint_names`` (list of nq str). ``q, v, a, u``
-    are None when the task failed (``t`` and ``target`` too after an
+    ``record.problem`` is the problem as solved (its body plan and limits are
+    ``record.body`` and ``record.limits``); the arrays are as in
+    :class:`~tailmorph.trajopt.solve.Solution`: ``t`` (2N+1,) s, ``q, v, a``
+    (2N+1, nq) rad, rad/s, rad/s², ``u`` (2N+1, 2n) N·m, ``target`` (2N+1, 3)
+    target roll/pitch/yaw, rad, ``lengths`` (n,) m, and ``joint_names``. ``q,
+    v, a, u`` are None when the task failed (``t`` and ``target`` too after an
     exception in the worker).
+
+    Raises
+    ------
+    KeyError
+        No such task, or it has no result yet.
     """
-
-    def read(s: Store) -> dict:
-        row = s.con.execute(
-            "SELECT state, success, status, cost, best_start, metrics_json, validation_json, problem_json, error "
-            "FROM tasks WHERE config = ? AND target = ?",
-            (config, int(target)),
-        ).fetchone()
-        if row is None:
-            configs = [c for (c,) in s.con.execute("SELECT DISTINCT config FROM tasks ORDER BY position")]
-            targets = [t for (t,) in s.con.execute("SELECT DISTINCT target FROM tasks ORDER BY target")]
-            raise KeyError(f"no task ({config!r}, {target}) in {s.path}; configs {configs}, targets {targets}")
-        state, success, status, cost, best, mj, vj, pj, error = row
-        if state != "done":
-            raise KeyError(f"task ({config!r}, {target}) in {s.path} has no result yet (pending)")
-        blob = s.trajectory(config, target)
-        arrays = decode_arrays(blob) if blob is not None else {}
-        problem = json.loads(pj)
-        from ..model.urdf import joint_names
-
-        out = {
-            "config": config,
-            "target_id": int(target),
-            "success": bool(success),
-            "status": status,
-            "cost": float("nan") if cost is None else float(cost),
-            "best_start": best,
-            "metrics": _loads(mj),
-            "validation": _loads(vj),
-            "error": error,
-            "problem": problem,
-        }
-        for k in ("t", "q", "v", "a", "u", "target"):
-            out[k] = arrays.get(k)
-        out["lengths"] = arrays.get("lengths", np.asarray(problem["design"]["lengths"], float))
-        out["joint_names"] = (
-            [str(x) for x in arrays["joint_names"]] if "joint_names" in arrays
-            else joint_names(len(problem["design"]["lengths"]))
-        )
-        return out
-
-    return _with_store(store, read)
+    return _with_store(store, lambda s: s.record(config, target))
 
 
 # ----------------------------------------------------------------- export
@@ -261,18 +200,17 @@ def with_torso_drift(results: pd.DataFrame, store: "str | Path | Store") -> pd.D
     """
     from ..dynamics.reference import PinocchioModel
     from ..model.config import TailDesign
-    from ..trajopt.problem import Problem
+    from ..trajopt.solve import CONVERGED, VALIDATION_FAILED
     from ..trajopt.validation import torso_drift
 
     out = results.copy()
-    missing = out["max_torso_drift"].isna() & out["status"].isin(["Solve_Succeeded", "Validation_Failed"])
+    missing = out["max_torso_drift"].isna() & out["status"].isin([*CONVERGED, VALIDATION_FAILED])
     for i in out.index[missing]:
         sol = load_solution(store, out.at[i, "config"], int(out.at[i, "target"]))
-        if sol.get("q") is None or sol.get("a") is None:
+        if sol.q is None or sol.a is None:
             continue
-        p = Problem.from_dict(sol["problem"])
-        pm = PinocchioModel.from_design(TailDesign(tuple(sol["lengths"]), p.design.body))
-        out.at[i, "max_torso_drift"] = torso_drift(pm, pm.create_data(), sol["t"], sol["q"], sol["v"], sol["a"])
+        pm = PinocchioModel.from_design(TailDesign(tuple(sol.lengths), sol.body))
+        out.at[i, "max_torso_drift"] = torso_drift(pm, pm.create_data(), sol.t, sol.q, sol.v, sol.a)
     return out
 
 

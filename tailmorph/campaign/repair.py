@@ -60,16 +60,11 @@ class Violation:
 
 
 def _done_tasks(store: Store) -> pd.DataFrame:
-    rows = store.con.execute(
-        "SELECT config, target, n_links, lengths_mode, success, cost, problem_json FROM tasks WHERE state = 'done'"
-    ).fetchall()
-    df = pd.DataFrame(rows, columns=["config", "target", "n_links", "lengths_mode", "success", "cost", "problem_json"])
-    problems = [json.loads(p) for p in df["problem_json"]]
+    df = store.done_tasks()
     # Configurations are comparable when everything but the tail's link count/lengths agrees.
-    df["body"] = [json.dumps(p["design"]["body"], sort_keys=True) for p in problems]
-    df["kind"] = [_kind(p) for p in problems]
-    df["success"] = df["success"].astype(bool)
-    return df.drop(columns="problem_json")
+    df["body"] = [json.dumps(p["design"]["body"], sort_keys=True) for p in df["problem"]]
+    df["kind"] = [_kind(p) for p in df["problem"]]
+    return df.drop(columns="problem")
 
 
 def _kind(problem: dict) -> str:
@@ -133,9 +128,8 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
     """
     from tqdm.auto import tqdm
 
-    from ..trajopt.problem import Problem
     from ..trajopt.solve import solve
-    from .worker import encode_arrays, worker_id
+    from .worker import worker_id
 
     path = Path(store)
     records = []
@@ -152,34 +146,21 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
         for v in todo:
             src = load_solution(path, v.source, v.target)
             cur = load_solution(path, v.config, v.target)
-            problem = Problem.from_dict(cur["problem"]).with_(starts=("continuation",))
-            warm = {"grid": {k: src[k] for k in ("q", "v", "a", "u")}, "lengths": src["lengths"]}
+            problem = cur.problem.with_(starts=("continuation",))
             try:
-                sol = solve(problem, warm_start=warm)
+                sol = solve(problem, warm_start=src.warm_start())
             except Exception as exc:  # keep going; the table says what happened
                 records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": f"Error: {exc}"[:200],
                                 "continuation_cost": None, "replaced": False})
                 bar.update(1)
                 continue
-            starts = [  # name the source, as best_start will
-                dataclasses.replace(r, kind=f"continuation({v.source})") if r.kind == "continuation" else r for r in sol.starts
-            ]
             better = sol.success and (v.cost is None or sol.cost < v.cost)
             if better:
-                arrays = {"t": sol.t, "q": sol.q, "v": sol.v, "a": sol.a, "u": sol.u, "target": sol.target,
-                          "lengths": np.asarray(sol.lengths, float), "joint_names": np.array(sol.joint_names)}
+                name = f"continuation({v.source})"  # the start that won, named after its source
+                starts = tuple(dataclasses.replace(r, kind=name) if r.kind == "continuation" else r for r in sol.starts)
+                record = sol.to_record(config=v.config, best_start=name, starts=starts, worker=worker_id())
                 with Store.create_or_open(path, spec) as w:
-                    w.replace_result(
-                        {
-                            "config": v.config, "target": v.target, "success": True, "status": sol.status,
-                            "cost": float(sol.cost), "best_start": f"continuation({v.source})",
-                            "iterations": int(sol.iterations), "lengths": [float(x) for x in sol.lengths],
-                            "metrics": sol.metrics.to_dict() if sol.metrics else None,
-                            "validation": sol.validation.to_dict() if sol.validation else None,
-                            "starts": [r.to_dict() for r in starts], "solve_seconds": float(sol.solve_seconds),
-                            "worker": worker_id(), "arrays": encode_arrays(arrays),
-                        }
-                    )
+                    w.replace_result(record)
             records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": sol.status,
                             "continuation_cost": float(sol.cost) if sol.success else None, "replaced": bool(better)})
             bar.update(1)

@@ -271,10 +271,7 @@ def run_campaign(
         if extend:  # the store may hold other configurations: count only this spec's tasks
             mine = {(t.config, t.target) for t in spec.tasks()}
             done_mine = len(mine - pending)
-            failed_mine = sum(
-                1 for c, t, ok in store.con.execute("SELECT config, target, success FROM tasks WHERE state = 'done'")
-                if (c, int(t)) in mine and not ok
-            )
+            failed_mine = sum(1 for key, ok in store.outcomes().items() if key in mine and not ok)
             before = {**before, "done": done_mine, "failed": failed_mine}
         engine = "local" if scheduler is None else "dask"
         summary = CampaignSummary(

@@ -1,27 +1,10 @@
 """The results store: one SQLite file, written by one writer (the client).
 
-Schema (``SCHEMA_VERSION`` 1)
------------------------------
-``meta(key TEXT PRIMARY KEY, value TEXT)``
-    ``schema_version``, ``spec_hash``, ``spec_json`` (:meth:`CampaignSpec.to_dict`),
-    ``spec_name``, ``created``, ``tailmorph_version``.
-``tasks`` — one row per (configuration, target), created ``pending`` when the
-    store is initialised, filled in once when its result arrives:
-    ``config TEXT, target INT`` (primary key), ``position INT`` (spec order),
-    ``n_links INT, lengths_mode TEXT, variable_lengths INT, problem_json TEXT``
-    (:meth:`Problem.to_dict`, the problem as solved), ``state TEXT``
-    (``pending``/``done``), ``success INT, status TEXT`` (IPOPT status, or
-    ``Error: …`` for an exception in the worker), ``cost REAL`` (rad²·s),
-    ``best_start TEXT, iterations INT, tip_speed_max REAL`` (m/s),
-    ``max_total_effort REAL`` ((N·m)²), ``lengths_json TEXT`` (m),
-    ``metrics_json TEXT, validation_json TEXT``, ``build_seconds REAL,
-    solve_seconds REAL, wall_seconds REAL`` (s), ``worker TEXT``
-    (host:pid), ``error TEXT`` (traceback), ``finished_at TEXT`` (UTC ISO).
-``starts(config, target, idx, kind, status, success, cost, iterations, seconds, seconds_function_evals)``
-    one row per start of a finished task; primary key (config, target, idx).
-``trajectories(config, target, npz BLOB)``
-    ``np.savez_compressed`` of t, q, v, a, u, target, lengths, joint_names
-    (q/v/a/u absent when the task failed).
+The tables are described in :mod:`.store_schema`. Every SQL statement on them
+runs here, in a named :class:`Store` method: the runner, the loaders
+(:mod:`.load`), the repair and the CLI call those methods, never ``Store.con``.
+Results go in and come out as :class:`~tailmorph.trajopt.record.SolutionRecord`
+(:meth:`Store.write_result`, :meth:`Store.record`).
 
 Durability: WAL journal, ``synchronous=NORMAL``; each result is one
 transaction (task row + its starts + its trajectory), and a task row is only
@@ -38,107 +21,18 @@ from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
+from ..trajopt.record import SolutionRecord
 from .spec import CampaignSpec, diff_specs
-
-SCHEMA_VERSION = "1"
-
-_SCHEMA = """
-CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS tasks (
-    config TEXT NOT NULL,
-    target INTEGER NOT NULL,
-    position INTEGER NOT NULL,
-    n_links INTEGER NOT NULL,
-    lengths_mode TEXT NOT NULL,
-    variable_lengths INTEGER NOT NULL,
-    problem_json TEXT NOT NULL,
-    state TEXT NOT NULL DEFAULT 'pending',
-    success INTEGER,
-    status TEXT,
-    cost REAL,
-    best_start TEXT,
-    iterations INTEGER,
-    tip_speed_max REAL,
-    max_total_effort REAL,
-    lengths_json TEXT,
-    metrics_json TEXT,
-    validation_json TEXT,
-    build_seconds REAL,
-    solve_seconds REAL,
-    wall_seconds REAL,
-    worker TEXT,
-    error TEXT,
-    finished_at TEXT,
-    PRIMARY KEY (config, target)
-);
-CREATE INDEX IF NOT EXISTS tasks_state ON tasks(state);
-CREATE TABLE IF NOT EXISTS starts (
-    config TEXT NOT NULL,
-    target INTEGER NOT NULL,
-    idx INTEGER NOT NULL,
-    kind TEXT NOT NULL,
-    status TEXT,
-    success INTEGER,
-    cost REAL,
-    iterations INTEGER,
-    seconds REAL,
-    seconds_function_evals REAL,
-    PRIMARY KEY (config, target, idx)
-);
-CREATE TABLE IF NOT EXISTS trajectories (
-    config TEXT NOT NULL,
-    target INTEGER NOT NULL,
-    npz BLOB NOT NULL,
-    PRIMARY KEY (config, target)
-);
-"""
-
-
-class StoreError(RuntimeError):
-    """A store that cannot be used (missing, another spec, another schema)."""
-
-
-class SpecMismatch(StoreError):
-    """The store holds results of a different spec."""
-
-
-def _json(x) -> str | None:
-    return None if x is None else json.dumps(x)
-
-
-def _result_values(rec: dict) -> tuple:
-    """success … validation_json column values of a worker result, in the order both writers use."""
-    metrics = rec.get("metrics") or {}
-    return (
-        int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
-        metrics.get("tip_speed_max"), metrics.get("max_total_effort"), _json(rec.get("lengths")),
-        _json(rec.get("metrics")), _json(rec.get("validation")),
-    )
-
-
-_RESULT_COLUMNS = (
-    "success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, tip_speed_max = ?, max_total_effort = ?, "
-    "lengths_json = ?, metrics_json = ?, validation_json = ?"
+from .store_read import StoreReader
+from .store_schema import (
+    DDL, INSERT_TASK, RESULT_COLUMNS, SCHEMA_VERSION, SpecMismatch, StoreError, connect, now, result_values,
 )
 
-
-def _now() -> str:
-    return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
+__all__ = ["SCHEMA_VERSION", "SpecMismatch", "Store", "StoreError", "open_store", "wait_for"]
 
 
-def _connect(path: Path, readonly: bool = False) -> sqlite3.Connection:
-    if readonly:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
-    else:
-        con = sqlite3.connect(str(path), timeout=30, isolation_level=None)  # explicit BEGIN/COMMIT
-        con.execute("PRAGMA journal_mode=WAL")
-        con.execute("PRAGMA synchronous=NORMAL")
-    con.execute("PRAGMA busy_timeout=30000")
-    return con
-
-
-class Store:
-    """A campaign results store (SQLite file at ``path``).
+class Store(StoreReader):
+    """A campaign results store (SQLite file at ``path``); its queries are :class:`~.store_read.StoreReader`'s.
 
     Open for writing with :meth:`create_or_open` (the runner) and for reading
     with :meth:`open` (``load``, ``status``, ``export``).
@@ -156,7 +50,7 @@ class Store:
         path = Path(path)
         if not path.exists():
             raise StoreError(f"{path}: no such results store")
-        con = _connect(path, readonly=True)
+        con = connect(path, readonly=True)
         store = cls(path, con, writable=False)
         try:
             version = store.meta().get("schema_version")
@@ -190,7 +84,7 @@ class Store:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         try:
-            con = _connect(path)
+            con = connect(path)
             tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
         except sqlite3.DatabaseError as exc:
             raise StoreError(f"{path}: not a readable SQLite results store ({exc})") from exc
@@ -201,7 +95,7 @@ class Store:
         store = cls(path, con, writable=True)
         try:
             con.execute("BEGIN IMMEDIATE")
-            for stmt in _SCHEMA.strip().split(";"):
+            for stmt in DDL.strip().split(";"):
                 if stmt.strip():
                     con.execute(stmt)
             meta = store.meta()
@@ -237,11 +131,7 @@ class Store:
                 (task.config, task.target, task.position, c.n_links, c.lengths_mode, int(c.variable_lengths),
                  json.dumps(spec.problem(task).to_dict()))
             )
-        self.con.executemany(
-            "INSERT INTO tasks(config, target, position, n_links, lengths_mode, variable_lengths, problem_json) "
-            "VALUES (?, ?, ?, ?, ?, ?, ?)",
-            tasks,
-        )
+        self.con.executemany(INSERT_TASK, tasks)
 
     def _check(self, meta: dict, spec: CampaignSpec, extend: bool = False) -> None:
         if meta.get("schema_version") != SCHEMA_VERSION:
@@ -292,11 +182,7 @@ class Store:
             for t in spec.targets:
                 rows.append((name, int(t.target_id), start + len(rows), c.n_links, c.lengths_mode, int(c.variable_lengths),
                              json.dumps(spec.problem_for(c, t).to_dict())))
-        self.con.executemany(
-            "INSERT INTO tasks(config, target, position, n_links, lengths_mode, variable_lengths, problem_json) "
-            "VALUES (?, ?, ?, ?, ?, ?, ?)",
-            rows,
-        )
+        self.con.executemany(INSERT_TASK, rows)
         self.con.execute("UPDATE meta SET value = ? WHERE key = 'spec_hash'", (merged.hash,))
         self.con.execute("UPDATE meta SET value = ? WHERE key = 'spec_json'", (json.dumps(merged.to_dict()),))
         return True
@@ -310,58 +196,26 @@ class Store:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    # ------------------------------------------------------------- reading
-    def meta(self) -> dict:
-        try:
-            return dict(self.con.execute("SELECT key, value FROM meta").fetchall())
-        except sqlite3.OperationalError as exc:
-            if "no such table" in str(exc):
-                return {}
-            raise
-
-    def spec(self) -> CampaignSpec:
-        """The spec this store was created for."""
-        return CampaignSpec.from_dict(json.loads(self.meta()["spec_json"]))
-
-    @property
-    def spec_hash(self) -> str:
-        return self.meta()["spec_hash"]
-
-    def pending(self) -> set[tuple[str, int]]:
-        """(config, target) of tasks without a stored result."""
-        return {(c, int(t)) for c, t in self.con.execute("SELECT config, target FROM tasks WHERE state = 'pending'")}
-
-    def counts(self) -> dict:
-        """``{"total", "done", "succeeded", "failed", "pending"}`` over the whole store."""
-        total, done, ok = self.con.execute(
-            "SELECT COUNT(*), COALESCE(SUM(state = 'done'), 0), COALESCE(SUM(state = 'done' AND success = 1), 0) FROM tasks"
-        ).fetchone()
-        return {"total": total, "done": done, "succeeded": ok, "failed": done - ok, "pending": total - done}
-
-    def trajectory(self, config: str, target: int) -> bytes | None:
-        row = self.con.execute(
-            "SELECT npz FROM trajectories WHERE config = ? AND target = ?", (config, int(target))
-        ).fetchone()
-        return None if row is None else row[0]
-
     # ------------------------------------------------------------- writing
-    def write_result(self, rec: dict) -> bool:
-        """Store one worker result (see :func:`~tailmorph.campaign.worker.run_task`) in one transaction.
+    def write_result(self, rec: "dict | SolutionRecord") -> bool:
+        """Store one result — a :class:`SolutionRecord` or its :meth:`~SolutionRecord.to_row` (what
+        :func:`~tailmorph.campaign.worker.run_task` returns) — in one transaction.
 
         Returns False (and changes nothing) if the task already has a result.
         """
         if not self.writable:
             raise StoreError(f"{self.path} is open read-only")
+        rec = rec.to_row() if isinstance(rec, SolutionRecord) else rec
         key = (rec["config"], int(rec["target"]))
         with self._transaction():
             cur = self.con.execute(
-                f"UPDATE tasks SET state = 'done', {_RESULT_COLUMNS}, "
+                f"UPDATE tasks SET state = 'done', {RESULT_COLUMNS}, "
                 "build_seconds = ?, solve_seconds = ?, wall_seconds = ?, worker = ?, error = ?, finished_at = ? "
                 "WHERE config = ? AND target = ? AND state = 'pending'",
                 (
-                    *_result_values(rec),
+                    *result_values(rec),
                     rec.get("build_seconds"), rec.get("solve_seconds"), rec.get("wall_seconds"), rec.get("worker"),
-                    rec.get("error"), _now(), *key,
+                    rec.get("error"), now(), *key,
                 ),
             )
             if cur.rowcount != 1:
@@ -396,22 +250,23 @@ class Store:
             ],
         )
 
-    def replace_result(self, rec: dict) -> None:
+    def replace_result(self, rec: "dict | SolutionRecord") -> None:
         """Replace a finished task's result by a better one found later (see :mod:`.repair`), in one transaction.
 
         The task's columns and trajectory take ``rec``'s values; ``rec["starts"]``
         are appended after the task's existing start rows, so every start ever
-        tried stays on record. ``rec`` has the fields of a worker result.
+        tried stays on record. ``rec`` is a :class:`SolutionRecord` or its row, as for :meth:`write_result`.
         """
         if not self.writable:
             raise StoreError(f"{self.path} is open read-only")
+        rec = rec.to_row() if isinstance(rec, SolutionRecord) else rec
         key = (rec["config"], int(rec["target"]))
         with self._transaction():
             cur = self.con.execute(
-                f"UPDATE tasks SET {_RESULT_COLUMNS}, "
+                f"UPDATE tasks SET {RESULT_COLUMNS}, "
                 "solve_seconds = COALESCE(solve_seconds, 0) + ?, worker = ?, error = NULL, finished_at = ? "
                 "WHERE config = ? AND target = ? AND state = 'done'",
-                (*_result_values(rec), rec.get("solve_seconds") or 0.0, rec.get("worker"), _now(), *key),
+                (*result_values(rec), rec.get("solve_seconds") or 0.0, rec.get("worker"), now(), *key),
             )
             if cur.rowcount != 1:
                 raise StoreError(f"{self.path}: task {key} has no finished result to replace")

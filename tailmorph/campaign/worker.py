@@ -1,7 +1,9 @@
 """The function a worker runs: one task (a configuration on a target, every start).
 
-:func:`run_task` takes and returns plain JSON-able dicts (plus one ``bytes``
-field), so it travels through a process pool or a Dask cluster unchanged.
+:func:`run_task` takes a plain JSON-able dict and returns the
+:meth:`~tailmorph.trajopt.record.SolutionRecord.to_row` of the task's record
+(JSON-able values plus one ``bytes`` field), so both travel through a process
+pool or a Dask cluster unchanged.
 It never raises: an exception inside the solve becomes a failed result whose
 ``status`` is ``"Error: <Type>: <message>"`` and whose ``error`` holds the
 traceback. The NLP cache of :func:`tailmorph.trajopt.nlp.build_nlp` lives in
@@ -10,34 +12,12 @@ the worker process, so consecutive tasks of one configuration reuse it.
 
 from __future__ import annotations
 
-import io
 import os
 import socket
 import time
 import traceback
 
-import numpy as np
-
-
-def _finite_or_none(x) -> float | None:
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return None
-    return x if np.isfinite(x) else None
-
-
-def encode_arrays(arrays: dict) -> bytes:
-    """``np.savez_compressed`` of ``arrays`` (no pickles) → bytes."""
-    buf = io.BytesIO()
-    np.savez_compressed(buf, **{k: np.asarray(v) for k, v in arrays.items() if v is not None})
-    return buf.getvalue()
-
-
-def decode_arrays(blob: bytes) -> dict:
-    """Inverse of :func:`encode_arrays`."""
-    with np.load(io.BytesIO(blob), allow_pickle=False) as z:
-        return {k: z[k] for k in z.files}
+from ..trajopt.record import SolutionRecord
 
 
 def _error_status(exc: BaseException) -> str:
@@ -82,7 +62,7 @@ def _refinement(sol, factor: int) -> dict:
 
 
 def run_task(payload: dict) -> dict:
-    """Solve ``payload["problem"]`` (a :meth:`Problem.to_dict`) and return a result record.
+    """Solve ``payload["problem"]`` (a :meth:`Problem.to_dict`) and return its record's row.
 
     With ``payload["refine_factor"] = k`` a converged answer is also re-solved on a
     grid k times finer (:func:`~tailmorph.trajopt.refine.refine`); the result is
@@ -90,63 +70,27 @@ def run_task(payload: dict) -> dict:
 
     Returns
     -------
-    dict with ``config, target, success, status, cost, best_start, iterations,
-    lengths, metrics, validation, starts (list of dicts), build_seconds,
-    solve_seconds, wall_seconds, worker, error, arrays (npz bytes)``.
+    dict
+        :meth:`SolutionRecord.to_row <tailmorph.trajopt.record.SolutionRecord.to_row>`:
+        ``config, target, success, status, cost, best_start, iterations,
+        lengths, metrics, validation, starts (list of dicts), build_seconds,
+        solve_seconds, wall_seconds, worker, error, arrays (npz bytes)``.
     """
     t0 = time.perf_counter()
-    base = {"config": payload["config"], "target": int(payload["target"]), "worker": worker_id()}
+    config, target = payload["config"], int(payload["target"])
     try:
         from ..trajopt.problem import Problem
         from ..trajopt.solve import solve
 
-        problem = Problem.from_dict(payload["problem"])
-        sol = solve(problem)
-        validation = sol.validation_dict()
+        sol = solve(Problem.from_dict(payload["problem"]))
+        record = sol.to_record(config=config, worker=worker_id())
         if payload.get("refine_factor") and sol.success:
-            validation["refinement"] = _refinement(sol, int(payload["refine_factor"]))
-        arrays = {
-            "t": sol.t,
-            "q": sol.q,
-            "v": sol.v,
-            "a": sol.a,
-            "u": sol.u,
-            "target": sol.target,
-            "lengths": np.asarray(sol.lengths, float),
-            "joint_names": np.array(sol.joint_names),
-        }
-        rec = {
-            **base,
-            "success": bool(sol.success),
-            "status": str(sol.status),
-            "cost": _finite_or_none(sol.cost),
-            "best_start": sol.best_start,
-            "iterations": int(sol.iterations),
-            "lengths": [float(x) for x in sol.lengths],
-            "metrics": sol.metrics.to_dict() if sol.metrics else None,
-            "validation": validation,
-            "starts": [s.to_dict() for s in sol.starts],
-            "build_seconds": float(sol.build_seconds),
-            "solve_seconds": float(sol.solve_seconds),
-            "error": None,
-            "arrays": encode_arrays(arrays),
-        }
+            refinement = _refinement(sol, int(payload["refine_factor"]))
+            record = record.with_(validation={**(record.validation or {}), "refinement": refinement})
     except Exception as exc:  # recorded as a failed row, never dropped
-        rec = {
-            **base,
-            "success": False,
-            "status": _error_status(exc),
-            "cost": None,
-            "best_start": None,
-            "iterations": 0,
-            "lengths": list(payload["problem"]["design"]["lengths"]),
-            "metrics": None,
-            "validation": None,
-            "starts": [],
-            "build_seconds": None,
-            "solve_seconds": None,
-            "error": traceback.format_exc(),
-            "arrays": None,
-        }
-    rec["wall_seconds"] = time.perf_counter() - t0
-    return rec
+        record = SolutionRecord(
+            config=config, target_id=target, problem=None, success=False, status=_error_status(exc), cost=float("nan"),
+            best_start=None, iterations=0, lengths=payload["problem"]["design"]["lengths"], worker=worker_id(),
+            error=traceback.format_exc(),
+        )
+    return record.with_(wall_seconds=time.perf_counter() - t0).to_row()

@@ -16,36 +16,40 @@ import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from ..model.config import BodyPlan  # noqa: E402
+from ..trajopt.record import SolutionRecord, as_record  # noqa: E402
 from .figures import _setup_3d, draw_box, rotation_ypr, tail_polyline  # noqa: E402
 
 
-def load_solution_json(path: str | Path) -> dict:
-    """Read ``tailmorph solve --json`` output into the grid dict used by the figures."""
+def load_solution_json(path: str | Path) -> SolutionRecord:
+    """Read ``tailmorph solve --json`` output (``Solution.to_dict()``) into its :class:`SolutionRecord`.
+
+    Raises
+    ------
+    ValueError
+        Not a readable solution JSON, or the solve failed (no trajectory to animate).
+    """
     path = Path(path)
     try:
         d = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
         raise ValueError(f"{path}: not a readable solution JSON ({exc})") from exc
-    grid = d.get("grid") or {}
-    if not d.get("success") or grid.get("q") is None:
-        raise ValueError(f"{path}: the solve failed ({d.get('status')}); there is no trajectory to animate")
-    body = BodyPlan.from_dict(d["problem"]["design"]["body"]) if "problem" in d else BodyPlan()
-    return {
-        "t": np.asarray(grid["t"]),
-        "q": np.asarray(grid["q"]),
-        "v": np.asarray(grid["v"]),
-        "u": np.asarray(grid["u"]),
-        "target": np.asarray(grid["target"]),
-        "lengths": np.asarray(d["lengths"]),
-        "body": body,
-        "title": f"{d.get('config', '')} target {d.get('target', '')}: cost {d.get('cost', float('nan')):.4g} rad²·s",
-    }
+    if not isinstance(d, dict) or not d.get("success") or (d.get("grid") or {}).get("q") is None:
+        status = d.get("status") if isinstance(d, dict) else None
+        raise ValueError(f"{path}: the solve failed ({status}); there is no trajectory to animate")
+    try:
+        return SolutionRecord.from_dict(d)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: not a readable solution JSON ({exc})") from exc
 
 
-def animate(sol: dict, output: str | Path, fps: int = 25, frames: int = 63, body: BodyPlan | None = None, dpi: int = 80) -> Path:
-    """Write a GIF of ``sol`` (keys t, q, target, lengths) to ``output``; returns the path."""
-    body = body or sol.get("body") or BodyPlan()
-    t, q, tgt = np.asarray(sol["t"]), np.asarray(sol["q"]), np.asarray(sol["target"])
+def animate(sol, output: str | Path, fps: int = 25, frames: int = 63, body: BodyPlan | None = None, dpi: int = 80) -> Path:
+    """Write a GIF of ``sol`` (a :class:`SolutionRecord`, a ``Solution`` or the solve JSON) to ``output``; returns the path.
+
+    ``body``: default the record's own body plan (``record.body``).
+    """
+    sol = as_record(sol)
+    body = body or sol.body
+    t, q, tgt = sol.t, sol.q, sol.target
     idx = np.linspace(0, len(t) - 1, frames).round().astype(int)
     fig = plt.figure(figsize=(5, 5))
     ax = fig.add_subplot(111, projection="3d")
@@ -56,10 +60,10 @@ def animate(sol: dict, output: str | Path, fps: int = 25, frames: int = 63, body
         r, p, y = tgt[i]
         draw_box(ax, body.torso_box, rotation_ypr(y, p, r), colour="0.6", alpha=0.7, ls="--")
         draw_box(ax, body.torso_box, rotation_ypr(*q[i, :3]), colour="C0", lw=1.5)
-        pts = tail_polyline(q[i], sol["lengths"], body)
+        pts = tail_polyline(q[i], sol.lengths, body)
         ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color="C3", lw=2.5, ms=3)
         _setup_3d(ax, 1.4)
-        ax.set_title(f"{sol.get('title', '')}\nt = {t[i]:.3f} s (dashed: target torso)", fontsize=8)
+        ax.set_title(f"{sol.title}\nt = {t[i]:.3f} s (dashed: target torso)", fontsize=8)
         return []
 
     anim = FuncAnimation(fig, draw, frames=len(idx), blit=False)

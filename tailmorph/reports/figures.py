@@ -1,8 +1,11 @@
 """Figures of targets and solutions. Every function takes ``ax=None`` and returns the axes.
 
-Solutions are passed as the dict of :func:`tailmorph.campaign.load_solution` or
-``Solution.to_dict()["grid"]``-like mappings with keys ``t, q, v, u, target,
-lengths`` (arrays on the collocation grid; q/v columns in URDF joint order).
+A solution is a :class:`~tailmorph.trajopt.record.SolutionRecord` (what
+:func:`tailmorph.campaign.load_solution` returns), a
+:class:`~tailmorph.trajopt.solve.Solution` or the solve JSON
+(``Solution.to_dict()``); it is drawn with the body plan and the limits it was
+solved with (``record.body``, ``record.limits``) unless ``body``/``limits`` are
+given.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import numpy as np
 
 from ..model.config import BodyPlan, Limits
 from ..targets import AXES
+from ..trajopt.record import as_record
 
 AXIS_COLOURS = {"roll": "#1b9e77", "pitch": "#d95f02", "yaw": "#7570b3"}
 
@@ -123,24 +127,30 @@ def plot_target_poses(target, times=(0.0, 0.25, 0.5), body: BodyPlan = BodyPlan(
     return ax
 
 
-def plot_motion_snapshots(sol: dict, n_snapshots: int = 5, body: BodyPlan = BodyPlan(), ax=None):
-    """Overlay of the body at evenly spaced instants (earlier = lighter), target torso dashed at the end."""
+def plot_motion_snapshots(sol, n_snapshots: int = 5, body: BodyPlan | None = None, ax=None):
+    """Overlay of the body at evenly spaced instants (earlier = lighter), target torso dashed at the end.
+
+    ``body``: default the record's own body plan (``record.body``).
+    """
     ax = _ax(ax, projection="3d")
-    t, q = np.asarray(sol["t"]), np.asarray(sol["q"])
+    sol = as_record(sol)
+    body = body or sol.body
+    t, q = sol.t, sol.q
     idx = np.linspace(0, len(t) - 1, n_snapshots).round().astype(int)
     cmap = plt.get_cmap("plasma")
     for k, i in enumerate(idx):
         colour = cmap(0.15 + 0.7 * k / max(1, n_snapshots - 1))
-        plot_pose(q[i], sol["lengths"], None, body, ax=ax, colour=colour, alpha=0.35 + 0.65 * k / max(1, n_snapshots - 1), label=f"t = {t[i]:.2f} s")
-    plot_pose(q[idx[-1]], sol["lengths"], np.asarray(sol["target"])[idx[-1]], body, ax=ax, colour=cmap(0.85))
+        plot_pose(q[i], sol.lengths, None, body, ax=ax, colour=colour, alpha=0.35 + 0.65 * k / max(1, n_snapshots - 1), label=f"t = {t[i]:.2f} s")
+    plot_pose(q[idx[-1]], sol.lengths, sol.target[idx[-1]], body, ax=ax, colour=cmap(0.85))
     ax.legend(loc="upper left", fontsize=7)
     return ax
 
 
-def plot_tracking(sol: dict, ax=None):
+def plot_tracking(sol, ax=None):
     """Torso roll, pitch, yaw (solid) against the target (dashed), deg vs s."""
     ax = _ax(ax)
-    t, q, tgt = np.asarray(sol["t"]), np.asarray(sol["q"]), np.asarray(sol["target"])
+    sol = as_record(sol)
+    t, q, tgt = sol.t, sol.q, sol.target
     for k, (axis, qi) in enumerate(zip(AXES, (2, 1, 0))):
         ax.plot(t, np.degrees(q[:, qi]), color=AXIS_COLOURS[axis], label=f"{axis}")
         ax.plot(t, np.degrees(tgt[:, k]), color=AXIS_COLOURS[axis], ls="--", lw=1)
@@ -150,15 +160,18 @@ def plot_tracking(sol: dict, ax=None):
     return ax
 
 
-def plot_constraint_activity(sol: dict, limits: Limits = Limits(), axes=None):
+def plot_constraint_activity(sol, limits: Limits | None = None, axes=None):
     """Four panels: tail joint angles, velocities, torques (per DOF) and total effort uᵀu over time, with limits.
 
+    ``limits``: default the limits the record was solved under (``record.limits``).
     ``axes``: sequence of 4 axes or None (a new 2×2 figure). Returns the axes array.
     """
+    sol = as_record(sol)
+    limits = limits or sol.limits
     if axes is None:
         fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, constrained_layout=True)
     axes = np.asarray(axes).ravel()
-    t, q, v, u = (np.asarray(sol[k]) for k in ("t", "q", "v", "u"))
+    t, q, v, u = sol.t, sol.q, sol.v, sol.u
     n = u.shape[1] // 2
     cmap = plt.get_cmap("viridis")
     panels = [

@@ -31,6 +31,7 @@ from .guesses import make_guess
 from .metrics import Metrics, compute_metrics, tracking_cost
 from .nlp import build_nlp
 from .problem import Problem
+from .record import SolutionRecord, StartRecord
 from .refine import Refinement
 from .validation import Validation, validate
 
@@ -38,22 +39,6 @@ CONVERGED = ("Solve_Succeeded",)
 #: Status of a converged start whose re-simulation differs by more than ``SolverOptions.validation_tol``.
 VALIDATION_FAILED = "Validation_Failed"
 ACCEPTABLE = ("Solved_To_Acceptable_Level",)
-
-
-@dataclass(frozen=True)
-class StartRecord:
-    """One start of the multi-start: ``kind``, IPOPT ``status``, ``success``, ``cost`` (rad²·s), ``iterations``, ``seconds``."""
-
-    kind: str
-    status: str
-    success: bool
-    cost: float
-    iterations: int
-    seconds: float
-    seconds_function_evals: float = float("nan")
-
-    def to_dict(self) -> dict:
-        return dict(self.__dict__)
 
 
 @dataclass
@@ -80,6 +65,10 @@ class Solution:
     target : (2N+1, 3) target roll, pitch, yaw, rad
     lengths : (n,) link lengths of the answer, m (optimised when variable)
     build_seconds, solve_seconds : float
+    iterations : int
+        IPOPT iterations of the start that ``status`` describes: the answer's start
+        when some start converged (also for ``Validation_Failed``), else the
+        lowest-cost failed start (the one whose status is reported).
     validation : Validation or None
     metrics : Metrics or None
     refinement : Refinement or None
@@ -118,44 +107,26 @@ class Solution:
         nq = self.q.shape[1]
         return {"q": X[:, :nq], "v": X[:, nq:], "u": hs.interpolate_control(self.t, self.u, np.asarray(times))}
 
-    def to_dict(self, include_grid: bool = True) -> dict:
-        """JSON-ready dict (schema: docs in README, "solve JSON")."""
+    def to_record(self, **changes) -> SolutionRecord:
+        """This solution as a :class:`~tailmorph.trajopt.record.SolutionRecord`; ``changes`` override its fields.
+
+        The campaign passes e.g. ``config=`` (its configuration name; default
+        ``problem.config_name``), ``worker=`` and ``wall_seconds=``.
+        """
         p = self.problem
-        d = {
-            "links": p.n_links,
-            "variable_lengths": p.variable_lengths,
-            "config": p.config_name,
-            "target": int(p.target.target_id),
-            "target_label": p.target.label,
-            "lengths": [float(x) for x in self.lengths],
-            "success": bool(self.success),
-            "status": self.status,
-            "cost": None if not np.isfinite(self.cost) else float(self.cost),
-            "iterations": int(self.iterations),
-            "solve_seconds": float(self.solve_seconds),
-            "build_seconds": float(self.build_seconds),
-            "starts": [s.to_dict() for s in self.starts],
-            "best_start": self.best_start,
-            "dt": p.grid.dt,
-            "duration": p.grid.duration,
-            "joint_names": self.joint_names,
-            "validation": self.validation_dict(),
-            "tip_speed_max": self.metrics.tip_speed_max if self.metrics else None,
-            "joint_effort": list(self.metrics.joint_effort) if self.metrics else None,
-            "max_total_effort": self.metrics.max_total_effort if self.metrics else None,
-            "constraint_activity": self.metrics.activity if self.metrics else None,
-            "problem": p.to_dict(),
-        }
-        if include_grid:
-            d["grid"] = {
-                "t": self.t.tolist(),
-                "q": None if self.q is None else self.q.tolist(),
-                "v": None if self.v is None else self.v.tolist(),
-                "a": None if self.a is None else self.a.tolist(),
-                "u": None if self.u is None else self.u.tolist(),
-                "target": self.target.tolist(),
-            }
-        return d
+        record = SolutionRecord(
+            config=p.config_name, target_id=int(p.target.target_id), problem=p, success=bool(self.success),
+            status=str(self.status), cost=self.cost, best_start=self.best_start, iterations=int(self.iterations),
+            lengths=np.asarray(self.lengths, float), starts=tuple(self.starts),
+            metrics=self.metrics.to_dict() if self.metrics else None, validation=self.validation_dict(),
+            t=self.t, q=self.q, v=self.v, a=self.a, u=self.u, target=self.target, joint_names=tuple(self.joint_names),
+            build_seconds=float(self.build_seconds), solve_seconds=float(self.solve_seconds),
+        )
+        return record.with_(**changes) if changes else record
+
+    def to_dict(self, include_grid: bool = True) -> dict:
+        """JSON-ready dict (README "Solve JSON"): :meth:`SolutionRecord.to_dict` of :meth:`to_record`."""
+        return self.to_record().to_dict(include_grid)
 
     def validation_dict(self) -> dict | None:
         """The validation record, with the refinement (if any) under ``"refinement"``: the shape stores hold too."""
@@ -168,23 +139,11 @@ class Solution:
 
     def starts_frame(self) -> pd.DataFrame:
         """One row per start: kind, status, success, cost, iterations, seconds."""
-        return pd.DataFrame([s.to_dict() for s in self.starts])
+        return self.to_record().starts_frame()
 
     def to_frame(self) -> pd.DataFrame:
         """Tidy grid: one row per collocation point with t, every q/v column, u columns and target."""
-        if self.q is None:
-            return pd.DataFrame({"t": self.t})
-        names = self.joint_names
-        cols = {"t": self.t}
-        for i, nm in enumerate(names):
-            cols[f"q_{nm}"] = self.q[:, i]
-        for i, nm in enumerate(names):
-            cols[f"v_{nm}"] = self.v[:, i]
-        for i, nm in enumerate(names[3:]):
-            cols[f"u_{nm}"] = self.u[:, i]
-        for i, ax in enumerate(("roll", "pitch", "yaw")):
-            cols[f"target_{ax}"] = self.target[:, i]
-        return pd.DataFrame(cols)
+        return self.to_record().to_frame()
 
 
 def _trajectory(nlp, w: np.ndarray, lengths0: np.ndarray, tail_length: float) -> tuple:
@@ -234,8 +193,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
 
     records: list[StartRecord] = []
     converged: list[tuple[float, str, np.ndarray, int]] = []  # (cost, kind, w, iterations)
-    best_failed = None
-    total_iter = 0
+    best_failed = None  # (cost, kind, status, iterations) of the lowest-cost failed start
     t_all = time.perf_counter()
     for kind in (starts if guesses is None else tuple(guesses)):
         t0 = time.perf_counter()
@@ -256,12 +214,11 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             status, iters, evals, cost, w = f"Error: {exc}".splitlines()[0][:200], 0, float("nan"), float("nan"), None
         ok = _converged(status, problem) and np.isfinite(cost)
         seconds = time.perf_counter() - t0
-        total_iter += max(iters, 0)
         records.append(StartRecord(kind, status, bool(ok), cost, iters, seconds, evals))
         if ok:
             converged.append((cost, kind, w, iters))
         if not ok and (best_failed is None or (np.isfinite(cost) and cost < best_failed[0])):
-            best_failed = (cost if np.isfinite(cost) else np.inf, kind, status)
+            best_failed = (cost if np.isfinite(cost) else np.inf, kind, status, max(iters, 0))
     solve_seconds = time.perf_counter() - t_all
 
     if not converged:
@@ -281,7 +238,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             lengths=lengths0,
             build_seconds=build_seconds,
             solve_seconds=solve_seconds,
-            iterations=total_iter,
+            iterations=best_failed[3] if best_failed else 0,
         )
     # Lowest cost first; a converged start whose trajectory fails validation is not a result, so the
     # next one is validated (validation runs only until one passes).

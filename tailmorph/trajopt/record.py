@@ -1,0 +1,364 @@
+"""``SolutionRecord``: the one frozen record of a solved task, in every place it travels.
+
+A record carries what the results store holds for one (configuration, target)
+— the store columns (status, cost, iterations, metrics, validation, timings,
+worker, error), the start rows, the grid arrays — and the problem as solved
+(:class:`~tailmorph.trajopt.problem.Problem`, so the body plan and the limits
+too). It is made by :meth:`Solution.to_record() <tailmorph.trajopt.solve.Solution.to_record>`
+(the campaign worker and the monotonicity repair), read back from a store by
+:meth:`Store.record() <tailmorph.campaign.store.Store.record>` (and so by
+:func:`tailmorph.campaign.load_solution`) and from the solve JSON by
+:func:`tailmorph.reports.animation.load_solution_json`; the figures and the
+animation draw it with its own body plan and limits.
+
+Three shapes, one record:
+
+* :meth:`SolutionRecord.to_dict` / :meth:`~SolutionRecord.from_dict` — the solve
+  JSON (``tailmorph solve --json``, README "Solve JSON"), grid arrays as lists;
+* :meth:`SolutionRecord.to_row` / :meth:`~SolutionRecord.from_row` — the store's
+  row: plain JSON-able values plus the arrays as one ``npz`` blob
+  (:func:`encode_arrays`), which is what travels from a worker to the store;
+* :meth:`SolutionRecord.to_frame` — the tidy grid.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping
+
+import numpy as np
+import pandas as pd
+
+from ..model.urdf import joint_names as urdf_joint_names
+from .problem import Problem
+
+#: Grid arrays of a record, all on the 2N+1 collocation points (``target``: roll, pitch, yaw).
+GRID_ARRAYS = ("t", "q", "v", "a", "u", "target")
+
+
+def encode_arrays(arrays: dict) -> bytes:
+    """``np.savez_compressed`` of ``arrays`` (no pickles; None values left out) → bytes."""
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **{k: np.asarray(v) for k, v in arrays.items() if v is not None})
+    return buf.getvalue()
+
+
+def decode_arrays(blob: bytes) -> dict:
+    """Inverse of :func:`encode_arrays`."""
+    with np.load(io.BytesIO(blob), allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+def _finite_or_none(x) -> float | None:
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if np.isfinite(x) else None
+
+
+def _float(x) -> float:
+    """A stored number, or NaN for a missing / null one."""
+    return float("nan") if x is None else float(x)
+
+
+def _frozen_array(x) -> np.ndarray | None:
+    if x is None:
+        return None
+    a = np.array(x, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class StartRecord:
+    """One start of the multi-start: ``kind``, IPOPT ``status``, ``success``, ``cost`` (rad²·s), ``iterations``, ``seconds``."""
+
+    kind: str
+    status: str
+    success: bool
+    cost: float
+    iterations: int
+    seconds: float
+    seconds_function_evals: float = float("nan")
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> "StartRecord":
+        """Inverse of :meth:`to_dict`; a stored NULL reads as NaN (numbers) or -1 (iterations)."""
+        return cls(str(d["kind"]), str(d.get("status")), bool(d.get("success")), _float(d.get("cost")),
+                   -1 if d.get("iterations") is None else int(d["iterations"]), _float(d.get("seconds")),
+                   _float(d.get("seconds_function_evals")))
+
+
+@dataclass(frozen=True, eq=False)
+class SolutionRecord:
+    """One solved task: store columns, start rows, grid arrays and the problem as solved.
+
+    Attributes
+    ----------
+    config : str
+        Configuration id (a campaign's name, or ``Problem.config_name`` for a single solve).
+    target_id : int
+        Target id.
+    problem : Problem or None
+        The problem as solved, every default filled in: its ``design.body`` and
+        ``limits`` are the body plan and limits the figures draw. None only for
+        a worker exception raised before the problem was rebuilt.
+    success : bool
+        The answer converged and passed validation.
+    status : str
+        IPOPT status of the answer (or of the lowest-cost failed start),
+        ``Validation_Failed``, or ``Error: …`` for an exception in the worker.
+    cost : float
+        Tracking error of the answer, rad²·s (NaN when no start converged).
+    best_start : str or None
+        Start kind of the answer, e.g. ``zero`` or ``continuation(uniform-2)``.
+    iterations : int
+        IPOPT iterations of the start that ``status`` describes: the answer's
+        start when some start converged (also for ``Validation_Failed``), the
+        lowest-cost failed start otherwise; 0 after a worker exception. Stores
+        written before this rule hold, for a task where no start converged, the
+        sum over its starts (``starts`` has every start's count).
+    lengths : (n,) array
+        Link lengths of the answer, m, base to tip (optimised when variable).
+    starts : tuple of StartRecord
+        Every start tried, in order (a repair appends its continuation start).
+    metrics : dict or None
+        :meth:`Metrics.to_dict <tailmorph.trajopt.metrics.Metrics.to_dict>` of the answer.
+    validation : dict or None
+        :meth:`Validation.to_dict <tailmorph.trajopt.validation.Validation.to_dict>`, with the
+        refinement record (if any) under ``"refinement"``.
+    t : (2N+1,) array or None
+        Collocation times, s (None after a worker exception).
+    q, v, a : (2N+1, nq) arrays or None
+        Angles rad, rates rad/s, accelerations rad/s², ``joint_names`` order (None when failed).
+    u : (2N+1, 2n) array or None
+        Tail torques, N·m, tail-joint order.
+    target : (2N+1, 3) array or None
+        Target roll, pitch, yaw, rad.
+    joint_names : tuple of str
+        URDF/Pinocchio joint order of the q/v/a columns.
+    build_seconds, solve_seconds, wall_seconds : float or None
+        NLP build (0 when cached), IPOPT over all starts, and the worker's wall time, s.
+    worker : str or None
+        ``host:pid`` that solved it.
+    error : str or None
+        Traceback of an exception in the worker.
+
+    Arrays are read-only copies; records compare by identity (``eq=False``).
+    """
+
+    config: str
+    target_id: int
+    problem: Problem | None
+    success: bool
+    status: str
+    cost: float
+    best_start: str | None
+    iterations: int
+    lengths: np.ndarray
+    starts: tuple[StartRecord, ...] = ()
+    metrics: dict | None = None
+    validation: dict | None = None
+    t: np.ndarray | None = None
+    q: np.ndarray | None = None
+    v: np.ndarray | None = None
+    a: np.ndarray | None = None
+    u: np.ndarray | None = None
+    target: np.ndarray | None = None
+    joint_names: tuple[str, ...] = field(default=())
+    build_seconds: float | None = None
+    solve_seconds: float | None = None
+    wall_seconds: float | None = None
+    worker: str | None = None
+    error: str | None = None
+
+    def __post_init__(self) -> None:
+        for name in (*GRID_ARRAYS, "lengths"):
+            object.__setattr__(self, name, _frozen_array(getattr(self, name)))
+        object.__setattr__(self, "target_id", int(self.target_id))
+        object.__setattr__(self, "cost", _float(self.cost))
+        object.__setattr__(self, "starts", tuple(s if isinstance(s, StartRecord) else StartRecord.from_dict(s)
+                                                 for s in self.starts))
+        if not self.joint_names:
+            object.__setattr__(self, "joint_names", tuple(urdf_joint_names(len(self.lengths))))
+        object.__setattr__(self, "joint_names", tuple(str(n) for n in self.joint_names))
+
+    # ------------------------------------------------------------ views
+    @property
+    def n_links(self) -> int:
+        return len(self.lengths)
+
+    @property
+    def body(self):
+        """The body plan solved with (:class:`~tailmorph.model.config.BodyPlan`)."""
+        return self._problem().design.body
+
+    @property
+    def limits(self):
+        """The limits solved under (:class:`~tailmorph.model.config.Limits`)."""
+        return self._problem().limits
+
+    @property
+    def has_trajectory(self) -> bool:
+        """The record holds a state trajectory (q, v, u) to draw."""
+        return self.q is not None and self.v is not None and self.u is not None
+
+    @property
+    def title(self) -> str:
+        """``"<config> target <id>: cost <cost> rad²·s"``."""
+        return f"{self.config} target {self.target_id}: cost {self.cost:.4g} rad²·s"
+
+    def _problem(self) -> Problem:
+        if self.problem is None:
+            raise ValueError(f"record ({self.config!r}, {self.target_id}) has no problem (worker error: {self.status})")
+        return self.problem
+
+    def with_(self, **changes) -> "SolutionRecord":
+        return replace(self, **changes)
+
+    def warm_start(self) -> dict:
+        """``{"grid": {q, v, a, u}, "lengths"}``: the ``warm_start`` argument of :func:`~tailmorph.trajopt.solve.solve`."""
+        return {"grid": {k: getattr(self, k) for k in ("q", "v", "a", "u")}, "lengths": self.lengths}
+
+    def to_frame(self) -> pd.DataFrame:
+        """Tidy grid: one row per collocation point with t, every q/v column, u columns and target."""
+        if self.q is None:
+            return pd.DataFrame({"t": self.t})
+        names = self.joint_names
+        cols = {"t": self.t}
+        for i, nm in enumerate(names):
+            cols[f"q_{nm}"] = self.q[:, i]
+        for i, nm in enumerate(names):
+            cols[f"v_{nm}"] = self.v[:, i]
+        for i, nm in enumerate(names[3:]):
+            cols[f"u_{nm}"] = self.u[:, i]
+        for i, ax in enumerate(("roll", "pitch", "yaw")):
+            cols[f"target_{ax}"] = self.target[:, i]
+        return pd.DataFrame(cols)
+
+    def starts_frame(self) -> pd.DataFrame:
+        """One row per start: kind, status, success, cost, iterations, seconds."""
+        return pd.DataFrame([s.to_dict() for s in self.starts])
+
+    # ------------------------------------------------------- solve JSON
+    def to_dict(self, include_grid: bool = True) -> dict:
+        """The solve JSON (README "Solve JSON"): JSON-ready, grid arrays as lists under ``"grid"``.
+
+        ``target`` is the target *id* here; the target angles are ``grid["target"]``.
+        """
+        p, m = self.problem, self.metrics
+        d = {
+            "links": self.n_links,
+            "variable_lengths": None if p is None else p.variable_lengths,
+            "config": self.config,
+            "target": self.target_id,
+            "target_label": None if p is None else p.target.label,
+            "lengths": [float(x) for x in self.lengths],
+            "success": bool(self.success),
+            "status": self.status,
+            "cost": _finite_or_none(self.cost),
+            "iterations": int(self.iterations),
+            "solve_seconds": self.solve_seconds,
+            "build_seconds": self.build_seconds,
+            "wall_seconds": self.wall_seconds,
+            "starts": [s.to_dict() for s in self.starts],
+            "best_start": self.best_start,
+            "dt": None if p is None else p.grid.dt,
+            "duration": None if p is None else p.grid.duration,
+            "joint_names": list(self.joint_names),
+            "validation": self.validation,
+            "tip_speed_max": m["tip_speed_max"] if m else None,
+            "joint_effort": list(m["joint_effort"]) if m else None,
+            "max_total_effort": m["max_total_effort"] if m else None,
+            "constraint_activity": m["activity"] if m else None,
+            "metrics": m,
+            "worker": self.worker,
+            "error": self.error,
+            "problem": None if p is None else p.to_dict(),
+        }
+        if include_grid:
+            d["grid"] = {k: None if getattr(self, k) is None else getattr(self, k).tolist() for k in GRID_ARRAYS}
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "SolutionRecord":
+        """Inverse of :meth:`to_dict`; also reads solve JSON written before ``metrics`` was a key."""
+        if d.get("problem") is None and d.get("error") is None:
+            raise ValueError("a solution record needs its 'problem' (the problem as solved); this mapping has none")
+        problem = None if d.get("problem") is None else Problem.from_dict(d["problem"])
+        metrics = d.get("metrics")
+        if metrics is None and d.get("tip_speed_max") is not None:  # solve JSON before the "metrics" key
+            metrics = {"cost": d.get("cost"), "tip_speed_max": d["tip_speed_max"], "joint_effort": d["joint_effort"],
+                       "max_total_effort": d["max_total_effort"], "activity": d.get("constraint_activity")}
+        grid = d.get("grid") or {}
+        lengths = d.get("lengths") or (problem.design.lengths if problem else ())
+        return cls(
+            config=d.get("config") or (problem.config_name if problem else ""),
+            target_id=int(d["target"]) if d.get("target") is not None else int(problem.target.target_id),
+            problem=problem, success=bool(d.get("success")), status=str(d.get("status")), cost=_float(d.get("cost")),
+            best_start=d.get("best_start"), iterations=int(d.get("iterations") or 0), lengths=lengths,
+            starts=tuple(d.get("starts") or ()), metrics=metrics, validation=d.get("validation"),
+            **{k: grid.get(k) for k in GRID_ARRAYS}, joint_names=tuple(d.get("joint_names") or ()),
+            build_seconds=d.get("build_seconds"), solve_seconds=d.get("solve_seconds"),
+            wall_seconds=d.get("wall_seconds"), worker=d.get("worker"), error=d.get("error"),
+        )
+
+    # --------------------------------------------------------- store row
+    def to_row(self) -> dict:
+        """The store's row: ``config, target`` (the id), the result columns, ``starts`` (dicts) and ``arrays`` (npz bytes).
+
+        Plain JSON-able values plus one ``bytes`` field, so it travels through a
+        process pool or a Dask cluster unchanged; :meth:`Store.write_result
+        <tailmorph.campaign.store.Store.write_result>` stores it.
+        """
+        arrays = None
+        if self.t is not None:
+            arrays = encode_arrays({**{k: getattr(self, k) for k in GRID_ARRAYS},
+                                    "lengths": self.lengths, "joint_names": np.array(self.joint_names)})
+        return {
+            "config": self.config, "target": self.target_id, "success": bool(self.success), "status": str(self.status),
+            "cost": _finite_or_none(self.cost), "best_start": self.best_start, "iterations": int(self.iterations),
+            "lengths": [float(x) for x in self.lengths], "metrics": self.metrics, "validation": self.validation,
+            "starts": [s.to_dict() for s in self.starts], "build_seconds": _finite_or_none(self.build_seconds),
+            "solve_seconds": _finite_or_none(self.solve_seconds), "wall_seconds": _finite_or_none(self.wall_seconds),
+            "worker": self.worker, "error": self.error, "arrays": arrays,
+        }
+
+    @classmethod
+    def from_row(cls, row: Mapping[str, Any], problem: Problem | None = None) -> "SolutionRecord":
+        """Inverse of :meth:`to_row`, with the problem as solved (the store keeps it in its own column).
+
+        Arrays missing from ``row["arrays"]`` read as None; the lengths fall back to
+        ``row["lengths"]``, then to the problem's design.
+        """
+        arrays = decode_arrays(row["arrays"]) if row.get("arrays") is not None else {}
+        lengths = arrays.get("lengths")
+        if lengths is None:
+            lengths = row.get("lengths") or (problem.design.lengths if problem is not None else ())
+        names = arrays.get("joint_names")
+        return cls(
+            config=row["config"], target_id=int(row["target"]), problem=problem, success=bool(row["success"]),
+            status=row["status"], cost=_float(row.get("cost")), best_start=row.get("best_start"),
+            iterations=int(row.get("iterations") or 0), lengths=lengths, starts=tuple(row.get("starts") or ()),
+            metrics=row.get("metrics"), validation=row.get("validation"), **{k: arrays.get(k) for k in GRID_ARRAYS},
+            joint_names=() if names is None else tuple(str(x) for x in names),
+            build_seconds=row.get("build_seconds"), solve_seconds=row.get("solve_seconds"),
+            wall_seconds=row.get("wall_seconds"), worker=row.get("worker"), error=row.get("error"),
+        )
+
+
+def as_record(sol) -> SolutionRecord:
+    """``sol`` as a :class:`SolutionRecord`: a record, a :class:`~tailmorph.trajopt.solve.Solution`
+    (``to_record()``) or a solve-JSON mapping (:meth:`SolutionRecord.from_dict`)."""
+    if isinstance(sol, SolutionRecord):
+        return sol
+    if hasattr(sol, "to_record"):
+        return sol.to_record()
+    if isinstance(sol, Mapping):
+        return SolutionRecord.from_dict(sol)
+    raise TypeError(f"expected a SolutionRecord, a Solution or a solve-JSON mapping, got {type(sol).__name__}")
