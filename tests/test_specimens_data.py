@@ -121,7 +121,7 @@ def test_cli_summarize_synthetic_example(tmp_path):
     metrics = pd.read_csv(out)
     assert len(metrics) == 19 and metrics["source"].str.contains("SYNTHETIC").all()
     expected = compare_groups(specimen_metrics(load_specimens(EXAMPLE)))
-    t = expected.set_index("metric").loc["max_neighbour_diff", "t"]
+    t = expected.set_index("metric").loc["max_neighbour_diff", "statistic"]
     assert f"{t:.4g}" in res.output
 
 

@@ -26,130 +26,23 @@ that is a merged continuation is an error (one measurement per cell).
 Units: a length's unit comes from the cell (``"12.1 mm"``), the row's ``unit``
 cell, the column header, or the wide ``unit`` row. Declarations that disagree
 are an error. Without any declaration mm is assumed and a warning says so.
+
+Header recognition is :mod:`.headers`; the records collected are
+:mod:`.observations` (re-exported here).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any
 
-from openpyxl.utils import get_column_letter
-
 from .cells import parse_length, parse_text, parse_vertebra
+from .headers import Header, classify_header, column_letter, is_blank, is_unit_word
+from .observations import ATTRS, AttrObs, LengthObs, Observations, Where
 from .readers import RawSheet
-from .schema import HEADER_ALIASES, header_key, match_header, split_unit, unit_factor
+from .schema import HEADER_ALIASES, header_key, split_unit, unit_factor
 from .validate import Collector
 
-LONG_KEYS = {"specimen", "species", "group", "vertebra", "length"}
-ATTRS = ("species", "group", "family", "source")
-
-
-@dataclass(frozen=True)
-class Where:
-    """Location of a cell."""
-
-    sheet: str
-    row: int | None
-    column: str | None = None
-    header: str | None = None
-
-    def kw(self, specimen: str | None = None) -> dict:
-        return dict(sheet=self.sheet, row=self.row, column=self.column, header=self.header, specimen=specimen)
-
-
-@dataclass
-class LengthObs:
-    specimen: str
-    vertebra: int
-    length_mm: float
-    where: Where
-    notes: str | None = None
-
-
-@dataclass
-class AttrObs:
-    specimen: str
-    attr: str
-    value: str
-    where: Where
-
-
-@dataclass
-class Observations:
-    """Everything read from one file, before cross-checks."""
-
-    lengths: list[LengthObs] = field(default_factory=list)
-    attrs: list[AttrObs] = field(default_factory=list)
-    #: (specimen, vertebra) pairs whose length cell was bad or empty (already reported).
-    reported: set[tuple[str, int]] = field(default_factory=set)
-    #: specimen -> where it first appears (for errors about a specimen as a whole).
-    first_seen: dict[str, Where] = field(default_factory=dict)
-    #: specimens whose vertebra numbering problems were already reported at the sheet level.
-    numbering_reported: set[str] = field(default_factory=set)
-    #: long tables without a species/group column: (attr, Where of header row, specimens in the table).
-    missing_attr_columns: list[tuple[str, Where, set[str]]] = field(default_factory=list)
-    #: (specimen, vertebra) -> where it was first given (any row with a valid vertebra number).
-    seen: dict[tuple[str, int], Where] = field(default_factory=dict)
-    has_metadata: bool = False
-    n_tables: int = 0
-
-    def first_time(self, spec: str, vert: int, where: Where, log: Collector) -> bool:
-        """Record that ``spec`` has ``vert`` at ``where``; a second time is an error (returns False)."""
-        prev = self.seen.get((spec, vert))
-        if prev is None:
-            self.seen[(spec, vert)] = where
-            return True
-        log.error(f"Ca{vert} is given twice for this specimen (also at sheet {prev.sheet!r} row {prev.row}, "
-                  f"column {prev.column}); keep one", **where.kw(spec))
-        return False
-
-
-@dataclass
-class Header:
-    kind: str  # "long" | "wide" | "metadata"
-    row: int
-    columns: dict[str, tuple[int, str, str | None]]  # canonical -> (col, text, unit)
-    others: list[tuple[int, str]]  # unrecognised header cells (wide: specimen columns)
-    duplicates: list[tuple[str, int, int]]  # (canonical, first col, duplicate col)
-
-
-def _letter(c: int) -> str:
-    return get_column_letter(c)
-
-
-def classify_header(sheet: RawSheet, r: int) -> Header | None:
-    """Recognise row ``r`` as a long, wide or metadata header, or return ``None``."""
-    row = sheet.rows[r - 1]
-    rec: dict[str, tuple[int, str, str | None]] = {}
-    dups, others = [], []
-    for c, v in enumerate(row, start=1):
-        if v is None or (r, c) in sheet.filled:
-            continue
-        col, unit = match_header(v)
-        if col is None:
-            others.append((c, str(v)))
-        elif col in rec:
-            dups.append((col, rec[col][0], c))
-        else:
-            rec[col] = (c, str(v), unit)
-    keys = set(rec)
-    if keys & {"vertebra", "length"} and len(keys & LONG_KEYS) >= 2:
-        kind = "long"
-    elif "vertebra" in keys and keys <= {"vertebra", "unit", "notes"} and others:
-        kind = "wide"
-    elif "specimen" in keys and keys & {"species", "group", "family", "source"} and not keys & {"vertebra", "length"}:
-        kind = "metadata"
-    else:
-        return None
-    return Header(kind, r, rec, others, dups)
-
-
-def _is_blank(sheet: RawSheet, r: int) -> bool:
-    return all(v is None for v in sheet.rows[r - 1])
-
-
-def _is_unit_word(v: Any) -> bool:
-    return v is not None and unit_factor(str(v).strip("()[] ")) is not None
+__all__ = ["read_observations", "classify_header", "Header", "Where", "LengthObs", "AttrObs", "Observations"]
 
 
 def read_observations(sheets: list[RawSheet], log: Collector) -> Observations:
@@ -179,11 +72,11 @@ def read_observations(sheets: list[RawSheet], log: Collector) -> Observations:
             obs.n_tables += 1
             for col, c1, c2 in h.duplicates:
                 log.error(
-                    f"column {col!r} appears twice in the header (columns {_letter(c1)} and {_letter(c2)}); "
+                    f"column {col!r} appears twice in the header (columns {column_letter(c1)} and {column_letter(c2)}); "
                     "keep one",
                     sheet=sheet.name,
                     row=h.row,
-                    column=_letter(c2),
+                    column=column_letter(c2),
                     header=sheet.cell(h.row, c2),
                 )
             reader = {"long": _read_long, "wide": _read_wide, "metadata": _read_metadata}[h.kind]
@@ -200,11 +93,11 @@ def _data_rows(sheet: RawSheet, h: Header, end: int, used_cols: set[int], log: C
     continuation = True
     warned: set[int] = set()
     for r in range(h.row + 1, end):
-        if _is_blank(sheet, r):
+        if is_blank(sheet, r):
             continue
         row = sheet.rows[r - 1]
         cells = [(c, v) for c, v in enumerate(row, start=1) if v is not None]
-        if continuation and all((r, c) in sheet.filled or _is_unit_word(v) for c, v in cells):
+        if continuation and all((r, c) in sheet.filled or is_unit_word(v) for c, v in cells):
             rows.append(-r)  # header continuation (units under headers); negative marks it
             continue
         continuation = False
@@ -213,10 +106,10 @@ def _data_rows(sheet: RawSheet, h: Header, end: int, used_cols: set[int], log: C
             if c not in used_cols and c not in warned:
                 warned.add(c)
                 log.warn(
-                    f"column {_letter(c)} has values but no recognised header; it was ignored",
+                    f"column {column_letter(c)} has values but no recognised header; it was ignored",
                     sheet=sheet.name,
                     row=r,
-                    column=_letter(c),
+                    column=column_letter(c),
                 )
         if any(c in used_cols for c, _ in own):
             rows.append(r)
@@ -267,16 +160,16 @@ def _read_long(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
     if missing:
         return
     lc, ltext, lunit_text = cols["length"]
-    header_factor = _unit_from(lunit_text, Where(sheet.name, h.row, _letter(lc), ltext), log)
+    header_factor = _unit_from(lunit_text, Where(sheet.name, h.row, column_letter(lc), ltext), log)
     data = []
     for r in rows:
         if r < 0:  # a units row under the header
             v = sheet.cell(-r, lc)
-            if _is_unit_word(v) and (-r, lc) not in sheet.filled:
-                f = _unit_from(v, Where(sheet.name, -r, _letter(lc), ltext), log)
+            if is_unit_word(v) and (-r, lc) not in sheet.filled:
+                f = _unit_from(v, Where(sheet.name, -r, column_letter(lc), ltext), log)
                 if header_factor is not None and f is not None and f != header_factor:
                     log.error("the units row disagrees with the unit in the header", sheet=sheet.name, row=-r,
-                              column=_letter(lc), header=ltext)
+                              column=column_letter(lc), header=ltext)
                 header_factor = header_factor if header_factor is not None else f
             continue
         data.append(r)
@@ -287,7 +180,7 @@ def _read_long(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
 
     def at(r: int, key: str) -> Where:
         c, text, _ = cols[key]
-        return Where(sheet.name, r, _letter(c), text)
+        return Where(sheet.name, r, column_letter(c), text)
 
     def val(r: int, key: str) -> Any:
         return sheet.cell(r, cols[key][0]) if key in cols else None
@@ -336,7 +229,7 @@ def _read_long(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
         _add_length(obs, log, spec, vert, x * factor, where, parse_text(val(r, "notes")))
     if defaulted:
         log.warn("no unit declared for the lengths (header, unit column or cell); assumed mm",
-                 sheet=sheet.name, row=h.row, column=_letter(lc), header=ltext)
+                 sheet=sheet.name, row=h.row, column=column_letter(lc), header=ltext)
 
 
 def _add_length(obs: Observations, log: Collector, spec: str, vert: int, mm: float, where: Where, notes) -> None:
@@ -355,9 +248,9 @@ def _read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
     for c, text in h.others:
         name, unit_text = split_unit(text)
         name = parse_text(name) or text
-        where = Where(sheet.name, h.row, _letter(c), text)
+        where = Where(sheet.name, h.row, column_letter(c), text)
         if name in names:
-            log.error(f"specimen {name!r} has two columns in this table ({_letter(names[name])} and {_letter(c)})",
+            log.error(f"specimen {name!r} has two columns in this table ({column_letter(names[name])} and {column_letter(c)})",
                       **where.kw(name))
             continue
         names[name] = c
@@ -375,10 +268,10 @@ def _read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
                 v = sheet.cell(rr, c)
                 if v is None or (rr, c) in sheet.filled:
                     continue
-                nf = _unit_from(v, Where(sheet.name, rr, _letter(c), specs[c][1].header), log, name)
+                nf = _unit_from(v, Where(sheet.name, rr, column_letter(c), specs[c][1].header), log, name)
                 if f is not None and nf is not None and nf != f:
                     log.error("the units row disagrees with the unit in the header", sheet=sheet.name, row=rr,
-                              column=_letter(c), specimen=name)
+                              column=column_letter(c), specimen=name)
                 col_factor[c] = f if f is not None else nf
             continue
         data.append(rr)
@@ -387,7 +280,7 @@ def _read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
         return
     seen_rows: dict[int, int] = {}
     cells: dict[int, list[tuple[int, int, Any]]] = {c: [] for c in specs}  # col -> [(vertebra, row, value)]
-    vwhere = lambda r: Where(sheet.name, r, _letter(vc), h.columns["vertebra"][1])  # noqa: E731
+    vwhere = lambda r: Where(sheet.name, r, column_letter(vc), h.columns["vertebra"][1])  # noqa: E731
     for r in data:
         values = {c: sheet.cell(r, c) for c in specs}
         # a labelled row without measurements (e.g. the template's prefilled Ca1..Ca50) is kept so that an
@@ -432,7 +325,7 @@ def _read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
         factor = col_factor[c]
         defaulted = False
         for vert, r, v in col:
-            cw = Where(sheet.name, r, _letter(c), where.header)
+            cw = Where(sheet.name, r, column_letter(c), where.header)
             if v is None:
                 if vert < last:
                     log.error(f"empty length cell (Ca{vert}) between measured vertebrae", **cw.kw(name))
@@ -456,7 +349,7 @@ def _read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Col
                 declared.append(("the cell", unit_factor(cell_unit)))
             if row_unit_col is not None:
                 declared.append(("the unit column", _unit_from(sheet.cell(r, row_unit_col),
-                                                               Where(sheet.name, r, _letter(row_unit_col)), log)))
+                                                               Where(sheet.name, r, column_letter(row_unit_col)), log)))
             f, dflt = _resolve_unit(declared, cw, log, name)
             if f is None:
                 obs.reported.add((name, vert))
@@ -481,16 +374,16 @@ def _read_metadata(sheet: RawSheet, h: Header, end: int, obs: Observations, log:
     for r in rows:
         spec = parse_text(sheet.cell(r, sc))
         if spec is None:
-            log.error("empty specimen id in the metadata table", sheet=sheet.name, row=r, column=_letter(sc),
+            log.error("empty specimen id in the metadata table", sheet=sheet.name, row=r, column=column_letter(sc),
                       header=stext)
             continue
         if spec in seen:
             log.warn(f"specimen listed twice in the metadata table (rows {seen[spec]} and {r})",
-                     sheet=sheet.name, row=r, column=_letter(sc), header=stext, specimen=spec)
+                     sheet=sheet.name, row=r, column=column_letter(sc), header=stext, specimen=spec)
         seen.setdefault(spec, r)
         for a in ATTRS:
             if a in cols:
                 c, text, _ = cols[a]
                 value = parse_text(sheet.cell(r, c))
                 if value is not None:
-                    obs.attrs.append(AttrObs(spec, a, value, Where(sheet.name, r, _letter(c), text)))
+                    obs.attrs.append(AttrObs(spec, a, value, Where(sheet.name, r, column_letter(c), text)))
