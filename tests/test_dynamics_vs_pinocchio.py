@@ -8,12 +8,16 @@ forwardKinematics + getFrameVelocity, per-body spatial momenta), not through
 
 Tolerance: every comparison is ``max|symbolic − pinocchio| ≤ 1e-9 ·
 max(1, max|pinocchio|)`` per random state (absolute for O(1) values,
-relative for large ones). The max errors per function and n are collected in
-a module-level table and printed by the last test (run with ``-s``) and
-recorded with ``record_property``.
+relative for large ones). The max error of each (function, n, kind) is one
+memoised computation (:func:`_errors`) shared by the per-function tests and
+:func:`test_error_summary`, which prints the table (run with ``-s``), records it
+with ``record_property`` and computes whatever no other test has: it does not
+depend on which tests ran before it.
 """
 
 from __future__ import annotations
+
+from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
@@ -43,10 +47,6 @@ CUSTOM_BODY = BodyPlan(
     tail_box=(0.08, 1.2, 0.12),
     tail_attachment=(0.02, -0.4, 0.05),
 )
-
-#: (function, n, kind) -> (max absolute error, max scaled error) over the states.
-ERRORS: dict[tuple[str, int, str], tuple[float, float]] = {}
-
 
 def _design(n: int, kind: str) -> TailDesign:
     rng = np.random.default_rng(1000 + n)
@@ -106,24 +106,84 @@ class Case:
 CASES = [(n, kind) for n in N_LINKS for kind in ("uniform", "nonuniform")] + [(3, "custom_body"), (6, "custom_body"), (20, "nonuniform"), (30, "uniform")]
 
 
+@lru_cache(maxsize=None)
+def _case(n: int, kind: str) -> Case:
+    return Case(n, kind)
+
+
 @pytest.fixture(scope="module", params=CASES, ids=[f"n{n}-{k}" for n, k in CASES])
 def case(request) -> Case:
-    return Case(*request.param)
+    return _case(*request.param)
 
 
-def _compare(name: str, case: Case, pairs) -> None:
-    """Record and assert max|sym − ref| ≤ ATOL · max(1, max|ref|) for each (sym, ref) pair."""
+def _rnea_pairs(case: Case):
+    return [(np.asarray(case.rnea(q, v, a, case.lengths)).ravel(), pin.rnea(case.model, case.data, q, v, a))
+            for q, v, a in zip(case.q, case.v, case.a)]
+
+
+def _mass_matrix_pairs(case: Case):
+    pairs = []
+    for q in case.q:
+        M = pin.crba(case.model, case.data, q)
+        M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle only
+        sym = np.asarray(case.crba(q, case.lengths))
+        assert np.allclose(sym, sym.T, atol=1e-12, rtol=0)
+        pairs.append((sym, M))
+    return pairs
+
+
+def _aba_pairs(case: Case):
+    return [(np.asarray(case.aba(q, v, u, case.lengths)).ravel(),
+             pin.aba(case.model, case.data, q, v, np.concatenate([np.zeros(3), u])))
+            for q, v, u in zip(case.q, case.v, case.u)]
+
+
+def _tip_pairs(case: Case, which: int):
+    """(symbolic, Pinocchio) tip position (``which = 0``) or velocity (``which = 1``) per state."""
+    fid = case.model.getFrameId("tail_tip")
+    pairs = []
+    for q, v in zip(case.q, case.v):
+        pin.forwardKinematics(case.model, case.data, q, v)
+        pin.updateFramePlacements(case.model, case.data)
+        ref = (case.data.oMf[fid].translation.copy(),
+               pin.getFrameVelocity(case.model, case.data, fid, pin.LOCAL_WORLD_ALIGNED).linear.copy())[which]
+        pairs.append((np.asarray(case.tip(q, v, case.lengths)[which]).ravel(), ref))
+    return pairs
+
+
+def _momentum_pairs(case: Case):
+    return [(np.asarray(case.momentum(q, v, case.lengths)).ravel(), _pin_momentum_about_origin(case.model, case.data, q, v))
+            for q, v in zip(case.q, case.v)]
+
+
+#: function name -> (case -> [(symbolic, Pinocchio)] per random state).
+PAIRS = {
+    "rnea": _rnea_pairs,
+    "mass_matrix": _mass_matrix_pairs,
+    "aba": _aba_pairs,
+    "tip_position": lambda case: _tip_pairs(case, 0),
+    "tip_velocity": lambda case: _tip_pairs(case, 1),
+    "angular_momentum": _momentum_pairs,
+}
+
+
+@lru_cache(maxsize=None)
+def _errors(name: str, n: int, kind: str) -> tuple[float, float]:
+    """(max absolute, max scaled) error of ``name`` over the random states of (n, kind); computed once."""
     abs_err, scaled_err = 0.0, 0.0
-    for sym, ref in pairs:
+    for sym, ref in PAIRS[name](_case(n, kind)):
         sym, ref = np.asarray(sym, dtype=float), np.asarray(ref, dtype=float)
         assert sym.shape == ref.shape, (name, sym.shape, ref.shape)
         assert np.all(np.isfinite(sym)), name
         e = float(np.max(np.abs(sym - ref)))
         abs_err = max(abs_err, e)
         scaled_err = max(scaled_err, e / max(1.0, float(np.max(np.abs(ref)))))
-    key = (name, case.n, case.kind)
-    prev = ERRORS.get(key, (0.0, 0.0))
-    ERRORS[key] = (max(prev[0], abs_err), max(prev[1], scaled_err))
+    return abs_err, scaled_err
+
+
+def _compare(name: str, case: Case) -> None:
+    """Assert max|sym − ref| ≤ ATOL · max(1, max|ref|) over the random states of ``case``."""
+    abs_err, scaled_err = _errors(name, case.n, case.kind)
     assert scaled_err <= ATOL, f"{name} n={case.n} {case.kind}: max scaled error {scaled_err:.3e} (abs {abs_err:.3e})"
 
 
@@ -138,30 +198,15 @@ def test_joint_order_matches_pinocchio(case):
 
 
 def test_rnea(case):
-    pairs = []
-    for q, v, a in zip(case.q, case.v, case.a):
-        ref = pin.rnea(case.model, case.data, q, v, a)
-        pairs.append((np.asarray(case.rnea(q, v, a, case.lengths)).ravel(), ref))
-    _compare("rnea", case, pairs)
+    _compare("rnea", case)
 
 
 def test_mass_matrix(case):
-    pairs = []
-    for q in case.q:
-        M = pin.crba(case.model, case.data, q)
-        M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle only
-        sym = np.asarray(case.crba(q, case.lengths))
-        assert np.allclose(sym, sym.T, atol=1e-12, rtol=0)
-        pairs.append((sym, M))
-    _compare("mass_matrix", case, pairs)
+    _compare("mass_matrix", case)
 
 
 def test_aba(case):
-    pairs = []
-    for q, v, u in zip(case.q, case.v, case.u):
-        ref = pin.aba(case.model, case.data, q, v, np.concatenate([np.zeros(3), u]))
-        pairs.append((np.asarray(case.aba(q, v, u, case.lengths)).ravel(), ref))
-    _compare("aba", case, pairs)
+    _compare("aba", case)
 
 
 def test_aba_inverts_rnea_torso_unactuated(case):
@@ -173,19 +218,9 @@ def test_aba_inverts_rnea_torso_unactuated(case):
 
 
 def test_tip_kinematics(case):
-    fid = case.model.getFrameId("tail_tip")
-    assert fid < case.model.nframes
-    pos_pairs, vel_pairs = [], []
-    for q, v in zip(case.q, case.v):
-        pin.forwardKinematics(case.model, case.data, q, v)
-        pin.updateFramePlacements(case.model, case.data)
-        ref_pos = case.data.oMf[fid].translation.copy()
-        ref_vel = pin.getFrameVelocity(case.model, case.data, fid, pin.LOCAL_WORLD_ALIGNED).linear.copy()
-        pos, vel = case.tip(q, v, case.lengths)
-        pos_pairs.append((np.asarray(pos).ravel(), ref_pos))
-        vel_pairs.append((np.asarray(vel).ravel(), ref_vel))
-    _compare("tip_position", case, pos_pairs)
-    _compare("tip_velocity", case, vel_pairs)
+    assert case.model.getFrameId("tail_tip") < case.model.nframes
+    _compare("tip_position", case)
+    _compare("tip_velocity", case)
 
 
 def test_tip_at_rest_is_straight_behind_torso(case):
@@ -208,15 +243,13 @@ def _pin_momentum_about_origin(model, data, q, v) -> np.ndarray:
 
 
 def test_angular_momentum(case):
-    pairs = []
     for q, v in zip(case.q, case.v):
         ref = _pin_momentum_about_origin(case.model, case.data, q, v)
         # Second route through Pinocchio: centroidal momentum moved from the CoM to the pivot.
         pin.computeCentroidalMomentum(case.model, case.data, q, v)
         alt = case.data.hg.angular + np.cross(case.data.com[0], case.data.hg.linear)
         np.testing.assert_allclose(alt, ref, rtol=0, atol=1e-10 * max(1.0, np.max(np.abs(ref))))
-        pairs.append((np.asarray(case.momentum(q, v, case.lengths)).ravel(), ref))
-    _compare("angular_momentum", case, pairs)
+    _compare("angular_momentum", case)
 
 
 def test_momentum_is_mass_matrix_torso_rows_at_zero_torso_angles(case):
@@ -268,29 +301,17 @@ def test_symbolic_lengths_input_changes_the_model():
         assert np.max(np.abs(np.asarray(f(qi, vi, ai, uniform)).ravel() - ref)) > 1e-3
 
 
-def test_zzz_error_summary(record_property):
-    """Print the max-error table (``pytest -s``); must run after the tests above (file order)."""
-    if not ERRORS:
-        pytest.skip("no errors collected: run the whole module")
-    kinds = sorted({k for (_, _, k) in ERRORS})
+def test_error_summary(record_property):
+    """The max-error table (``pytest -s``) of every function, n and kind; runs alone or in any order."""
+    kinds = ("uniform", "nonuniform")
+    errors = {(fn, n, kind): _errors(fn, n, kind) for fn in FUNCTIONS for n in N_LINKS for kind in kinds}
     lines = ["", "max |symbolic - pinocchio| over random states (scaled error = abs / max(1, |ref|))"]
     header = f"{'function':<18}{'kind':<13}" + "".join(f"{'n=' + str(n):>11}" for n in N_LINKS)
     for label, idx in (("absolute", 0), ("scaled", 1)):
         lines += ["", f"[{label}]", header]
         for fn in FUNCTIONS:
             for kind in kinds:
-                cells = []
-                for n in N_LINKS:
-                    e = ERRORS.get((fn, n, kind))
-                    cells.append(f"{e[idx]:>11.2e}" if e else f"{'-':>11}")
-                if any(c.strip() != "-" for c in cells):
-                    lines.append(f"{fn:<18}{kind:<13}" + "".join(cells))
-    table = "\n".join(lines)
-    print(table)
-    record_property("max_errors", {f"{f}/n{n}/{k}": v for (f, n, k), v in ERRORS.items()})
-    worst = max(v[1] for v in ERRORS.values())
-    assert worst <= ATOL
-    # Every function was checked for every n with uniform and non-uniform lengths.
-    for fn in FUNCTIONS:
-        for n in N_LINKS:
-            assert (fn, n, "uniform") in ERRORS and (fn, n, "nonuniform") in ERRORS, (fn, n)
+                lines.append(f"{fn:<18}{kind:<13}" + "".join(f"{errors[(fn, n, kind)][idx]:>11.2e}" for n in N_LINKS))
+    print("\n".join(lines))
+    record_property("max_errors", {f"{f}/n{n}/{k}": v for (f, n, k), v in errors.items()})
+    assert max(v[1] for v in errors.values()) <= ATOL
