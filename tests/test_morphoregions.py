@@ -1,4 +1,4 @@
-"""The REAL example (Gillet et al. 2022 via MorphoRegions) and the script that converts it (issue 16).
+"""The REAL example (Gillet et al. 2022 via MorphoRegions) and the script that converts it (README, "Example data").
 
 Tests on the shipped workbook always run. Tests that re-run the conversion need
 the raw MorphoRegions files, which are not part of the repository: set

@@ -1,4 +1,4 @@
-"""tailmorph installs and runs anywhere (issue 16).
+"""tailmorph installs and runs anywhere (README, "Installing from a wheel").
 
 * The packaged notebooks and specimen files are current copies of their
   editable sources (``tools/sync_package_data.py``), found through

@@ -1,4 +1,4 @@
-"""tailmorph predict: skeleton → design, and the prediction campaign on a tiny grid (issue 8)."""
+"""tailmorph predict: skeleton → design, and the prediction campaign on a tiny grid."""
 
 from __future__ import annotations
 
@@ -102,6 +102,7 @@ def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
     p = doc["predictions"][0]
     assert p["converged"] == 2 and p["pairs"] == 2 and len(p["lengths"]) == 2 and len(p["grouping"]) == 2
     assert np.isfinite(p["improvement_pct_mean"]) and p["rank_in_store"] == 1
+    assert len(p["vertebra_lengths_mm"]) >= 2 and p["mode"] == "links"  # the design's record (SkeletalDesign.to_dict)
     # The URDFs load in Pinocchio with the design's masses.
     import pinocchio as pin
 

@@ -1,4 +1,4 @@
-"""Every report notebook executed by papermill against a tiny real campaign store (issue 7)."""
+"""Every report notebook executed by papermill against a tiny real campaign store (README, "make demo")."""
 
 from __future__ import annotations
 

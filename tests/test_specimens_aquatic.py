@@ -1,4 +1,4 @@
-"""A group outside the two-group comparison (``aquatic``): accepted, measured, plotted, left out with a note (issue 16)."""
+"""A group outside the two-group comparison (``aquatic``): accepted, measured, plotted, left out with a note (docs/model.md §7; README, "Example data")."""
 
 from __future__ import annotations
 

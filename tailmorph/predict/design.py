@@ -55,6 +55,7 @@ class SkeletalDesign:
         return [f"Ca{g[0]}" if len(g) == 1 else f"Ca{g[0]}–Ca{g[-1]}" for g in self.grouping]
 
     def to_dict(self) -> dict:
+        """Specimen, mode, link lengths (m), grouping labels, measured lengths (mm) and body plan (``prediction.json``)."""
         return {
             "specimen": self.specimen,
             "mode": self.mode,

@@ -181,9 +181,7 @@ def predict(
 
         uni_path = out_dir / f"{uni}.urdf"
         uni_path.write_text(TailDesign.uniform(sd.n_links, body=sd.design.body).to_urdf(name=uni))
-        s.update({"specimen": sd.specimen, "mode": sd.mode, "n_links": sd.n_links, "lengths": list(sd.design.lengths),
-                  "grouping": sd.grouping_labels(), "urdf": str(urdf_path), "uniform_urdf": str(uni_path),
-                  "body": sd.design.body.to_dict()})
+        s.update(design_record(sd, urdf_path, uni_path))
         preds.append(s)
     ranking = rank_in_store(results, effort)
     for p in preds:
@@ -196,6 +194,11 @@ def predict(
            "ranking": ranking.to_dict(orient="records")}
     (out_dir / "prediction.json").write_text(json.dumps(doc, indent=1, default=_json_default))
     return doc
+
+
+def design_record(sd: SkeletalDesign, urdf: Path, uniform_urdf: Path) -> dict:
+    """What ``prediction.json`` says of a predicted design: :meth:`SkeletalDesign.to_dict`, ``n_links`` and the URDFs."""
+    return {**sd.to_dict(), "n_links": sd.n_links, "urdf": str(urdf), "uniform_urdf": str(uniform_urdf)}
 
 
 def _json_default(x):

@@ -140,12 +140,24 @@ def run_reports(store: Path, specimens: Path, out_dir: Path, preset: str = "quic
     for name in tqdm(list(notebooks), desc="reports", unit="notebook", disable=not progress):
         declared = pm.inspect_notebook(str(notebook_path(name)))
         runs.append(execute_notebook(name, {k: v for k, v in params.items() if k in declared}, out_dir))
-    banner = None
-    synthetic = [p.name for p in files if "synthetic" in p.name.lower()]
-    if synthetic:
-        others = [p.name for p in files if p.name not in synthetic]
-        banner = (f"The specimen data in {', '.join(synthetic)} are SYNTHETIC, generated for illustration: they are not "
-                  "measurements." + (f" {', '.join(others)}: measured specimens (see each file's README sheet and "
-                                     "source column)." if others else ""))
-    write_index(runs, out_dir, banner)
+    write_index(runs, out_dir, specimen_banner(files))
     return runs
+
+
+def specimen_banner(files) -> str | None:
+    """The index page's note on the specimen files: which are SYNTHETIC, by what their data say.
+
+    The rule is :func:`tailmorph.specimens.is_synthetic` (the ``source`` column),
+    the same the specimens report applies; a file's name says nothing. ``None``
+    when no file is synthetic.
+    """
+    from ..specimens import file_is_synthetic
+
+    files = [Path(p) for p in files]
+    synthetic = [p.name for p in files if file_is_synthetic(p)]
+    if not synthetic:
+        return None
+    others = [p.name for p in files if p.name not in synthetic]
+    return (f"The specimen data in {', '.join(synthetic)} are SYNTHETIC, generated for illustration: they are not "
+            "measurements." + (f" {', '.join(others)}: measured specimens (see each file's README sheet and "
+                               "source column)." if others else ""))

@@ -31,7 +31,7 @@ GROUPS, OTHER_GROUPS, ALL_GROUPS
 from .assemble import suspicious_values
 from .compare import compare_groups, left_out_groups, welch_test
 from .examples import EXAMPLES, example_path
-from .load import check_specimens, is_synthetic, load_specimens
+from .load import check_specimens, file_is_synthetic, is_synthetic, load_specimens, synthetic_sources
 from .metrics import lengths_of, normalised_profiles, profile_metrics, species_summary, specimen_metrics
 from .plots import plot_metric_by_group, plot_profiles
 from .schema import ALL_GROUPS, AQUATIC, GROUPS, INERTIAL, NON_SPECIALIST, OTHER_GROUPS, TIDY_COLUMNS
@@ -55,6 +55,8 @@ __all__ = [
     "compare_groups",
     "example_path",
     "is_synthetic",
+    "file_is_synthetic",
+    "synthetic_sources",
     "left_out_groups",
     "lengths_of",
     "load_specimens",

@@ -20,7 +20,9 @@ SHOWN_METRICS = (
 
 
 def _synthetic_banner(df: pd.DataFrame) -> str:
-    sources = sorted({s for s in df["source"].astype(str) if "synthetic" in s.lower()})
+    from .load import synthetic_sources
+
+    sources = synthetic_sources(df)
     return "\n".join([
         "=" * 78,
         "SYNTHETIC DATA — generated numbers, NOT measurements of real specimens.",

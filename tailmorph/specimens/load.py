@@ -99,8 +99,28 @@ def load_specimens(path: str | Path) -> pd.DataFrame:
     return df
 
 
+def synthetic_sources(df: pd.DataFrame) -> list[str]:
+    """The ``source`` values of a specimen or metrics frame that say SYNTHETIC (case-insensitive), sorted.
+
+    This is the one rule that marks data SYNTHETIC: what the data say, never
+    the file's name.
+    """
+    if "source" not in df.columns:
+        return []
+    return sorted({s for s in df["source"].astype(str) if "synthetic" in s.lower()})
+
+
 def is_synthetic(df: pd.DataFrame) -> bool:
-    """Whether any ``source`` of a specimen or metrics frame says SYNTHETIC (case-insensitive)."""
+    """Whether any ``source`` of a specimen or metrics frame says SYNTHETIC (:func:`synthetic_sources`).
+
+    A frame without sources (or without rows) keeps ``attrs["synthetic"]``.
+    """
     if "source" not in df.columns or df.empty:
         return bool(df.attrs.get("synthetic", False))
-    return bool(df["source"].astype(str).str.contains("synthetic", case=False).any())
+    return bool(synthetic_sources(df))
+
+
+def file_is_synthetic(path) -> bool:
+    """:func:`is_synthetic` of the specimens read from ``path``; problems in the file are not raised here."""
+    df, _ = read_with_report(path)
+    return is_synthetic(df)
