@@ -102,3 +102,16 @@ def test_predict_summary_uses_the_shared_paired_test():
     ref = sps.ttest_rel([1.3, 1.2, 1.5], [1.0, 1.2, 1.1])  # scipy.stats.ttest_rel(uniform, specimen)
     assert s["pairs"] == 3 and s[DF] == 2
     assert s[STATISTIC] == pytest.approx(ref.statistic) and s[PVAL] == pytest.approx(ref.pvalue)
+
+
+def test_explicit_designs_are_left_out_of_the_statistics_and_unknown_modes_raise():
+    # load() labels [[configurations.designs]] "explicit": the statistics compare uniform and variable only.
+    r = _campaign()
+    designs = pd.concat([_results({"explicit-a": [0.1] * 8}, n_links=2), _results({"explicit-b": [0.2] * 8}, n_links=2)])
+    both = pd.concat([r, designs], ignore_index=True)
+    pd.testing.assert_frame_equal(ts.paired_variable_vs_uniform(both), ts.paired_variable_vs_uniform(r))
+    pd.testing.assert_frame_equal(ts.describe_by_links(both), ts.describe_by_links(r))
+    effort = both[["config", "n_links", "lengths_mode", "target"]].assign(joint=1, effort=1.0)
+    assert len(ts.paired_variable_vs_uniform(both, effort)) == len(ts.paired_variable_vs_uniform(r, effort[effort.lengths_mode != "explicit"]))
+    with pytest.raises(ValueError, match="unknown lengths_mode.*'both'"):
+        ts.describe_by_links(r.assign(lengths_mode="both"))

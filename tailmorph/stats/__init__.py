@@ -17,7 +17,7 @@ column              dtype    meaning
 ==================  =======  ==================================================
 ``config``          str      configuration id, e.g. ``"uniform-3"``, ``"variable-3"``
 ``n_links``         int      number of links n
-``lengths_mode``    str      ``"uniform"`` or ``"variable"``
+``lengths_mode``    str      ``"uniform"`` or ``"variable"``; ``"explicit"`` rows are left out
 ``target``          int      target id (the same targets for every configuration)
 ``success``         bool     IPOPT converged; False rows are excluded everywhere
 ``status``          str      IPOPT return status

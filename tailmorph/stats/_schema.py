@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ..schema import COMPARED_MODES, KEY_COLUMNS
+from ..schema import LENGTHS_MODES as CAMPAIGN_LENGTHS_MODES
 
 #: Columns every results table must carry.
 RESULTS_COLUMNS = KEY_COLUMNS + ("success",)
@@ -36,6 +37,21 @@ def _require(df: pd.DataFrame, columns, what: str) -> None:
     missing = [c for c in columns if c not in df.columns]
     if missing:
         raise ValueError(f"{what} table is missing column(s) {missing}; has {list(df.columns)}")
+
+
+def compared_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the compared lengths modes (uniform, variable) of a results or effort table.
+
+    Rows of the campaign's other modes (``explicit`` designs, e.g. a prediction's
+    specimens) are left out, as :func:`~tailmorph.stats.findings.compute_findings`
+    does; a mode no campaign writes raises.
+    """
+    if "lengths_mode" not in table.columns:
+        return table  # the column check names what is missing
+    bad = set(table["lengths_mode"].unique()) - set(CAMPAIGN_LENGTHS_MODES)
+    if bad:
+        raise ValueError(f"unknown lengths_mode value(s) {sorted(bad)}; expected {CAMPAIGN_LENGTHS_MODES}")
+    return table.loc[table["lengths_mode"].isin(LENGTHS_MODES)]
 
 
 def check_results(results: pd.DataFrame, metric: str | None = None) -> None:

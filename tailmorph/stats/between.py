@@ -16,7 +16,7 @@ import pandas as pd
 from scipy import stats as sps
 from statsmodels.stats.multicomp import pairwise_tukeyhsd
 
-from ._schema import groups_by_links, select_mode, successful
+from ._schema import compared_rows, groups_by_links, select_mode, successful
 
 __all__ = ["describe_by_links", "anova_by_links", "tukey_by_links"]
 
@@ -42,6 +42,7 @@ def describe_by_links(results: pd.DataFrame, metric: str = "cost") -> pd.DataFra
         quantiles, ``iqr = q3 - q1``), ``min, max``.
         A group whose solves all failed has ``n = 0`` and NaN statistics.
     """
+    results = compared_rows(results)
     ok, _ = successful(results, metric)
     rows = []
     for (mode, n), g in results.groupby(["lengths_mode", "n_links"], sort=True):

@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 import pandas as pd
 from ..schema import DF, PVAL, STATISTIC, TEST
-from ._schema import EFFORT_COLUMNS, _require, successful
+from ._schema import EFFORT_COLUMNS, _require, compared_rows, successful
 from .multiplicity import adjust_pvalues
 from .ttest import paired_t
 
@@ -95,6 +95,7 @@ def paired_variable_vs_uniform(
     total), statistic, p and CI are NaN.
     """
     check_metrics = list(metrics)
+    results = compared_rows(results)
     ok_all, _ = successful(results)
     for m in check_metrics:
         successful(results, m)  # validates the column and finiteness
@@ -104,6 +105,7 @@ def paired_variable_vs_uniform(
     )
     if effort is not None:
         _require(effort, EFFORT_COLUMNS, "effort")
+        effort = compared_rows(effort)
         if effort.duplicated(["config", "target", "joint"]).any():
             raise ValueError("effort has duplicated (config, target, joint) rows")
         keyed = effort.merge(

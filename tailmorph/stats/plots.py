@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.colors import BoundaryNorm, ListedColormap
 
-from ._schema import metric_label, select_mode, successful
+from ._schema import compared_rows, metric_label, select_mode, successful
 from .tables import DEFAULT_BANDS
 
 __all__ = ["DEFAULT_N_RANGE", "link_palette", "plot_metric_by_links", "plot_paired",
@@ -113,7 +113,7 @@ def plot_paired(results: pd.DataFrame, metric: str, n_links: int, ax=None,
         x ticks ``"uniform", "variable"``, y label from the metric.
     """
     ax = _ax(ax)
-    ok, _ = successful(results, metric)
+    ok, _ = successful(compared_rows(results), metric)
     sel = ok.loc[ok["n_links"] == n_links]
     wide = sel.pivot(index="target", columns="lengths_mode", values=metric)
     wide = wide.reindex(columns=["uniform", "variable"]).dropna()
