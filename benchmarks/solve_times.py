@@ -43,7 +43,7 @@ from collections import Counter
 
 import numpy as np
 
-from tailmorph.trajopt.problem import START_KINDS, Grid, SolverOptions, default_problem
+from tailmorph.trajopt.problem import DYNAMICS_FORMS, START_KINDS, Grid, SolverOptions, default_problem
 from tailmorph.trajopt.solve import solve
 
 CAMPAIGN = {"targets": 100, "starts": 6, "cores": 2, "links": range(1, 7)}
@@ -79,7 +79,7 @@ def parse_args(argv=None):
     ap.add_argument("--duration", type=float, default=0.5, help="horizon, s (default 0.5)")
     ap.add_argument("--max-seconds", type=float, default=600.0, help="IPOPT wall limit per start, s (default 600)")
     ap.add_argument("--continuation", action="store_true", help="add continuation starts (n−1 → n, uniform → variable)")
-    ap.add_argument("--dynamics", choices=("implicit", "explicit"), default="implicit", help="SolverOptions.dynamics (default implicit)")
+    ap.add_argument("--dynamics", choices=DYNAMICS_FORMS, default="implicit", help="SolverOptions.dynamics (default implicit)")
     ap.add_argument("--rtol", type=float, default=1e-4, help="relative tolerance of the monotonicity check (default 1e-4)")
     args = ap.parse_args(argv)
     if args.targets < 1:

@@ -29,6 +29,8 @@ import numpy as np
 from .config import Limits, TailDesign, box_inertia
 
 TORSO_JOINTS = ("torso_yaw", "torso_pitch", "torso_roll")
+#: Indices in q of the tracked (roll, pitch, yaw): the torso joints come in (yaw, pitch, roll) order.
+TORSO_SELECT = (2, 1, 0)
 
 
 def tail_joint_names(n_links: int) -> list[str]:

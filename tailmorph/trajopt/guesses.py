@@ -30,11 +30,12 @@ Each guess is a dict of arrays on the collocation grid: ``q, v, a`` (2N+1, nq),
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from ..dynamics.reference import PinocchioModel
+from ..dynamics.simulate import simulate_from_rest
+from ..model.config import TailDesign
+from ..model.urdf import TORSO_SELECT
 from ..transcription import hermite_simpson as hs
-from .nlp import TORSO_SELECT
+from .constraints import ConstraintTable
 from .problem import Problem
 
 RANDOM_FRACTION = 0.5
@@ -92,64 +93,26 @@ def _halved_until_feasible(problem: Problem, t: np.ndarray, u: np.ndarray) -> di
     After ``MAX_HALVINGS`` halvings the zero guess is returned with ``fallback = "zero"``
     (recorded as ``<kind>(zero-fallback)``).
     """
+    table = ConstraintTable.for_problem(problem)
+    lengths = np.asarray(problem.design.lengths)
     for _ in range(MAX_HALVINGS):
-        q, v, a = simulate(problem, t, u)
-        g = {"q": q, "v": v, "a": a, "u": u, "lengths": np.asarray(problem.design.lengths)}
-        if _within_limits(problem, g):
-            return g
+        q, v, a = _replay(problem, t, u)
+        if table.within(q, v, u, lengths):
+            return {"q": q, "v": v, "a": a, "u": u, "lengths": lengths}
         u = 0.5 * u
     g = zero_guess(problem, t)
     g["fallback"] = "zero"
     return g
 
 
-def simulate(problem: Problem, t: np.ndarray, u_grid: np.ndarray, lengths=None, rtol=1e-10, atol=1e-10):
-    """Forward-simulate piecewise-quadratic torques (Pinocchio ABA, DOP853) from rest.
+def _replay(problem: Problem, t: np.ndarray, u_grid: np.ndarray, lengths=None) -> tuple:
+    """The transcription's piecewise-quadratic torques ``u_grid`` (2N+1, 2n) replayed from rest.
 
-    Returns (q, v, a) at times ``t``, each (len(t), nq).
+    Returns (q, v, a) at the collocation times ``t``, each (len(t), nq); the design's
+    lengths unless ``lengths`` (n,) m are given.
     """
-    from ..model.config import TailDesign
-
     design = problem.design if lengths is None else TailDesign(tuple(lengths), problem.design.body)
-    pm = PinocchioModel.from_design(design, problem.limits)
-    data = pm.create_data()
-    nq = design.nq
-    t_grid = t
-
-    def rhs(time, x):
-        u = hs.interpolate_control(t_grid, u_grid, np.array([time]))[0]
-        return np.concatenate([x[nq:], pm.aba(data, x[:nq], x[nq:], u)])
-
-    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * nq), method="DOP853", t_eval=t, rtol=rtol, atol=atol)
-    if not sol.success:
-        raise RuntimeError(f"forward simulation failed: {sol.message}")
-    X = sol.y.T
-    a = np.array([pm.aba(data, x[:nq], x[nq:], u) for x, u in zip(X, u_grid)])
-    return X[:, :nq], X[:, nq:], a
-
-
-def _within_limits(problem: Problem, g: dict) -> bool:
-    from ..dynamics.collision import collision_function
-    from .nlp import collision_pairs
-
-    lim, n = problem.limits, problem.n_links
-    q, v, u = g["q"], g["v"], g["u"]
-    if np.abs(q[:, :3]).max() > lim.torso_range or np.abs(v[:, :3]).max() > lim.torso_velocity:
-        return False
-    if np.abs(q[:, 3:]).max() > lim.joint_range or np.abs(v[:, 3:]).max() > lim.joint_velocity:
-        return False
-    if np.abs(u).max() > lim.torque or (u * u).sum(axis=1).max() > lim.total_effort:
-        return False
-    h = problem.grid.dt
-    r0, r1 = hs.control_rates(u[0:-1:2], u[1::2], u[2::2], h)
-    if max(np.abs(r0).max(), np.abs(r1).max()) > lim.torque_rate:
-        return False
-    coll = collision_function(n, problem.design.body, problem.collision, pairs=collision_pairs(problem))
-    if coll.size1_out(0):
-        G = np.array(coll.map(q.shape[0])(q[:, 3:].T, np.tile(np.asarray(problem.design.lengths)[:, None], q.shape[0])))
-        if G.max() > 0:
-            return False
-    return True
+    return simulate_from_rest(design, problem.limits, hs.control_function(t, u_grid), t)
 
 
 def feasible_guess(problem: Problem, t: np.ndarray) -> dict:

@@ -18,14 +18,13 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from ..dynamics.collision import collision_function
 from ..dynamics.symbolic import tip_kinematics
+from ..model.urdf import TORSO_SELECT
 from ..schema import CONSTRAINT_FAMILIES
 from ..transcription import hermite_simpson as hs
-from .nlp import TORSO_SELECT, collision_pairs
+from .constraints import ACTIVE_TOL, ConstraintTable
 from .problem import Problem
 
-ACTIVE_TOL = 1e-3
 FAMILIES = CONSTRAINT_FAMILIES
 
 
@@ -67,27 +66,7 @@ def activity_series(problem: Problem, t, q, v, u, lengths) -> pd.DataFrame:
     Torque rates are evaluated at both ends of each interval and reported at
     the knots.
     """
-    lim, n = problem.limits, problem.n_links
-    rows = {
-        "joint_angle": np.abs(q[:, 3:]).max(axis=1) / lim.joint_range,
-        "joint_velocity": np.abs(v[:, 3:]).max(axis=1) / lim.joint_velocity,
-        "torque": np.abs(u).max(axis=1) / lim.torque,
-        "total_effort": (u * u).sum(axis=1) / lim.total_effort,
-    }
-    h = problem.grid.dt
-    r0, r1 = hs.control_rates(u[0:-1:2], u[1::2], u[2::2], h)
-    rate = np.full(len(t), np.nan)
-    rate[0:-1:2] = np.abs(r0).max(axis=1)
-    rate[2::2] = np.fmax(rate[2::2], np.abs(r1).max(axis=1))
-    rows["torque_rate"] = rate / lim.torque_rate
-    coll = collision_function(n, problem.design.body, problem.collision, pairs=collision_pairs(problem))
-    if coll.size1_out(0):
-        G = np.array(coll.map(len(t))(q[:, 3:].T, np.tile(np.asarray(lengths)[:, None], len(t))))
-        centres, r_t = problem.collision.torso_centres_radius(problem.design.body)
-        rr = (r_t + problem.collision.tail_sphere_radius(problem.design.body)) ** 2
-        rows["collision"] = 1.0 + G.max(axis=0) / rr
-    else:
-        rows["collision"] = np.full(len(t), np.nan)
+    rows = ConstraintTable.for_problem(problem).usage(q, v, u, lengths)
     frames = []
     for fam in FAMILIES:
         usage = rows[fam]

@@ -1,68 +1,55 @@
-"""The collocation NLP of docs/model.md §4, built once per structure and reused.
+"""The collocation NLP of docs/model.md §4: the choice of dynamics and the assembly, built once per structure.
 
-Decision vector ``w`` (time-major, so the KKT matrix is banded; the lengths,
-when they are variables, form a dense border at the end), default form::
+The decision vector's layout (which value sits where in ``w``, in every form)
+is :class:`~tailmorph.transcription.layout.Layout`'s; which values are
+constrained and their bounds are :class:`~tailmorph.trajopt.constraints.ConstraintTable`'s.
+This module chooses how the dynamics enter (``SolverOptions.dynamics``):
 
-    w = [z_0, z_1, …, z_2N, (lengths)]       z_j = [q_j, v_j, a_j, u_j]
+* ``"implicit"`` (default): z_j = [q_j, v_j, a_j, u_j]; inverse dynamics at
+  every point, ``rnea(q_j, v_j, a_j, L) = [0₃; u_j]``; state derivative (v, a).
+* ``"explicit"``: z_j = [q_j, v_j, u_j]; a_j = aba(q_j, v_j, u_j, L)
+  (:func:`~tailmorph.dynamics.symbolic.forward_dynamics`, O(n)); no dynamics rows.
+* ``"momentum"``: the implicit layout and rows, but the torso's rows are used
+  integrated once: nothing acts about the pivot and the body starts at rest,
+  so the total angular momentum about the pivot is zero. h(q_j, v_j) = 0 at
+  every point (3 rows) replaces the torso-rate defects (the torso rates are
+  pinned pointwise instead of integrated from the torso accelerations, which
+  then only serve the inverse dynamics that gives the tail torques). Same
+  mechanics, a different discretisation: h = 0 holds exactly at the
+  collocation points. Separated form only.
 
-with collocation points j = 0 … 2N (knots even, midpoints odd), q, v, a ∈ R^nq
-and u ∈ R^2n. Dynamics are **implicit** (inverse dynamics at every point):
-``rnea(q_j, v_j, a_j, L) = [0₃; u_j]``; the accelerations are decision variables
-and the state derivative is f = (v, a).
+Constraints, in this order: per point the dynamics residual (nq, = 0; not for
+explicit), total effort uᵀu ≤ E, collision g ≤ 0; per interval the
+Hermite–Simpson defects and the torque rates at both ends (|·| ≤ R); then h = 0
+per point (momentum), the midpoint state bounds (compressed form: the midpoint
+states are expressions there), Σ l_i = Γ (variable lengths). Bounds on w:
+q_0 = v_0 = 0 (rest), the box families of the constraint table, lengths in
+[l_min, Γ − (n−1) l_min].
 
-Constraints (in this order, per point then per interval):
-
-* per point j: dynamics residual (nq, = 0); total effort u_jᵀu_j ≤ E (1);
-  collision g(q_tail, L) ≤ 0 (one per checked tail-sphere/torso-sphere pair);
-* per interval k: Hermite–Simpson midpoint and Simpson defects (2·2nq, = 0);
-  torque rates at both ends of the quadratic control (2·2n, |·| ≤ R);
-* with variable lengths: Σ l_i = Γ.
-
-Bounds: q_0 = v_0 = 0 (rest); torso angles ±180°, rates ±360°/s; tail angles
-and rates per :class:`~tailmorph.model.config.Limits`; |u| ≤ torque;
-l_i ∈ [l_min, Γ − (n−1) l_min].
-
-Parameters ``p = [target (3·(2N+1), point-major roll, pitch, yaw), lengths (n)]``;
-for variable lengths the length parameter is ignored by the NLP.
-
-Cost: Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖² (rad²·s).
-
-``SolverOptions.dynamics = "explicit"`` drops the accelerations from ``w``
-(``z_j = [q_j, v_j, u_j]``): they are ``a_j = aba(q_j, v_j, u_j, L)``
-(:func:`~tailmorph.dynamics.symbolic.forward_dynamics`, O(n)), there is no
-dynamics constraint group, and in the compressed form the midpoint block is
-``[u]``. The interval defects are the same functions of the full points
-``[q, v, a, u]``. Measured in ``benchmarks/README.md``; implicit stays the default.
-
-``SolverOptions.transcription = "compressed"`` instead drops the midpoint q, v
-from ``w`` (``w = [z_0, m_0, z_2, m_2, …, z_2N]`` with m = [a, u] at the
-midpoint): they are the Hermite interpolant of the neighbouring knots, the
-midpoint defect is then identically zero and is dropped, and the midpoint
-state bounds become a ``midpoint_state_bounds`` constraint group. ``pack`` /
-``unpack`` hide the layout. Measured slower overall (``benchmarks/README.md``).
-
-Speed notes (measured in ``benchmarks/README.md``): the IPOPT
-objective is scaled ×100 (``SolverOptions.obj_scaling``) and the OpenBLAS under
-MUMPS is limited to ``SolverOptions.blas_threads`` threads.
+Parameters ``p = [target (3·(2N+1), point-major roll, pitch, yaw), lengths (n),
+objective weight]``; for variable lengths the length parameter is ignored.
+Cost: the objective weight × Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖²
+(rad²·s), plus the optional torque regulariser; ``tracking_cost`` is the
+unweighted tracking error. Speed of each form: ``benchmarks/README.md``.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from ..dynamics.collision import CollisionGeometry, collision_function, min_arc_lengths
-from ..dynamics.symbolic import forward_dynamics, inverse_dynamics
+from ..dynamics.collision import CollisionGeometry
+from ..dynamics.symbolic import angular_momentum, forward_dynamics, inverse_dynamics
 from ..model.config import BodyPlan, Limits
+from ..model.urdf import TORSO_SELECT
 from ..transcription import hermite_simpson as hs
+from ..transcription.layout import Layout
+from .constraints import ConstraintTable
 from .problem import Grid, Problem
-
-#: Torso angles in q order are (yaw, pitch, roll); the tracked vector is (roll, pitch, yaw).
-TORSO_SELECT = (2, 1, 0)
 
 
 @dataclass(frozen=True)
@@ -81,23 +68,30 @@ class NLPKey:
     acceleration_scale: float = 1.0
     torque_regularisation: float = 0.0
 
+    @property
+    def layout(self) -> Layout:
+        nq = 3 + 2 * self.n_links
+        return Layout(nq, 2 * self.n_links, self.grid.intervals, self.grid.dt, self.form,
+                      has_accelerations=self.dynamics != "explicit", acceleration_scale=self.acceleration_scale,
+                      n_lengths=self.n_links if self.variable_lengths else 0)
+
+    @property
+    def constraints(self) -> ConstraintTable:
+        return ConstraintTable(self.n_links, self.body, self.limits, self.collision, self.collision_pairs, self.grid.dt)
+
 
 @dataclass
 class TranscribedNLP:
     """A built NLP: the CasADi IPOPT solver, bounds and the layout of ``w``."""
 
     key: NLPKey
+    layout: Layout
     solver: ca.Function
     lbx: np.ndarray
     ubx: np.ndarray
     lbg: np.ndarray
     ubg: np.ndarray
-    n_points: int
-    nq: int
-    nu: int
     build_seconds: float
-    constraint_groups: dict = field(default_factory=dict)
-    point_constraints: ca.Function | None = None
     accelerations: ca.Function | None = None
     tracking_cost: ca.Function | None = None
 
@@ -106,38 +100,34 @@ class TranscribedNLP:
         return self.key.dynamics == "explicit"
 
     @property
+    def n_points(self) -> int:
+        return self.layout.n_points
+
+    @property
+    def nq(self) -> int:
+        return self.layout.nq
+
+    @property
+    def nu(self) -> int:
+        return self.layout.nu
+
+    @property
     def nz(self) -> int:
         """Decision variables per collocation point: [q, v, a, u] (implicit) or [q, v, u] (explicit)."""
-        return (2 if self.explicit else 3) * self.nq + self.nu
+        return self.layout.nz
 
     @property
     def n_links(self) -> int:
         return self.key.n_links
 
     @property
-    def n_mid(self) -> int:
-        """Compressed form: variables kept per midpoint, [a, u] (implicit) or [u] (explicit)."""
-        return self.nu if self.explicit else self.nq + self.nu
-
-    @property
     def n_grid_vars(self) -> int:
         """Length of ``w`` without the lengths."""
-        if self.key.form == "compressed":
-            n_int = (self.n_points - 1) // 2
-            return n_int * (self.nz + self.n_mid) + self.nz
-        return self.nz * self.n_points
+        return self.layout.n_grid
 
     def pack(self, q, v, a, u, lengths) -> np.ndarray:
-        """Arrays (2N+1, nq|nu) and (n,) → w (compressed form: midpoint q, v dropped; explicit: a dropped)."""
-        Z = np.hstack([q, v, u] if self.explicit else [q, v, np.asarray(a, float) / self.key.acceleration_scale, u])
-        if self.key.form == "compressed":
-            knots, mids = Z[0:-1:2], Z[1::2, 2 * self.nq :]
-            w = np.concatenate([np.hstack([knots, mids]).ravel(), Z[-1]])
-        else:
-            w = Z.ravel()
-        if self.key.variable_lengths:
-            w = np.concatenate([w, np.asarray(lengths, float)])
-        return w
+        """Arrays (2N+1, nq|nu) and (n,) → w (see :class:`~tailmorph.transcription.layout.Layout`)."""
+        return self.layout.pack(q, v, a, u, lengths)
 
     def _accelerations(self, Z: np.ndarray, lengths) -> np.ndarray:
         """Explicit form: (m, nz) points → (m, nq) accelerations from the articulated-body algorithm."""
@@ -147,37 +137,16 @@ class TranscribedNLP:
     def unpack(self, w, lengths=None) -> dict:
         """w → dict of q, v, a, u arrays (2N+1, ·) and lengths (n,) or None.
 
-        In the compressed form the midpoint q, v are recovered from the knots by
-        the Hermite interpolation that defines them. In the explicit form the
-        accelerations are evaluated from the states and torques; fixed designs
-        must pass their ``lengths`` (m) for that.
+        In the explicit form the accelerations are evaluated from the states and
+        torques; fixed designs must pass their ``lengths`` (m) for that.
         """
         w = np.asarray(w, float).ravel()
-        nq, nz, n_grid = self.nq, self.nz, self.n_grid_vars
-        L = w[n_grid:] if self.key.variable_lengths else lengths
+        L = w[self.layout.n_grid :] if self.key.variable_lengths else lengths
         if self.explicit and L is None:
             raise ValueError("unpack of an explicit-dynamics NLP needs the design's lengths")
-        if self.key.form == "compressed":
-            n_int = (self.n_points - 1) // 2
-            B = w[: n_grid - nz].reshape(n_int, nz + self.n_mid)
-            K = np.vstack([B[:, :nz], w[n_grid - nz : n_grid][None, :]])
-            Z = np.empty((self.n_points, nz))
-            Z[0::2] = K
-            Z[1::2, 2 * nq :] = B[:, nz:]
-            h = self.key.grid.dt
-            a_knots = self._accelerations(K, L) if self.explicit else K[:, 2 * nq : 3 * nq] * self.key.acceleration_scale
-            x, f = K[:, : 2 * nq], np.hstack([K[:, nq : 2 * nq], a_knots])
-            Z[1::2, : 2 * nq] = 0.5 * (x[:-1] + x[1:]) + h / 8.0 * (f[:-1] - f[1:])
-        else:
-            Z = w[:n_grid].reshape(self.n_points, nz)
-        if not self.explicit and self.key.acceleration_scale != 1.0:
-            Z = Z.copy()
-            Z[:, 2 * nq : 3 * nq] *= self.key.acceleration_scale
+        out = self.layout.unpack(w, knot_accelerations=(lambda K: self._accelerations(K, L)) if self.explicit else None)
         if self.explicit:
-            out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": self._accelerations(Z, L), "u": Z[:, 2 * nq :]}
-        else:
-            out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "a": Z[:, 2 * nq : 3 * nq], "u": Z[:, 3 * nq :]}
-        out["lengths"] = w[n_grid:] if self.key.variable_lengths else None
+            out["a"] = self._accelerations(np.hstack([out["q"], out["v"], out["u"]]), L)
         return out
 
     def params(self, target_angles: np.ndarray, lengths, objective_weight: float) -> np.ndarray:
@@ -187,17 +156,15 @@ class TranscribedNLP:
 
 def nlp_key(problem: Problem) -> NLPKey:
     n = problem.n_links
-    body = problem.design.body
-    checked = collision_pairs(problem)
     expand = problem.solver.expand if problem.solver.expand is not None else n <= 12
     return NLPKey(
         n,
         problem.variable_lengths,
         problem.grid,
-        body,
+        problem.design.body,
         problem.limits,
         problem.collision,
-        checked,
+        problem.collision_pairs(),
         bool(expand),
         tuple(sorted(problem.solver.ipopt_options().items(), key=lambda kv: kv[0])),
         problem.solver.transcription,
@@ -234,201 +201,168 @@ def set_blas_threads(n_threads: int) -> bool:
     return bool(paths)
 
 
-def collision_pairs(problem: Problem) -> tuple[tuple[int, int], ...]:
-    """The (tail point, torso sphere) pairs this problem constrains (see :mod:`tailmorph.dynamics.collision`)."""
-    arcs = min_arc_lengths(problem.design.lengths, problem.variable_lengths, problem.limits.min_link_length,
-                           problem.design.body.tail_length)
-    return problem.collision.checked_pairs(arcs, problem.design.body)
+# ---------------------------------------------------------------- the choice of dynamics
+def _point_function(key: NLPKey) -> ca.Function:
+    """Per point z (nz,) and lengths (n,): the dynamics output, then the point families (and h for ``momentum``).
+
+    The dynamics output is the inverse-dynamics residual rnea(q, v, a) − [0₃; u]
+    (implicit, momentum) or the accelerations aba(q, v, u) (explicit).
+    """
+    lay, table, n, body = key.layout, key.constraints, key.n_links, key.body
+    nq = lay.nq
+    z, L = ca.SX.sym("z", lay.nz), ca.SX.sym("L", n)
+    q, v, u = z[:nq], z[nq : 2 * nq], z[lay.nz - lay.nu :]
+    if key.dynamics == "explicit":
+        outputs = {"accelerations": forward_dynamics(n, body)(q, v, u, L)}
+    else:
+        outputs = {"dynamics": inverse_dynamics(n, body)(q, v, z[2 * nq : 3 * nq], L) - ca.vertcat(ca.SX.zeros(3), u)}
+    outputs.update(table.point_values(q, u, L))
+    if key.dynamics == "momentum":
+        outputs["momentum"] = angular_momentum(n, body)(q, v, L)
+    return ca.Function("point", [z, L], list(outputs.values()), ["z", "lengths"], list(outputs))
 
 
-def _collision_for_key(key: NLPKey) -> ca.Function:
-    return collision_function(key.n_links, key.body, key.collision, pairs=key.collision_pairs)
+def _defect_rows(key: NLPKey) -> list[int]:
+    """Rows of the state [q, v] that carry Hermite–Simpson defects (momentum: not the torso rates)."""
+    nq = key.layout.nq
+    if key.dynamics == "momentum":
+        return list(range(nq)) + list(range(nq + 3, 2 * nq))
+    return list(range(2 * nq))
 
 
+def _interval_function(key: NLPKey) -> ca.Function:
+    """Per interval, on full points [q, v, a, u]: (Hermite–Simpson defects, torque rates at both ends)."""
+    lay = key.layout
+    nq = lay.nq
+    nzf = 3 * nq + lay.nu
+    zk, zm, zk1 = ca.SX.sym("zk", nzf), ca.SX.sym("zm", nzf), ca.SX.sym("zk1", nzf)
+    rows = _defect_rows(key)
+
+    def state_and_rate(zz):
+        return zz[: 2 * nq][rows], zz[nq : 3 * nq][rows]
+
+    (xk, fk), (xm, fm), (xk1, fk1) = state_and_rate(zk), state_and_rate(zm), state_and_rate(zk1)
+    d_mid, d_simp = hs.defects(xk, xm, xk1, fk, fm, fk1, lay.dt)
+    r0, r1 = key.constraints.interval_values(zk[3 * nq :], zm[3 * nq :], zk1[3 * nq :])
+    return ca.Function("interval", [zk, zm, zk1], [ca.vertcat(d_mid, d_simp), ca.vertcat(r0, r1)],
+                       ["zk", "zm", "zk1"], ["defects", "rates"])
+
+
+def _points(key: NLPKey, point: ca.Function, w, lengths):
+    """Evaluate the point function over the grid: (full points [q, v, a, u] (·, 2N+1), outputs by name, midpoint states).
+
+    Midpoint states are returned (compressed form only, else None) because their bounds become constraints.
+    """
+    lay = key.layout
+    nq, n_int, n_pts = lay.nq, lay.n_intervals, lay.n_points
+    explicit = key.dynamics == "explicit"
+    names = point.name_out()
+
+    def evaluate(Z, count):
+        return dict(zip(names, point.map(count)(Z, ca.repmat(lengths, 1, count))))
+
+    K, M = lay.symbolic_blocks(w)
+    Xm = None
+    if not lay.compressed:
+        Zs, out = K, evaluate(K, n_pts)
+    else:
+        if explicit:  # knot accelerations first: the midpoint states need them
+            out_k = evaluate(K, n_int + 1)
+            Fk = ca.vertcat(K[nq : 2 * nq, :], out_k["accelerations"])
+        else:
+            Fk = K[nq : 3 * nq, :]
+        Xm = lay.midpoint_states(K[: 2 * nq, :], Fk)
+        Zm = ca.vertcat(Xm, M)
+        Zs = lay.interleave(K, Zm)
+        if explicit:
+            out_m = evaluate(Zm, n_int)
+            out = {name: lay.interleave(out_k[name], out_m[name]) for name in names}
+        else:
+            out = evaluate(Zs, n_pts)
+    if explicit:  # insert the accelerations: the interval function sees [q, v, a, u]
+        Zs = ca.vertcat(Zs[: 2 * nq, :], out["accelerations"], Zs[2 * nq :, :])
+    return Zs, out, Xm
+
+
+# ---------------------------------------------------------------- assembly
 @lru_cache(maxsize=32)
 def _build(key: NLPKey) -> TranscribedNLP:
     t0 = time.perf_counter()
-    n, lim, body = key.n_links, key.limits, key.body
-    nq, nu = 3 + 2 * n, 2 * n
-    n_int = key.grid.intervals
-    h = key.grid.dt
-    n_pts = 2 * n_int + 1
+    n, body = key.n_links, key.body
+    lay, table = key.layout, key.constraints
+    nq, n_int, n_pts = lay.nq, lay.n_intervals, lay.n_points
+    point, interval = _point_function(key), _interval_function(key)
 
-    # --- per-point and per-interval functions (SX) ---
-    explicit = key.dynamics == "explicit"
-    nz = (2 if explicit else 3) * nq + nu
-    coll = _collision_for_key(key)
-    z = ca.SX.sym("z", nz)
-    L = ca.SX.sym("L", n)
-    q, v = z[:nq], z[nq : 2 * nq]
-    u = z[2 * nq :] if explicit else z[3 * nq :]
-    if explicit:  # first output: the accelerations a = aba(q, v, u)
-        first, first_name = forward_dynamics(n, body)(q, v, u, L), "accelerations"
-    else:  # first output: the inverse-dynamics residual
-        first, first_name = inverse_dynamics(n, body)(q, v, z[2 * nq : 3 * nq], L) - ca.vertcat(ca.SX.zeros(3), u), "dynamics"
-    point = ca.Function(
-        "point_constraints",
-        [z, L],
-        [first, ca.dot(u, u), coll(q[3:], L)],
-        ["z", "lengths"],
-        [first_name, "effort", "collision"],
-    )
-    accelerations = ca.Function("accelerations", [z, L], [first], ["z", "lengths"], ["a"]) if explicit else None
-    nzf = 3 * nq + nu  # the interval function always sees full points [q, v, a, u]
-    zk, zm, zk1 = ca.SX.sym("zk", nzf), ca.SX.sym("zm", nzf), ca.SX.sym("zk1", nzf)
-
-    def xf(zz):
-        return ca.vertcat(zz[:nq], zz[nq : 2 * nq]), ca.vertcat(zz[nq : 2 * nq], zz[2 * nq : 3 * nq])
-
-    (xk, fk), (xm, fm), (xk1, fk1) = xf(zk), xf(zm), xf(zk1)
-    d_mid, d_simp = hs.defects(xk, xm, xk1, fk, fm, fk1, h)
-    r0, r1 = hs.control_rates(zk[3 * nq :], zm[3 * nq :], zk1[3 * nq :], h)
-    interval = ca.Function(
-        "interval_constraints", [zk, zm, zk1], [ca.vertcat(d_mid, d_simp), ca.vertcat(r0, r1)], ["zk", "zm", "zk1"], ["defects", "rates"]
-    )
-    n_coll = coll.size1_out(0)
-
-    # --- assemble ---
     Sym = ca.SX if key.expand else ca.MX
-    compressed = key.form == "compressed"
-    nm = nu if explicit else nq + nu  # compressed midpoint block: [u] or [a, u]
-    n_grid = n_int * (nz + nm) + nz if compressed else nz * n_pts
-    n_w = n_grid + (n if key.variable_lengths else 0)
-    w = Sym.sym("w", n_w)
+    w = Sym.sym("w", lay.size)
     p = Sym.sym("p", 3 * n_pts + n + 1)
-    Lvar = w[n_grid:] if key.variable_lengths else p[3 * n_pts : 3 * n_pts + n]
+    Lvar = lay.symbolic_lengths(w) if key.variable_lengths else p[3 * n_pts : 3 * n_pts + n]
     objective_weight = p[3 * n_pts + n]
     target = ca.reshape(p[: 3 * n_pts], 3, n_pts)
 
-    def interleave(knots, mids):
-        """(r, N+1) knot and (r, N) midpoint columns → (r, 2N+1) in time order."""
-        r = knots.size1()
-        return ca.horzcat(ca.reshape(ca.vertcat(knots[:, :-1], mids), r, 2 * mids.size2()), knots[:, -1])
+    Zf, out, Xm = _points(key, point, w, Lvar)
+    defects, rates = interval.map(n_int)(Zf[:, 0:-1:2], Zf[:, 1::2], Zf[:, 2::2])
 
-    def full(Z, acc):
-        """Points [q, v, u] plus their accelerations → [q, v, a, u] (explicit form)."""
-        return ca.vertcat(Z[: 2 * nq, :], acc, Z[2 * nq :, :]) if explicit else Z
-
-    a_scale = key.acceleration_scale
-
-    def physical(Zp, a_row):
-        """Rows a_row:a_row + nq of Zp hold a / a_scale (implicit form): → a."""
-        if explicit or a_scale == 1.0:
-            return Zp
-        return ca.vertcat(Zp[:a_row, :], a_scale * Zp[a_row : a_row + nq, :], Zp[a_row + nq :, :])
-
-    if compressed:
-        B = physical(physical(ca.reshape(w[: n_grid - nz], nz + nm, n_int), 2 * nq), nz)
-        K = ca.horzcat(B[:nz, :], physical(w[n_grid - nz : n_grid], 2 * nq))
-        if explicit:
-            first_K, eff_K, col_K = point.map(n_int + 1)(K, ca.repmat(Lvar, 1, n_int + 1))
-            Fk = ca.vertcat(K[nq : 2 * nq, :], first_K)
-        else:
-            Fk = K[nq : 3 * nq, :]
-        Xk = K[: 2 * nq, :]
-        Xm = 0.5 * (Xk[:, :-1] + Xk[:, 1:]) + h / 8.0 * (Fk[:, :-1] - Fk[:, 1:])
-        Zm = ca.vertcat(Xm, B[nz:, :])
-        if explicit:
-            first_m, eff_m, col_m = point.map(n_int)(Zm, ca.repmat(Lvar, 1, n_int))
-            first_all, eff_all, col_all = interleave(first_K, first_m), interleave(eff_K, eff_m), interleave(col_K, col_m)
-            Zs = interleave(K, Zm)
-        else:
-            Zs = interleave(K, Zm)
-            first_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
-    else:
-        Zs = physical(ca.reshape(w[:n_grid], nz, n_pts), 2 * nq)
-        first_all, eff_all, col_all = point.map(n_pts)(Zs, ca.repmat(Lvar, 1, n_pts))
-    Zf = full(Zs, first_all)
-
-    defs_all, rates_all = interval.map(n_int)(Zf[:, 0:-1:2], Zf[:, 1::2], Zf[:, 2::2])
-    weights = hs.quadrature_weights(n_int, h)
+    # --- objective: Simpson quadrature of the tracking error (and the optional torque regulariser)
+    weights = ca.DM(hs.quadrature_weights(n_int, lay.dt)).T
     torso = ca.vertcat(*[Zf[i, :] for i in TORSO_SELECT])
     err = torso - target
-    tracking = ca.sum2(ca.sum1(err * err) * ca.DM(weights).T)
+    tracking = ca.sum2(ca.sum1(err * err) * weights)
     cost = tracking
     if key.torque_regularisation > 0:
         U = Zf[3 * nq :, :]
-        cost = tracking + key.torque_regularisation * ca.sum2(ca.sum1(U * U) * ca.DM(weights).T)
+        cost = tracking + key.torque_regularisation * ca.sum2(ca.sum1(U * U) * weights)
     cost = objective_weight * cost  # the problem's objective scaling (a parameter: no rebuild per target)
 
-    if compressed:  # the midpoint defect holds by construction; keep Simpson's
-        defs_all = defs_all[2 * nq :, :]
-    n_def = (2 if compressed else 4) * nq * n_int
-    g_parts = [ca.vec(eff_all), ca.vec(col_all), ca.vec(defs_all), ca.vec(rates_all)]
-    sizes = [n_pts, n_coll * n_pts, n_def, 2 * nu * n_int]
-    names = ["effort", "collision", "defects", "torque_rate"]
-    lbg = [np.full(sizes[0], -np.inf), np.full(sizes[1], -np.inf), np.zeros(sizes[2]), np.full(sizes[3], -lim.torque_rate)]
-    ubg = [np.full(sizes[0], lim.total_effort), np.zeros(sizes[1]), np.zeros(sizes[2]), np.full(sizes[3], lim.torque_rate)]
-    if not explicit:
-        g_parts.insert(0, ca.vec(first_all))
-        sizes.insert(0, nq * n_pts)
-        names.insert(0, "dynamics")
-        lbg.insert(0, np.zeros(nq * n_pts))
-        ubg.insert(0, np.zeros(nq * n_pts))
-    x_bound = np.concatenate(
-        [[lim.torso_range] * 3, [lim.joint_range] * (2 * n), [lim.torso_velocity] * 3, [lim.joint_velocity] * (2 * n)]
-    )
-    if compressed:  # midpoint states are expressions now: their bounds become constraints
-        g_parts.append(ca.vec(Xm))
-        sizes.append(2 * nq * n_int)
-        names.append("midpoint_state_bounds")
-        lbg.append(np.tile(-x_bound, n_int))
-        ubg.append(np.tile(x_bound, n_int))
+    # --- constraints: (expression, lbg, ubg) per group, in this order
+    if lay.compressed:  # the midpoint defect holds by construction; keep Simpson's
+        defects = defects[len(_defect_rows(key)) :, :]
+    groups = []
+    if "dynamics" in out:
+        groups.append((out["dynamics"], 0.0, 0.0))
+    for name in ("total_effort", "collision"):
+        fam = table.families[name]
+        groups.append((out[name], fam.lower, fam.upper))
+    groups.append((defects, 0.0, 0.0))
+    rate = table.families["torque_rate"]
+    groups.append((rates, rate.lower, rate.upper))
+    if "momentum" in out:
+        groups.append((out["momentum"], 0.0, 0.0))
+    state_bound = table.state_bound()
+    if Xm is not None:  # midpoint states are expressions now: their bounds become constraints
+        groups.append((Xm, np.tile(-state_bound, n_int), np.tile(state_bound, n_int)))
     if key.variable_lengths:
-        g_parts.append(ca.sum1(Lvar))
-        sizes.append(1)
-        names.append("length_sum")
-        lbg.append(np.array([body.tail_length]))
-        ubg.append(np.array([body.tail_length]))
-    groups, offset = {}, 0
-    for name, size in zip(names, sizes):
-        groups[name] = slice(offset, offset + size)
-        offset += size
-    g = ca.vertcat(*g_parts)
+        groups.append((ca.sum1(Lvar), body.tail_length, body.tail_length))
+    g = ca.vertcat(*[ca.vec(expr) for expr, _, _ in groups])
+    lbg = np.concatenate([np.broadcast_to(lo, (expr.numel(),)) for expr, lo, _ in groups])
+    ubg = np.concatenate([np.broadcast_to(hi, (expr.numel(),)) for expr, _, hi in groups])
 
-    # --- bounds on w ---
-    big = np.inf
-    lo_z = np.concatenate(
-        [
-            [-lim.torso_range] * 3,
-            [-lim.joint_range] * (2 * n),
-            [-lim.torso_velocity] * 3,
-            [-lim.joint_velocity] * (2 * n),
-            [] if explicit else [-big] * nq,
-            [-lim.torque] * nu,
-        ]
-    )
-    if compressed:
-        lo_blk = np.concatenate([lo_z, lo_z[2 * nq :]])
-        lbx = np.concatenate([np.tile(lo_blk, n_int), lo_z])
-    else:
-        lbx = np.tile(lo_z, n_pts)
-    ubx = -lbx.copy()
-    lbx[: 2 * nq] = 0.0  # rest at t = 0: q_0 = v_0 = 0
-    ubx[: 2 * nq] = 0.0
-    if key.variable_lengths:
-        lmin = lim.min_link_length
-        lbx = np.concatenate([lbx, np.full(n, lmin)])
-        ubx = np.concatenate([ubx, np.full(n, body.tail_length - (n - 1) * lmin)])
+    # --- bounds on w
+    z_bound = np.concatenate([state_bound, [np.inf] * (nq if lay.has_accelerations else 0), table.torque_bound()])
+    lmin = key.limits.min_link_length
+    lbx = lay.tile(-z_bound, np.full(n, lmin))
+    ubx = lay.tile(z_bound, np.full(n, body.tail_length - (n - 1) * lmin))
+    lbx[lay.initial_state()] = 0.0  # rest at t = 0: q_0 = v_0 = 0
+    ubx[lay.initial_state()] = 0.0
 
-    nlp = {"x": w, "p": p, "f": cost, "g": g}
     opts = {"ipopt": dict(key.ipopt), "print_time": False, "error_on_fail": False}
     if not key.expand:
         opts["expand"] = False
-    solver = ca.nlpsol(f"tailmorph_{n}{'v' if key.variable_lengths else 'u'}", "ipopt", nlp, opts)
+    solver = ca.nlpsol(f"tailmorph_{n}{'v' if key.variable_lengths else 'u'}", "ipopt",
+                       {"x": w, "p": p, "f": cost, "g": g}, opts)
+    accelerations = None
+    if key.dynamics == "explicit":
+        z, L = ca.SX.sym("z", lay.nz), ca.SX.sym("L", n)
+        accelerations = ca.Function("accelerations", [z, L], [point(z, L)[0]], ["z", "lengths"], ["a"])
     return TranscribedNLP(
         key=key,
+        layout=lay,
         solver=solver,
         lbx=lbx,
         ubx=ubx,
-        lbg=np.concatenate(lbg),
-        ubg=np.concatenate(ubg),
-        n_points=n_pts,
-        nq=nq,
-        nu=nu,
+        lbg=lbg,
+        ubg=ubg,
         build_seconds=time.perf_counter() - t0,
-        constraint_groups=groups,
-        point_constraints=point,
         accelerations=accelerations,
         tracking_cost=ca.Function("tracking_cost", [w, p], [tracking], ["w", "p"], ["cost"]),
     )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from ..dynamics.collision import CollisionGeometry
+from ..dynamics.collision import CollisionGeometry, min_arc_lengths
 from ..model.config import Limits, TailDesign
 from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
 
@@ -51,6 +51,9 @@ class Grid:
     def to_dict(self) -> dict:
         return {"dt": self.dt, "duration": self.duration, "intervals": self.intervals}
 
+
+#: How the dynamics enter the NLP (see :class:`SolverOptions`).
+DYNAMICS_FORMS = ("implicit", "explicit", "momentum")
 
 #: Upper bound of the ``obj_scaling = "auto"`` weight (400× the factor of a median default target).
 MAX_OBJECTIVE_WEIGHT = 4.0e4
@@ -194,8 +197,11 @@ class SolverOptions:
             raise ValueError(f"transcription must be 'compressed' or 'separated', got {self.transcription!r}")
         if self.validation_mode not in ("open_loop", "local"):
             raise ValueError(f"solver.validation_mode must be 'open_loop' or 'local', got {self.validation_mode!r}")
-        if self.dynamics not in ("implicit", "explicit"):
-            raise ValueError(f"solver.dynamics must be 'implicit' or 'explicit', got {self.dynamics!r}")
+        if self.dynamics not in DYNAMICS_FORMS:
+            raise ValueError(f"solver.dynamics must be one of {', '.join(map(repr, DYNAMICS_FORMS))}, got {self.dynamics!r}")
+        if self.dynamics == "momentum" and self.transcription != "separated":
+            raise ValueError("solver.dynamics = 'momentum' needs transcription = 'separated' (the compressed midpoint "
+                             "would not satisfy h = 0)")
         if self.dynamics == "explicit" and self.acceleration_scale != 1.0:
             raise ValueError("solver.acceleration_scale applies to implicit dynamics only (explicit has no acceleration variables)")
 
@@ -301,6 +307,12 @@ class Problem:
 
     def with_(self, **changes) -> "Problem":
         return replace(self, **changes)
+
+    def collision_pairs(self) -> tuple[tuple[int, int], ...]:
+        """The (tail point, torso sphere) pairs this problem constrains (see :mod:`tailmorph.dynamics.collision`)."""
+        arcs = min_arc_lengths(self.design.lengths, self.variable_lengths, self.limits.min_link_length,
+                               self.design.body.tail_length)
+        return self.collision.checked_pairs(arcs, self.design.body)
 
     def to_dict(self) -> dict:
         return {

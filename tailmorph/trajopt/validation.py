@@ -43,9 +43,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..dynamics.reference import PinocchioModel
-from ..transcription import hermite_simpson as hs
+from ..dynamics.simulate import ATOL, RTOL, SimulationError, forward_simulate, simulate_from_rest
 from ..model.config import TailDesign
-from .guesses import simulate
+from ..transcription import hermite_simpson as hs
 from .problem import Problem
 
 
@@ -121,8 +121,8 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
     from .metrics import tracking_cost
 
     target = problem.target.angles(t) if target is None else target
-    q_sim, v_sim, _ = simulate(problem, t, u, lengths=lengths)
     design = TailDesign(tuple(lengths), problem.design.body)
+    q_sim, v_sim, _ = simulate_from_rest(design, problem.limits, hs.control_function(t, u), t)
     pm = PinocchioModel.from_design(design, problem.limits)
     data = pm.create_data()
     h_col = max(float(np.linalg.norm(pm.angular_momentum(data, qi, vi))) for qi, vi in zip(q, v))
@@ -142,7 +142,7 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
 
 
 def torso_drift(pm: PinocchioModel, data, t: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray,
-                rtol: float = 1e-10, atol: float = 1e-10) -> float:
+                rtol: float = RTOL, atol: float = ATOL) -> float:
     """Largest gap, rad, between the collocation torso angles and those the tail motion implies through h = 0.
 
     The tail's (q, v) follow the transcription's cubic Hermite interpolant of the collocation
@@ -166,24 +166,20 @@ def torso_drift(pm: PinocchioModel, data, t: np.ndarray, q: np.ndarray, v: np.nd
 
 
 def local_angle_error(pm: PinocchioModel, data, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray,
-                      rtol: float = 1e-10, atol: float = 1e-10) -> float:
+                      rtol: float = RTOL, atol: float = ATOL) -> float:
     """One-interval shooting: max angle gap, rad, at each interval's midpoint and end.
 
     Every interval [t_2k, t_2k+2] is integrated (Pinocchio ABA, DOP853) from the
     collocation state (q, v) at its first knot under the piecewise-quadratic
     torques ``u`` (2N+1, 2n), and compared with the collocation q at t_2k+1, t_2k+2.
     """
-    nq = q.shape[1]
-
-    def rhs(time, x):
-        uk = hs.interpolate_control(t, u, np.array([time]))[0]
-        return np.concatenate([x[nq:], pm.aba(data, x[:nq], x[nq:], uk)])
-
+    torques = hs.control_function(t, u)
     worst = 0.0
     for k in range(0, len(t) - 1, 2):
-        x0 = np.concatenate([q[k], v[k]])
-        sol = solve_ivp(rhs, (t[k], t[k + 2]), x0, method="DOP853", t_eval=t[k + 1 : k + 3], rtol=rtol, atol=atol)
-        if not sol.success:
+        try:
+            q_sim, _ = forward_simulate(pm, data, torques, (t[k], t[k + 2]), t[k + 1 : k + 3],
+                                        x0=np.concatenate([q[k], v[k]]), rtol=rtol, atol=atol)
+        except SimulationError:
             return float("nan")
-        worst = max(worst, float(np.abs(sol.y[:nq].T - q[k + 1 : k + 3]).max()))
+        worst = max(worst, float(np.abs(q_sim - q[k + 1 : k + 3]).max()))
     return worst

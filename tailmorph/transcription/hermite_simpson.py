@@ -30,9 +30,14 @@ def collocation_times(duration: float, dt: float) -> np.ndarray:
     return np.linspace(0.0, duration, 2 * n_intervals(duration, dt) + 1)
 
 
+def hermite_midpoint(x_k, x_k1, f_k, f_k1, h):
+    """The cubic Hermite interpolant at the interval's midpoint, from the knot states and derivatives."""
+    return 0.5 * (x_k + x_k1) + h / 8.0 * (f_k - f_k1)
+
+
 def defects(x_k, x_m, x_k1, f_k, f_m, f_k1, h):
     """(midpoint defect, Simpson defect), each shaped like ``x``; both are zero on a solution."""
-    mid = x_m - 0.5 * (x_k + x_k1) - h / 8.0 * (f_k - f_k1)
+    mid = x_m - hermite_midpoint(x_k, x_k1, f_k, f_k1, h)
     simpson = x_k1 - x_k - h / 6.0 * (f_k + 4.0 * f_m + f_k1)
     return mid, simpson
 
@@ -68,6 +73,11 @@ def interpolate_control(t_grid: np.ndarray, u_grid: np.ndarray, t: np.ndarray) -
     bm = 4 * s * (1 - s)
     b1 = s * (2 * s - 1)
     return b0[:, None] * u0 + bm[:, None] * um + b1[:, None] * u1
+
+
+def control_function(t_grid: np.ndarray, u_grid: np.ndarray):
+    """The piecewise-quadratic control as a function of one time: ``u(t)`` → (m,)."""
+    return lambda t: interpolate_control(t_grid, u_grid, np.array([t]))[0]
 
 
 def interpolate_state(t_grid: np.ndarray, x_grid: np.ndarray, f_grid: np.ndarray, t: np.ndarray) -> np.ndarray:
