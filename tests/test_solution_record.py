@@ -218,8 +218,6 @@ def test_store_queries_answer_the_status_report(campaign):
     assert len(load_starts(store)) == 6
 
 
-@pytest.mark.xfail(strict=True, reason="tailmorph/stats/_schema.check_results accepts only COMPARED_MODES, so an "
-                   "explicit design in the results table raises; the fix belongs in tailmorph/stats (issue 15, item 5)")
 def test_a_spec_with_designs_feeds_the_variable_lengths_statistics(campaign):
     """The variable-lengths report passes the whole results table (explicit designs included) to the paired tests."""
     from tailmorph import stats
