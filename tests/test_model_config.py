@@ -1,7 +1,7 @@
 """Configuration dataclasses (tailmorph.model.config): docs/model.md §2 defaults and validation.
 
 Every invalid design must raise DesignError at construction with a message
-naming the offending parameter (issue 2, deliverable 3).
+naming the offending parameter.
 """
 
 from __future__ import annotations

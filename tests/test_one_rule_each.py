@@ -71,7 +71,7 @@ def test_prediction_record_of_a_design_is_its_to_dict(tmp_path):
 SOURCES = sorted([*PACKAGE.rglob("*.py"), *(REPO / "tools").glob("*.py"), *(REPO / "notebooks").glob("*.ipynb"),
                   *PACKAGE.joinpath("notebooks").glob("*.ipynb")])
 #: Files another part of the work still has to mend (named in its report); they fail loudly once mended.
-PENDING = {"tailmorph/campaign/repair.py"}
+PENDING: set[str] = set()
 UNOPENABLE = re.compile(r"MODEL_SPEC|\bissues? #?\d+", re.IGNORECASE)
 MODEL_SECTION = re.compile(r"docs/model\.md[\s\"'(,]*§\s*(\d+)")
 

@@ -1,4 +1,4 @@
-"""Trajectory optimisation end to end with the real IPOPT (issue 3).
+"""Trajectory optimisation end to end with the real IPOPT (docs/model.md §4).
 
 Small presets: a coarse grid (dt = 0.02 s, 25 intervals) for most checks and
 the default grid (dt = 0.004 s) with a single start where accuracy matters.
@@ -55,7 +55,7 @@ def test_resimulation_matches_collocation_on_default_grid(one_link_default_grid)
     sol = one_link_default_grid
     assert sol.success
     val = sol.validation
-    # Issue 3: re-simulated states agree with the collocation states to within 1e-3.
+    # Validation (docs/model.md §4): re-simulated states agree with the collocation states to within 1e-3.
     assert val.max_state_error < 1e-3, val
     # No external moment about the pivot: total angular momentum stays ~0 (kg·m²/s).
     assert val.max_angular_momentum_simulated < 1e-6

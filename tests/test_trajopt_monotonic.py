@@ -1,8 +1,8 @@
-"""The optimum must not get worse as links are added (issue 4), checked with real IPOPT.
+"""The optimum must not get worse as links are added (README, Campaigns: monotonicity repair), checked with real IPOPT.
 
 A variable-length tail can take the uniform lengths, so best_variable(n) ≤
 best_uniform(n) is a theorem (up to the solver tolerance). best_uniform(n + 1) ≤
-best_uniform(n) is what issue 4 asks for but *not* a theorem: n + 1 equal links
+best_uniform(n) is what the study expects but *not* a theorem: n + 1 equal links
 cannot place their joints where n equal links have theirs, and holding a joint
 still costs torque from the shared budget uᵀu ≤ E. It is checked here as an
 empirical property on these targets (a regression check of the optimiser). Multi-start from the zero guess alone does not always

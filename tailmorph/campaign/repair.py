@@ -1,6 +1,6 @@
 """Monotonicity repair: continuation starts where adding a link made the optimum worse.
 
-Issue 4 asks that, on every target (same body plan, limits and grid),
+The study expects that, on every target (same body plan, limits and grid),
 
 * best cost(uniform n + 1) ≤ best cost(uniform n), and
 * best cost(variable n)    ≤ best cost(uniform n),
