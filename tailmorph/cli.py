@@ -12,6 +12,7 @@ from .campaign.cli import app as campaign_app
 from .predict.cli import predict_command
 from .specimens.cli import app as specimens_app
 from .stats.cli import findings_command, sensitivity_command
+from .trajopt.cli_options import solver_flags
 
 app = typer.Typer(
     help="tailmorph: score how well a tail morphology can rotate a body in mid-air.",
@@ -117,6 +118,7 @@ def model(
 
 
 @app.command("solve")
+@solver_flags
 def solve_command(
     links: Optional[int] = typer.Option(None, "--links", "-n", help="Number of links (equal lengths unless --lengths)."),
     lengths: Optional[str] = typer.Option(None, "--lengths", help="Comma-separated link lengths, m (sum 1.5)."),
@@ -127,21 +129,16 @@ def solve_command(
     starts: str = typer.Option("all", "--starts", help="Comma-separated start kinds or 'all': zero,feasible,line,random1,random2,random3."),
     dt: float = typer.Option(0.004, "--dt", help="Time step, s."),
     duration: float = typer.Option(0.5, "--duration", help="Duration, s."),
-    tol: float = typer.Option(1e-6, "--tol", help="IPOPT tol."),
-    max_iter: int = typer.Option(1000, "--max-iter", help="IPOPT max_iter per start."),
     seed: int = typer.Option(0, "--seed", help="Seed of the random starts."),
-    validation_tol: float = typer.Option(1e-3, "--validation-tol", help="Max re-simulation angle gap, rad, for a converged solve to count."),
-    momentum_tol: float = typer.Option(1e-3, "--momentum-tol", help="Largest |angular momentum| along the trajectory relative to the largest body's, for a converged solve to count."),
-    validation_mode: str = typer.Option("local", "--validation-mode", help="Acceptance: local (each interval from its knot within --validation-tol, and angular momentum conserved; default) or open_loop (torques replayed from rest)."),
-    dynamics: str = typer.Option("implicit", "--dynamics", help="implicit (RNEA constraints, default) or explicit (ABA accelerations)."),
     refine: bool = typer.Option(False, "--refine", help="Re-solve the answer on a grid twice as fine and report the relative cost change."),
     json_out: Optional[Path] = typer.Option(None, "--json", help="Write the solution as JSON here."),
+    solver_flags=None,
 ) -> None:
     """Solve one trajectory optimisation (multi-start IPOPT) and print a summary."""
     import json
 
     from .targets import TargetError, default_targets, load_targets_csv
-    from .trajopt.problem import Grid, Problem, SolverOptions, parse_starts
+    from .trajopt.problem import Grid, Problem, parse_starts
     from .trajopt.solve import solve
 
     design = design_from_options(links, lengths)
@@ -162,24 +159,18 @@ def solve_command(
                 raise typer.BadParameter("the default targets last 0.5 s; use --targets-file for another duration", param_hint="--duration")
     except TargetError as exc:
         raise typer.BadParameter(str(exc), param_hint="--targets-file" if targets_file else "--target")
+    solver, torque_regularisation = solver_flags.resolve()
     try:
-        problem = Problem(design=design, target=tgt, variable_lengths=variable_lengths, grid=grid,
-                          solver=SolverOptions(tol=tol, max_iter=max_iter, validation_tol=validation_tol, momentum_tol=momentum_tol,
-                                                validation_mode=validation_mode, dynamics=dynamics), starts=kinds, seed=seed)
+        problem = Problem(design=design, target=tgt, variable_lengths=variable_lengths, grid=grid, solver=solver,
+                          starts=kinds, seed=seed, torque_regularisation=torque_regularisation)
     except ValueError as exc:
-        import re
-
-        named = re.match(r"solver\.(\w+)", str(exc))
-        flags = {"tol": "--tol", "max_iter": "--max-iter", "validation_tol": "--validation-tol", "momentum_tol": "--momentum-tol",
-                 "validation_mode": "--validation-mode", "dynamics": "--dynamics"}
-        hint = flags.get(named.group(1), "--tol/--max-iter/--validation-tol/--momentum-tol/--validation-mode/--dynamics") \
-            if named else "--links"
-        raise typer.BadParameter(str(exc), param_hint=hint)
+        raise typer.BadParameter(str(exc), param_hint="--links")
     check_output_path(json_out, "--json")
     from .trajopt.refine import NOT_REFINABLE, refinable
 
     if refine and not refinable(problem.solver):
         raise typer.BadParameter(f"{NOT_REFINABLE}; drop --refine or use --dynamics implicit", param_hint="--refine")
+    solver_flags.apply_blas_threads()
     sol = solve(problem)
     if refine and sol.success:
         from .trajopt.refine import refine as refine_solution
@@ -210,14 +201,15 @@ def format_solution(sol) -> str:
         ]
     val = sol.validation
     if val is not None:  # also for Validation_Failed: say why
-        local = p.solver.validation_mode == "local"
+        acc = p.solver.acceptance
+        local = acc.validation_mode == "local"
         lines += [
             f"  validation          per-interval angle gap {val.max_local_angle_error:.2e} rad"
-            + (f" (limit {p.solver.validation_tol:g})" if local else "")
+            + (f" (limit {acc.validation_tol:g})" if local else "")
             + f", |angular momentum| {val.relative_angular_momentum:.2e} of the largest body's"
-            + (f" (limit {p.solver.momentum_tol:g})" if local else ""),
+            + (f" (limit {acc.momentum_tol:g})" if local else ""),
             f"  open-loop replay    angle gap {val.max_angle_error:.2e} rad"
-            + ("" if local else f" (limit {p.solver.validation_tol:g}: the criterion)")
+            + ("" if local else f" (limit {acc.validation_tol:g}: the criterion)")
             + f", tracking error {val.open_loop_cost:.6g} rad²·s" + (" (sensitivity, not a criterion)" if local else ""),
         ]
     if sol.refinement is not None:

@@ -163,8 +163,8 @@ def test_store_from_before_new_solver_options_still_resumes(local_store, tmp_pat
     shutil.copy(local_store[0], path)
     con = sqlite3.connect(path)
     spec = json.loads(con.execute("SELECT value FROM meta WHERE key = 'spec_json'").fetchone()[0])
-    for name in ("dynamics", "validation_mode", "acceleration_scale", "torque_regularisation"):
-        del spec["solver"][name]
+    flat = SolverOptions.from_dict(spec["solver"]).flat_dict()  # the flat table of the time, without the newer options
+    spec["solver"] = {k: v for k, v in flat.items() if k not in ("dynamics", "validation_mode", "acceleration_scale")}
     solve_dict = {k: v for k, v in spec.items() if k not in ("name", "description")}
     old_hash = hashlib.sha256(json.dumps(solve_dict, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
     with con:
@@ -177,7 +177,7 @@ def test_store_from_before_new_solver_options_still_resumes(local_store, tmp_pat
     assert snapshot(path) == before
     # A real difference in the new options is still refused.
     with pytest.raises(SpecMismatch, match="dynamics"):
-        run_campaign(TINY.with_(solver=SolverOptions(validation_tol=1.0, dynamics="explicit")), path, progress=False)
+        run_campaign(TINY.with_(solver=SolverOptions.flat(validation_tol=1.0, dynamics="explicit")), path, progress=False)
 
 
 def test_dask_local_cluster_matches_the_local_pool(local_store, tmp_path):
@@ -203,9 +203,9 @@ def test_failed_solves_are_rows_with_their_status(tmp_path):
         targets=tuple(default_targets([0])),
         starts=("zero", "line"),
         grid=Grid(0.02, 0.5),
-        solver=SolverOptions(max_iter=2),  # IPOPT stops after 2 iterations: Maximum_Iterations_Exceeded
+        solver=SolverOptions.flat(max_iter=2),  # IPOPT stops after 2 iterations: Maximum_Iterations_Exceeded
     )
-    broken = spec.with_(name="broken", solver=SolverOptions(extra=(("no_such_option", 1),)), configurations=(Configuration.uniform(1),))
+    broken = spec.with_(name="broken", solver=SolverOptions.flat(extra=(("no_such_option", 1),)), configurations=(Configuration.uniform(1),))
     summary = run_campaign(spec, tmp_path / "f.sqlite", workers=2, progress=False)
     assert (summary.ran, summary.failed, summary.succeeded, summary.pending) == (2, 2, 0, 0)
     df = load(tmp_path / "f.sqlite")

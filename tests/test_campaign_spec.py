@@ -83,7 +83,7 @@ def test_toml_with_overrides_and_explicit_designs(tmp_path):
     assert xyz.design.lengths == pytest.approx((0.75, 0.5, 0.25))
     assert [t.target_id for t in spec.targets] == [4, 7]
     p = spec.problem(spec.tasks()[-1])
-    assert p.limits.torque == 4.0 and p.solver.max_iter == 50 and dict(p.solver.extra) == {"acceptable_tol": 1e-4}
+    assert p.limits.torque == 4.0 and p.solver.ipopt.max_iter == 50 and dict(p.solver.ipopt.extra) == {"acceptable_tol": 1e-4}
 
 
 def test_targets_from_csv_files(tmp_path):

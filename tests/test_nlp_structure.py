@@ -78,7 +78,7 @@ def test_hermite_midpoint_is_the_interpolant_at_half_interval():
 
 @pytest.mark.parametrize("dynamics", ["implicit", "explicit", "momentum"])
 def test_nlp_rows_and_bounds_come_from_the_constraint_table(dynamics):
-    problem = default_problem(2, 0, grid=COARSE, solver=SolverOptions(dynamics=dynamics),
+    problem = default_problem(2, 0, grid=COARSE, solver=SolverOptions.flat(dynamics=dynamics),
                               limits=Limits(total_effort=30.0))
     nlp = build_nlp(problem)
     table = ConstraintTable.for_problem(problem)
@@ -154,7 +154,7 @@ def test_forward_simulation_conserves_angular_momentum():
 def test_momentum_form_reaches_the_implicit_optimum(n_links):
     """Same mechanics, a different discretisation of the torso's rows: optima agree to O(h⁴)."""
     ref = solve(default_problem(n_links, 1, starts=("zero",)))
-    sol = solve(default_problem(n_links, 1, starts=("zero",), solver=SolverOptions(dynamics="momentum")))
+    sol = solve(default_problem(n_links, 1, starts=("zero",), solver=SolverOptions.flat(dynamics="momentum")))
     assert ref.success and sol.success, (ref.status, sol.status)
     assert sol.cost == pytest.approx(ref.cost, rel=1e-4)
     np.testing.assert_allclose(sol.q, ref.q, atol=1e-3)
@@ -166,6 +166,6 @@ def test_momentum_form_reaches_the_implicit_optimum(n_links):
 
 def test_momentum_form_needs_the_separated_transcription():
     with pytest.raises(ValueError, match="separated"):
-        SolverOptions(dynamics="momentum", transcription="compressed")
+        SolverOptions.flat(dynamics="momentum", transcription="compressed")
     with pytest.raises(ValueError, match="momentum"):
-        SolverOptions(dynamics="lagrangian")
+        SolverOptions.flat(dynamics="lagrangian")

@@ -17,7 +17,7 @@ from tailmorph.targets import default_targets
 from tailmorph.trajopt.problem import Grid, SolverOptions
 
 # Coarse test grids: re-simulation gaps up to ~0.1 rad are accepted (machinery only, not results).
-LOOSE = SolverOptions(validation_tol=1.0, momentum_tol=1.0)
+LOOSE = SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0)
 
 REPO = Path(__file__).resolve().parents[1]
 SYNTHETIC = REPO / "data" / "specimens" / "synthetic_example_specimens.xlsx"

@@ -11,7 +11,7 @@ from tailmorph.trajopt.refine import interpolated_guess, refine
 from tailmorph.trajopt.solve import solve
 from tailmorph.transcription import hermite_simpson as hs
 
-LOOSE = SolverOptions(validation_tol=1.0, momentum_tol=1.0)  # coarse test grids: machinery, not results
+LOOSE = SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0)  # coarse test grids: machinery, not results
 
 
 def test_refine_resolves_on_the_finer_grid_near_the_coarse_optimum():
@@ -54,8 +54,8 @@ TOML = {
 def test_overrides_reach_the_problem_and_the_hash():
     spec = spec_from_toml_dict(TOML)
     u1, v2 = spec.problem(spec.tasks()[0]), spec.problem(spec.tasks()[1])
-    assert u1.starts == ("zero", "line") and u1.solver.dynamics == "implicit"
-    assert v2.starts == ("zero",) and v2.solver.dynamics == "explicit" and v2.solver.validation_tol == 1.0
+    assert u1.starts == ("zero", "line") and u1.solver.transcription.dynamics == "implicit"
+    assert v2.starts == ("zero",) and v2.solver.transcription.dynamics == "explicit" and v2.solver.acceptance.validation_tol == 1.0
     plain = spec_from_toml_dict({**TOML, "configurations": {"uniform": [1], "variable": [2]}})
     assert plain.hash != spec.hash
     assert spec.from_dict(spec.to_dict()).hash == spec.hash

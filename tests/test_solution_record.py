@@ -26,7 +26,6 @@ from tailmorph.campaign.store import Store  # noqa: E402
 from tailmorph.model.config import BodyPlan, Limits  # noqa: E402
 from tailmorph.reports.animation import animate, load_solution_json  # noqa: E402
 from tailmorph.reports.figures import plot_constraint_activity, plot_motion_snapshots  # noqa: E402
-from tailmorph.trajopt.problem import SolverOptions  # noqa: E402
 from tailmorph.trajopt.record import SolutionRecord  # noqa: E402
 from tailmorph.trajopt.solve import VALIDATION_FAILED, solve  # noqa: E402
 
@@ -185,7 +184,7 @@ def test_iterations_count_the_reported_start():
     """One meaning on success and on failure: the IPOPT iterations of the start whose status is reported."""
     spec = load_spec("tiny")
     problem = spec.problem(spec.tasks()[0])  # uniform-1 on target 0, starts zero + line
-    failed = solve(problem.with_(solver=SolverOptions.from_dict({**problem.solver.to_dict(), "max_iter": 2})))
+    failed = solve(problem.with_(solver=problem.solver.with_(max_iter=2)))
     assert not failed.success and [s.iterations for s in failed.starts] == [2, 2]
     assert failed.iterations == 2  # not the sum over the starts
     ok = solve(problem)

@@ -21,7 +21,7 @@ from tailmorph.trajopt.solve import solve
 COARSE = Grid(dt=0.02, duration=0.5)
 # On the coarse grid multi-link re-simulation gaps reach 1e-2 rad, over the 1e-3 rad
 # required of results; tests that only exercise the machinery there accept up to 1 rad.
-LOOSE = SolverOptions(validation_tol=1.0, momentum_tol=1.0)
+LOOSE = SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0)
 
 
 @pytest.fixture(scope="module")
@@ -117,7 +117,7 @@ def test_variable_lengths_respect_sum_and_minimum(two_link_variable_coarse):
 
 
 def test_failed_solve_is_reported_as_failed():
-    sol = solve(default_problem(1, 0, grid=COARSE, starts=("zero",), solver=SolverOptions(max_iter=2)))
+    sol = solve(default_problem(1, 0, grid=COARSE, starts=("zero",), solver=SolverOptions.flat(max_iter=2)))
     assert not sol.success
     assert sol.status == "Maximum_Iterations_Exceeded"
     assert math.isnan(sol.cost) and sol.metrics is None and sol.validation is None and sol.q is None
@@ -203,8 +203,8 @@ def test_converged_but_inaccurate_solution_is_reported_as_failed():
     sol = solve(default_problem(3, 0, grid=COARSE, starts=("zero",)))
     assert sol.starts[0].iterations > 0 and np.isfinite(sol.starts[0].cost)  # IPOPT converged ...
     assert sol.starts[0].status == "Validation_Failed"  # ... but the start is not a result
-    assert sol.validation.max_local_angle_error > sol.problem.solver.validation_tol
-    assert sol.validation.relative_angular_momentum > sol.problem.solver.momentum_tol
+    assert sol.validation.max_local_angle_error > sol.problem.solver.acceptance.validation_tol
+    assert sol.validation.relative_angular_momentum > sol.problem.solver.acceptance.momentum_tol
     assert not sol.success and sol.status == "Validation_Failed"
     # The same solve with a looser, explicit tolerance counts.
     loose = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=LOOSE))
@@ -219,10 +219,10 @@ def test_validation_mode_selects_which_gap_is_bounded():
     assert 0 < local < open_loop
     tol = float(np.sqrt(local * open_loop))
     strict = solve(default_problem(3, 0, grid=COARSE, starts=("zero",),
-                                   solver=SolverOptions(validation_tol=tol, validation_mode="open_loop")))
+                                   solver=SolverOptions.flat(validation_tol=tol, validation_mode="open_loop")))
     assert strict.status == "Validation_Failed"
     per_interval = solve(default_problem(3, 0, grid=COARSE, starts=("zero",),
-                                         solver=SolverOptions(validation_tol=tol, momentum_tol=1.0)))
+                                         solver=SolverOptions.flat(validation_tol=tol, momentum_tol=1.0)))
     assert per_interval.success and per_interval.cost == pytest.approx(ref.cost, rel=1e-9)
 
 

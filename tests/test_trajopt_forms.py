@@ -19,8 +19,9 @@ from tailmorph.trajopt.solve import solve
 COARSE = Grid(dt=0.02, duration=0.5)
 
 
-def _problem(variable: bool, **solver) -> Problem:
-    return default_problem(2, 1, variable_lengths=variable, grid=COARSE, starts=("zero",), solver=SolverOptions(validation_tol=1.0, momentum_tol=1.0, **solver))
+def _problem(variable: bool, torque_regularisation: float = 0.0, **solver) -> Problem:
+    return default_problem(2, 1, variable_lengths=variable, grid=COARSE, starts=("zero",), torque_regularisation=torque_regularisation,
+                           solver=SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0, **solver))
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["uniform", "variable"])
@@ -51,7 +52,7 @@ def test_variant_reaches_the_same_optimum(reference, form):
 @pytest.mark.parametrize("variable", [False, True])
 def test_explicit_pack_unpack_round_trip(form, variable):
     p = Problem(design=TailDesign.uniform(2), target=default_problem(2, 0).target, grid=COARSE, variable_lengths=variable,
-                solver=SolverOptions(dynamics="explicit", transcription=form))
+                solver=SolverOptions.flat(dynamics="explicit", transcription=form))
     nlp = build_nlp(p)
     rng = np.random.default_rng(0)
     n_pts, nq, nu = nlp.n_points, nlp.nq, nlp.nu
@@ -72,13 +73,13 @@ def test_explicit_pack_unpack_round_trip(form, variable):
 def test_scaled_accelerations_pack_unpack_round_trip(form):
     """With acceleration_scale S the NLP holds a / S; pack and unpack convert both ways."""
     p = Problem(design=TailDesign.uniform(2), target=default_problem(2, 0).target, grid=COARSE,
-                solver=SolverOptions(acceleration_scale=50.0, transcription=form))
+                solver=SolverOptions.flat(acceleration_scale=50.0, transcription=form))
     nlp = build_nlp(p)
     rng = np.random.default_rng(1)
     n_pts, nq, nu = nlp.n_points, nlp.nq, nlp.nu
     q, v, a, u = (rng.normal(size=(n_pts, k)) for k in (nq, nq, nq, nu))
     w = nlp.pack(q, v, a * 100.0, u, None)
-    unscaled = build_nlp(Problem(design=TailDesign.uniform(2), target=p.target, grid=COARSE, solver=SolverOptions(transcription=form)))
+    unscaled = build_nlp(Problem(design=TailDesign.uniform(2), target=p.target, grid=COARSE, solver=SolverOptions.flat(transcription=form)))
     w_unscaled = unscaled.pack(q, v, a * 100.0, u, None)
     back = nlp.unpack(w)
     np.testing.assert_allclose(back["a"][0::2], a[0::2] * 100.0, rtol=1e-12)
@@ -98,21 +99,21 @@ def test_scaled_accelerations_pack_unpack_round_trip(form):
 
 def test_acceleration_scale_must_be_positive_and_implicit():
     with pytest.raises(ValueError, match="acceleration_scale"):
-        SolverOptions(acceleration_scale=0.0)
+        SolverOptions.flat(acceleration_scale=0.0)
     with pytest.raises(ValueError, match="implicit dynamics only"):
-        SolverOptions(acceleration_scale=10.0, dynamics="explicit")
+        SolverOptions.flat(acceleration_scale=10.0, dynamics="explicit")
 
 
 def test_explicit_unpack_of_a_fixed_design_needs_lengths():
     nlp = build_nlp(Problem(design=TailDesign.uniform(1), target=default_problem(1, 0).target, grid=COARSE,
-                            solver=SolverOptions(dynamics="explicit")))
+                            solver=SolverOptions.flat(dynamics="explicit")))
     with pytest.raises(ValueError, match="lengths"):
         nlp.unpack(np.zeros(nlp.lbx.size))
 
 
 def test_unknown_dynamics_is_rejected():
     with pytest.raises(ValueError, match="solver.dynamics"):
-        SolverOptions(dynamics="semi")
+        SolverOptions.flat(dynamics="semi")
 
 
 def test_torque_regularisation_reports_the_tracking_error():
@@ -140,4 +141,13 @@ def test_torque_regularisation_reports_the_tracking_error():
 
 def test_torque_regularisation_must_be_non_negative():
     with pytest.raises(ValueError, match="torque_regularisation"):
-        SolverOptions(torque_regularisation=-1.0)
+        _problem(False, torque_regularisation=-1.0)
+
+
+def test_torque_regularisation_is_not_a_solver_option():
+    """It changes the problem (Problem.torque_regularisation); a flat solver table that still holds a nonzero one is refused, not dropped."""
+    with pytest.raises(ValueError, match="unknown solver option.*torque_regularisation.*Problem"):
+        SolverOptions.flat(torque_regularisation=1e-4)
+    with pytest.raises(ValueError, match="belongs to the problem"):
+        SolverOptions.from_dict({"tol": 1e-6, "torque_regularisation": 1e-4})
+    assert SolverOptions.from_dict({"tol": 1e-6, "torque_regularisation": 0.0}) == SolverOptions()  # an old store's default

@@ -37,8 +37,8 @@ def test_perturbed_torques_are_rejected(two_links_study_grid):
     sol = two_links_study_grid
     u = sol.u + 2.0 * np.random.default_rng(0).standard_normal(sol.u.shape)
     val = validate(sol.problem, sol.t, sol.q, sol.v, u, sol.lengths, sol.target)
-    assert val.max_local_angle_error > sol.problem.solver.validation_tol
-    assert not val.passes(sol.problem.solver)
+    assert val.max_local_angle_error > sol.problem.solver.acceptance.validation_tol
+    assert not val.passes(sol.problem.solver.acceptance)
 
 
 def test_a_small_torque_perturbation_still_passes(two_links_study_grid):
@@ -47,7 +47,7 @@ def test_a_small_torque_perturbation_still_passes(two_links_study_grid):
     sol = two_links_study_grid
     u = sol.u + 0.05 * np.random.default_rng(0).standard_normal(sol.u.shape)
     val = validate(sol.problem, sol.t, sol.q, sol.v, u, sol.lengths, sol.target)
-    assert val.max_local_angle_error < sol.problem.solver.validation_tol and val.passes(sol.problem.solver)
+    assert val.max_local_angle_error < sol.problem.solver.acceptance.validation_tol and val.passes(sol.problem.solver.acceptance)
 
 
 def test_perturbed_torso_velocities_break_momentum_conservation(two_links_study_grid):
@@ -56,8 +56,8 @@ def test_perturbed_torso_velocities_break_momentum_conservation(two_links_study_
     v = sol.v.copy()
     v[1:, 0] += 0.05
     val = validate(sol.problem, sol.t, sol.q, v, sol.u, sol.lengths, sol.target)
-    assert val.relative_angular_momentum > sol.problem.solver.momentum_tol
-    assert not val.passes(sol.problem.solver)
+    assert val.relative_angular_momentum > sol.problem.solver.acceptance.momentum_tol
+    assert not val.passes(sol.problem.solver.acceptance)
 
 
 def test_a_too_coarse_transcription_is_rejected():
@@ -66,14 +66,14 @@ def test_a_too_coarse_transcription_is_rejected():
     assert sol.starts[0].iterations > 0 and np.isfinite(sol.starts[0].cost)  # IPOPT converged ...
     assert sol.starts[0].status == "Validation_Failed"  # ... but the start is not a result
     assert sol.status == "Validation_Failed" and not sol.success
-    assert sol.validation.max_local_angle_error > sol.problem.solver.validation_tol
-    assert sol.validation.relative_angular_momentum > sol.problem.solver.momentum_tol
+    assert sol.validation.max_local_angle_error > sol.problem.solver.acceptance.validation_tol
+    assert sol.validation.relative_angular_momentum > sol.problem.solver.acceptance.momentum_tol
 
 
 def test_open_loop_mode_is_still_available_and_uses_the_open_loop_gap(two_links_study_grid):
     val = two_links_study_grid.validation
-    assert val.passes(SolverOptions(validation_mode="open_loop", validation_tol=2 * val.max_angle_error))
-    assert not val.passes(SolverOptions(validation_mode="open_loop", validation_tol=0.5 * val.max_angle_error))
+    assert val.passes(SolverOptions.flat(validation_mode="open_loop", validation_tol=2 * val.max_angle_error).acceptance)
+    assert not val.passes(SolverOptions.flat(validation_mode="open_loop", validation_tol=0.5 * val.max_angle_error).acceptance)
 
 
 def test_body_momenta_sum_to_the_total_and_scale_is_positive():
@@ -104,7 +104,7 @@ def test_a_start_that_fails_validation_gives_way_to_the_next_converged_one():
     assert [r.status for r in sol.starts] == ["Validation_Failed", "Validation_Failed"]
     assert sol.cost == pytest.approx(min(r.cost for r in sol.starts))
     # A passing solve keeps IPOPT's status on the start it kept.
-    good = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero", "line"), solver=SolverOptions(validation_tol=1.0, momentum_tol=1.0)))
+    good = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero", "line"), solver=SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0)))
     assert good.success and [r.status for r in good.starts] == ["Solve_Succeeded", "Solve_Succeeded"]
 
 

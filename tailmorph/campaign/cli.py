@@ -19,8 +19,14 @@ def run_command(
         None, "--scheduler", help="Address of an existing Dask scheduler, tcp://HOST:PORT (instead of local workers)."
     ),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show the progress bar."),
+    blas_threads: Optional[int] = typer.Option(
+        None, "--blas-threads", help="OpenBLAS threads of every worker (a worker setting, not in the spec hash) "
+        "\\[default: $TAILMORPH_BLAS_THREADS or 1].", show_default=False),
 ) -> None:
-    """Run a campaign into a store; rerun the same command to resume it."""
+    """Run a campaign into a store; rerun the same command to resume it.
+
+    Solver settings come from the spec's [solver] table (the flat names of ``tailmorph solve``'s flags).
+    """
     from .runner import run_campaign
     from .spec import SpecError, load_spec
     from .store import StoreError
@@ -31,10 +37,12 @@ def run_command(
         raise typer.BadParameter(str(exc), param_hint="SPEC")
     if workers is not None and workers < 1:
         raise typer.BadParameter(f"must be >= 1, got {workers}", param_hint="--workers")
+    if blas_threads is not None and blas_threads < 1:
+        raise typer.BadParameter(f"must be >= 1, got {blas_threads}", param_hint="--blas-threads")
     if scheduler is not None and workers is not None:
         typer.echo("note: --workers is ignored with --scheduler (the cluster's workers are used)", err=True)
     try:
-        summary = run_campaign(s, store, workers=workers, scheduler=scheduler, progress=progress)
+        summary = run_campaign(s, store, workers=workers, scheduler=scheduler, progress=progress, blas_threads=blas_threads)
     except StoreError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2)

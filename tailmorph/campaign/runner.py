@@ -143,8 +143,10 @@ def _mp_context():
     return mp.get_context("spawn")  # pragma: no cover - Windows
 
 
-def _payload(spec: CampaignSpec, task) -> dict:
+def _payload(spec: CampaignSpec, task, blas_threads: int | None = None) -> dict:
     payload = {"config": task.config, "target": task.target, "problem": spec.problem(task).to_dict()}
+    if blas_threads is not None:  # a worker setting: in the payload, not in the spec or its hash
+        payload["blas_threads"] = int(blas_threads)
     if spec.refines(task):
         payload["refine_factor"] = spec.refine_factor
     return payload
@@ -235,6 +237,7 @@ def run_campaign(
     progress: bool = True,
     max_pool_restarts: int = 2,
     extend: bool = False,
+    blas_threads: int | None = None,
 ) -> CampaignSummary:
     """Run (or resume) a campaign into a results store.
 
@@ -256,17 +259,22 @@ def run_campaign(
     extend : bool
         Accept a store made for a spec that this one only extends with new
         configurations (see :meth:`Store.create_or_open`); only this spec's tasks are run.
+    blas_threads : int, optional
+        BLAS threads of every worker (:func:`~tailmorph.trajopt.options.worker_blas_threads`;
+        default: each worker's ``$TAILMORPH_BLAS_THREADS``, else 1). Not part of the spec hash.
 
     Returns
     -------
     CampaignSummary
     """
     spec = load_spec(spec)
+    if blas_threads is not None and (isinstance(blas_threads, bool) or not isinstance(blas_threads, int) or blas_threads < 1):
+        raise ValueError(f"blas_threads must be an integer >= 1, got {blas_threads!r}")
     t0 = time.perf_counter()
     store = Store.create_or_open(store_path, spec, extend=extend)
     try:
         pending = store.pending()
-        todo = [_payload(spec, t) for t in spec.tasks() if (t.config, t.target) in pending]
+        todo = [_payload(spec, t, blas_threads) for t in spec.tasks() if (t.config, t.target) in pending]
         before = store.counts()
         if extend:  # the store may hold other configurations: count only this spec's tasks
             mine = {(t.config, t.target) for t in spec.tasks()}

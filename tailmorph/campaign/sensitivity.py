@@ -35,7 +35,8 @@ import pandas as pd
 from ..dynamics.collision import CollisionGeometry
 from ..model.config import Limits
 from ..targets import TargetError, scaled_target, with_duration
-from ..trajopt.problem import Grid, SolverOptions, parse_starts
+from ..trajopt.options import split_legacy
+from ..trajopt.problem import Grid, parse_starts
 from .spec import CampaignSpec, SpecError, spec_from_toml_dict
 
 VARIANT_KEYS = {"name", "factor", "limits", "collision", "solver", "target_scale", "duration", "starts"}
@@ -58,12 +59,13 @@ class Variant:
         """The campaign spec of this variant."""
         where = f"variant {self.name!r}"
         try:
+            solver, reg = split_legacy(dict(self.solver))  # flat names; a regulariser here is the problems'
             spec = base.with_(
                 name=f"{base.name}-{self.name}",
                 limits=Limits.from_dict({**base.limits.to_dict(), **dict(self.limits)}),
                 collision=CollisionGeometry(**{**base.collision.to_dict(), **dict(self.collision)}),
-                solver=SolverOptions.from_dict({**base.solver.to_dict(), **dict(self.solver),
-                                                "extra": {**dict(base.solver.extra), **dict(self.solver).get("extra", {})}}),
+                solver=base.solver.with_(**solver),  # raw IPOPT options merged over the base's
+                torque_regularisation=base.torque_regularisation if reg is None else float(reg),
                 starts=self.starts or base.starts,
             )
             targets, grid = spec.targets, spec.grid

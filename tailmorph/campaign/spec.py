@@ -37,7 +37,9 @@ every section optional except ``configurations`` and ``targets``::
     [grid]    dt = 0.01, duration = 0.5
     [limits]  any tailmorph.model.config.Limits field
     [body]    any BodyPlan field (torso_mass, torso_box, tail_mass, tail_box, tail_attachment)
-    [solver]  any SolverOptions field; raw IPOPT options under [solver.extra]
+    [solver]  flat solver settings (tailmorph.trajopt.options: transcription, IPOPT, acceptance);
+              raw IPOPT options under [solver.extra]
+    [objective] torque_regularisation = 0.0   # the problem's regulariser (formerly a [solver] key, still read there)
     [collision] any CollisionGeometry field
     [refine]  targets = [0], factor = 2   # re-solve these targets' answers on a grid 2x finer (mesh-refinement evidence)
 
@@ -46,8 +48,11 @@ Relative file paths are resolved against the spec file's folder.
 The **spec hash** (:attr:`CampaignSpec.hash`) is the SHA-256 of the canonical
 JSON of everything that determines the solves — the resolved configurations
 (lengths and body plan), the full target definitions, starts, seed, grid,
-limits, solver and collision options — and not of ``name`` or
-``description``. A store records the hash and refuses a spec with another one.
+limits, solver and collision options, a nonzero regulariser — and not of
+``name``, ``description`` or worker settings (BLAS threads). A store records the
+hash and refuses a spec with another one; a store written by an older tailmorph
+is compared after reading its stored spec back (``CampaignSpec.from_dict``), so
+a flat pre-split ``solver`` table resumes with the same spec.
 
 The spec itself is :mod:`.spec_model`, reading TOML :mod:`.spec_toml`; this
 module re-exports both (the public import path).

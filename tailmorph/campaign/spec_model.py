@@ -16,19 +16,24 @@ from ..dynamics.collision import CollisionGeometry
 from ..model.config import BodyPlan, Limits, TailDesign
 from ..schema import LENGTHS_MODES
 from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
+from ..trajopt.options import FLAT_NAMES, MOVED_KEYS, split_legacy
 from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
 
 SPEC_VERSION = 1
 
 
-def solver_from_table(table: dict) -> SolverOptions:
-    """A solver table (any :class:`SolverOptions` field; IPOPT options under ``extra``) as options.
+def solver_from_table(table: dict) -> tuple[SolverOptions, float | None]:
+    """A solver table as options, and the ``torque_regularisation`` it held (None if none).
 
-    The one place a spec's solver settings are parsed — the TOML ``[solver]``
-    table, the stored spec's ``solver`` and a configuration's overrides merged
-    over them: change it here when the solver settings change shape.
+    The table is flat (:data:`~tailmorph.trajopt.options.FLAT_NAMES`; raw IPOPT options
+    under ``extra``) or nested (:meth:`SolverOptions.to_dict`). The one place a spec's
+    solver settings are parsed — the TOML ``[solver]`` table, a stored spec's ``solver``,
+    ``tailmorph predict --solver-file``. A table written before the split may hold the
+    problem's regulariser (returned, for the caller to put on the problem) and
+    ``blas_threads`` (a worker setting now: dropped).
     """
-    return SolverOptions.from_dict(table)
+    rest, reg = split_legacy(table)
+    return SolverOptions.from_dict(rest), reg
 
 
 class SpecError(ValueError):
@@ -53,8 +58,9 @@ class Configuration:
     starts : tuple of str
         Start kinds of this configuration only (empty: the campaign's).
     solver : tuple of (name, value)
-        :class:`SolverOptions` fields that differ for this configuration only
-        (e.g. ``(("dynamics", "explicit"),)`` for long chains).
+        Flat solver settings (:data:`~tailmorph.trajopt.options.FLAT_NAMES`) that differ for
+        this configuration only (e.g. ``(("dynamics", "explicit"),)`` for long chains); a
+        ``torque_regularisation`` here sets this configuration's problem's regulariser.
     """
 
     name: str
@@ -80,7 +86,7 @@ class Configuration:
         bad = [k for k in self.starts if k not in START_KINDS]
         if bad:
             raise SpecError(f"configuration {self.name!r}: unknown start kind(s) {bad}; choose from {START_KINDS}")
-        unknown = sorted(set(dict(self.solver)) - set(SolverOptions.__dataclass_fields__) - {"extra"})
+        unknown = sorted(set(dict(self.solver)) - set(FLAT_NAMES) - set(MOVED_KEYS))
         if unknown:
             raise SpecError(f"configuration {self.name!r}: unknown solver option(s) {unknown}")
 
@@ -165,6 +171,9 @@ class CampaignSpec:
         CampaignSpec(name="mine", configurations=(Configuration.uniform(4),
                      Configuration.explicit("specimen-XYZ-4", lengths=(...))),
                      targets=tuple(default_targets(range(10))))
+
+    ``torque_regularisation`` is the problems' regulariser (:class:`Problem`; TOML
+    ``[objective]``); it enters the hash only when nonzero.
     """
 
     name: str
@@ -179,6 +188,7 @@ class CampaignSpec:
     description: str = ""
     refine_targets: tuple[int, ...] = ()
     refine_factor: int = 2
+    torque_regularisation: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "refine_targets", tuple(int(i) for i in self.refine_targets))
@@ -243,11 +253,8 @@ class CampaignSpec:
         raise KeyError(f"no target {target_id}; the spec has {[int(t.target_id) for t in self.targets]}")
 
     def problem_for(self, config: Configuration, target) -> Problem:
-        solver = self.solver
-        if config.solver:
-            over = dict(config.solver)
-            extra = {**dict(solver.extra), **dict(over.pop("extra", None) or ())}
-            solver = solver_from_table({**solver.to_dict(), **over, "extra": extra})
+        over, reg = split_legacy(dict(config.solver))
+        solver = self.solver.with_(**over)  # raw IPOPT options merged over the campaign's
         return Problem(
             design=config.design,
             target=target,
@@ -258,6 +265,7 @@ class CampaignSpec:
             collision=self.collision,
             starts=config.starts or self.starts,
             seed=self.seed,
+            torque_regularisation=self.torque_regularisation if reg is None else reg,
         )
 
     def refines(self, task: Task) -> bool:
@@ -269,8 +277,7 @@ class CampaignSpec:
             return False
         from ..trajopt.refine import refinable
 
-        dynamics = dict(self.configuration(task.config).solver).get("dynamics", self.solver.dynamics)
-        return refinable(replace(self.solver, dynamics=dynamics))
+        return refinable(self.problem(task).solver)
 
     def problem(self, task: Task) -> Problem:
         """The :class:`Problem` of ``task``."""
@@ -289,6 +296,7 @@ class CampaignSpec:
             "limits": self.limits.to_dict(),
             "solver": self.solver.to_dict(),
             "collision": self.collision.to_dict(),
+            **({"objective": {"torque_regularisation": self.torque_regularisation}} if self.torque_regularisation else {}),
             **({"refine": {"targets": list(self.refine_targets), "factor": self.refine_factor}} if self.refine_targets else {}),
         }
 
@@ -305,7 +313,9 @@ class CampaignSpec:
 
     @classmethod
     def from_dict(cls, d: dict) -> "CampaignSpec":
-        """Inverse of :meth:`to_dict` (e.g. the spec stored in a results store)."""
+        """Inverse of :meth:`to_dict` (e.g. the spec stored in a results store, also one written before the solver split)."""
+        solver, reg = solver_from_table(d["solver"])
+        objective = d.get("objective") or {}
         return cls(
             name=d.get("name", "campaign"),
             description=d.get("description", ""),
@@ -315,7 +325,8 @@ class CampaignSpec:
             seed=int(d.get("seed", 0)),
             grid=Grid(**d["grid"]),
             limits=Limits.from_dict(d["limits"]),
-            solver=solver_from_table(d["solver"]),
+            solver=solver,
+            torque_regularisation=float(objective.get("torque_regularisation", reg or 0.0)),
             collision=CollisionGeometry(**d["collision"]),
             refine_targets=tuple((d.get("refine") or {}).get("targets", ())),
             refine_factor=int((d.get("refine") or {}).get("factor", 2)),

@@ -81,7 +81,7 @@ def _with_overrides(configs: list[Configuration], overrides: dict) -> list[Confi
             raise SpecError(str(exc)) from exc
         solver = over.get("solver", {})
         if not isinstance(solver, dict):
-            raise SpecError(f"{where} solver must be a table of SolverOptions fields, got {solver!r}")
+            raise SpecError(f"{where} solver must be a table of flat solver settings, got {solver!r}")
         i = names.index(name)
         configs[i] = configs[i].with_overrides(starts, solver)
     return configs
@@ -91,14 +91,15 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
     """Build a :class:`CampaignSpec` from a parsed TOML document (see the module docstring)."""
     base = Path(base)
     known = {"name", "description", "seed", "starts", "configurations", "targets", "grid", "limits", "body", "solver", "collision",
-             "refine"}
+             "refine", "objective"}
     unknown = set(doc) - known
     if unknown:
         raise SpecError(f"unknown top-level key(s) {sorted(unknown)}; known: {sorted(known)}")
     try:
         body = BodyPlan.from_dict(_section(doc, "body"))
         limits = Limits.from_dict(_section(doc, "limits"))
-        solver = solver_from_table(_section(doc, "solver"))
+        solver, old_reg = solver_from_table(_section(doc, "solver"))
+        torque_regularisation = _objective_from(_section(doc, "objective"), old_reg)
         grid = Grid(**_section(doc, "grid"))
         collision = CollisionGeometry(**_section(doc, "collision"))
     except (DesignError, ValueError, TypeError) as exc:
@@ -165,8 +166,22 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
         solver=solver,
         collision=collision,
         seed=int(doc.get("seed", 0)),
+        torque_regularisation=torque_regularisation,
         **_refine_from(_section(doc, "refine")),
     )
+
+
+def _objective_from(sec: dict, old: float | None) -> float:
+    """``[objective] torque_regularisation`` (or, from a spec written before the solver split, ``[solver]``'s)."""
+    unknown = set(sec) - {"torque_regularisation"}
+    if unknown:
+        raise SpecError(f"[objective]: unknown key(s) {sorted(unknown)}; use torque_regularisation")
+    if old is not None and "torque_regularisation" in sec:
+        raise SpecError("torque_regularisation is given in [objective] and in [solver]: keep the [objective] one")
+    reg = sec.get("torque_regularisation", old if old is not None else 0.0)
+    if isinstance(reg, bool) or not isinstance(reg, (int, float)) or not reg >= 0:
+        raise SpecError(f"[objective] torque_regularisation must be a number >= 0, got {reg!r}")
+    return float(reg)
 
 
 def _refine_from(sec: dict) -> dict:

@@ -66,7 +66,8 @@ def run_task(payload: dict) -> dict:
 
     With ``payload["refine_factor"] = k`` a converged answer is also re-solved on a
     grid k times finer (:func:`~tailmorph.trajopt.refine.refine`); the result is
-    stored as ``validation["refinement"]``.
+    stored as ``validation["refinement"]``. ``payload["blas_threads"]`` (optional) is this
+    worker's BLAS thread count (:func:`~tailmorph.trajopt.options.set_worker_blas_threads`).
 
     Returns
     -------
@@ -79,8 +80,11 @@ def run_task(payload: dict) -> dict:
     t0 = time.perf_counter()
     config, target = payload["config"], int(payload["target"])
     try:
+        from ..trajopt.options import set_worker_blas_threads
         from ..trajopt.problem import Problem
         from ..trajopt.solve import solve
+
+        set_worker_blas_threads(payload.get("blas_threads"))
 
         sol = solve(Problem.from_dict(payload["problem"]))
         record = sol.to_record(config=config, worker=worker_id())

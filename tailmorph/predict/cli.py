@@ -9,9 +9,11 @@ from typing import Optional
 import typer
 
 from ..model.config import BodyPlan, DesignError, Limits
+from ..trajopt.cli_options import solver_flags
 from .design import PredictError, animal_body_plan, skeletal_design
 
 
+@solver_flags
 def predict_command(
     file: Path = typer.Argument(..., help="Specimen spreadsheet (.xlsx or .csv, long or wide layout)."),
     specimen: Optional[list[str]] = typer.Option(None, "--specimen", "-s", help="Specimen id (repeatable)."),
@@ -30,13 +32,9 @@ def predict_command(
     torso: Optional[str] = typer.Option(None, "--torso", help="Torso box X,Y,Z (width,length,height), m."),
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
     body_file: Optional[Path] = typer.Option(None, "--body-file", help="TOML with BodyPlan fields (torso_mass, torso_box, tail_mass, tail_box)."),
-    validation_tol: Optional[float] = typer.Option(None, "--validation-tol", help="Max re-simulation angle gap, rad, for a solve to count [default: 0.001]."),
-    validation_mode: Optional[str] = typer.Option(None, "--validation-mode", help="Acceptance: local (each interval from its knot within --validation-tol and angular momentum conserved; default) or open_loop (torques replayed from rest)."),
-    momentum_tol: Optional[float] = typer.Option(None, "--momentum-tol", help="Largest |angular momentum| relative to the largest body's for a solve to count [default: 0.001]."),
-    max_seconds: Optional[float] = typer.Option(None, "--max-seconds", help="IPOPT wall limit per start, s [default: 600] (raise it for per-vertebra chains)."),
-    solver_file: Optional[Path] = typer.Option(None, "--solver-file", help="TOML with a [solver] table of SolverOptions fields, as in campaign specs (raw IPOPT options under [solver.extra]); the three flags above override it."),
     min_link_length: float = typer.Option(Limits().min_link_length, "--min-link-length", help="Shortest allowed lumped link, m."),
     report: bool = typer.Option(True, "--report/--no-report", help="Execute the predict notebook into OUT."),
+    solver_flags=None,
 ) -> None:
     """Predict the inertial-manoeuvring capability of measured tails against equal-length tails."""
     import warnings
@@ -101,27 +99,10 @@ def predict_command(
             raise typer.BadParameter(str(exc), param_hint="--links" if "link" in str(exc) else "--body-mass")
     store = store or out / "predict.sqlite"
     from ..campaign import StoreError
-    from ..trajopt.problem import SolverOptions
 
-    solver_fields: dict = {}
-    if solver_file is not None:
-        try:
-            doc = tomllib.loads(solver_file.read_text())
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise typer.BadParameter(f"{solver_file}: {exc}", param_hint="--solver-file")
-        if not isinstance(doc.get("solver"), dict):
-            raise typer.BadParameter(f"{solver_file}: needs a [solver] table", param_hint="--solver-file")
-        solver_fields = dict(doc["solver"])
-    for name, value in (("validation_tol", validation_tol), ("validation_mode", validation_mode), ("momentum_tol", momentum_tol),
-                        ("max_cpu_time", max_seconds)):
-        if value is not None:
-            solver_fields[name] = value
-    try:
-        solver = SolverOptions.from_dict(solver_fields)
-    except (ValueError, TypeError, AttributeError) as exc:
-        where = f"solver options (from {solver_file} and the flags)" if solver_file is not None else "solver options"
-        raise typer.BadParameter(f"{where}: {exc}", param_hint="--solver-file/--validation-tol/--validation-mode/--momentum-tol/--max-seconds")
-    settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver)
+    solver, torque_regularisation = solver_flags.resolve()
+    settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver,
+                                  torque_regularisation=torque_regularisation, blas_threads=solver_flags.blas_threads)
     try:
         doc = predict(designs, store, out, settings, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))
     except StoreError as exc:

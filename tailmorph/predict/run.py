@@ -56,13 +56,20 @@ def config_names(sd: SkeletalDesign, body_tag: str | None) -> tuple[str, str]:
 
 @dataclass(frozen=True)
 class PredictionSettings:
-    """Shared settings of a prediction campaign."""
+    """Shared settings of a prediction campaign.
+
+    ``torque_regularisation`` is the problems' regulariser (:class:`~tailmorph.trajopt.problem.Problem`);
+    ``blas_threads`` the workers' BLAS thread count (a worker setting, outside the spec and its hash;
+    None: each worker's ``$TAILMORPH_BLAS_THREADS`` or 1).
+    """
 
     targets: int = 100
     starts: tuple[str, ...] = START_KINDS
     grid: Grid = Grid()
     limits: Limits = Limits()
     solver: SolverOptions = SolverOptions()
+    torque_regularisation: float = 0.0
+    blas_threads: int | None = None
 
 
 def build_spec(designs: list[tuple[SkeletalDesign, str | None]], settings: PredictionSettings) -> CampaignSpec:
@@ -83,6 +90,7 @@ def build_spec(designs: list[tuple[SkeletalDesign, str | None]], settings: Predi
         grid=settings.grid,
         limits=settings.limits,
         solver=settings.solver,
+        torque_regularisation=settings.torque_regularisation,
     )
 
 
@@ -163,7 +171,8 @@ def predict(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     spec = build_spec(designs, settings)
-    run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=progress, extend=True)
+    run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=progress, extend=True,
+                 blas_threads=settings.blas_threads)
     results, effort = load(store), load_effort(store)
     preds = []
     for sd, tag in designs:

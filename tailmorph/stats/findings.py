@@ -223,11 +223,12 @@ def validation_summary(results: pd.DataFrame) -> pd.DataFrame:
 
 def criterion_text(solver) -> str:
     """One line naming the acceptance criterion of ``solver`` (:class:`SolverOptions`)."""
-    if solver.validation_mode == "open_loop":
-        return (f"open-loop replay within {solver.validation_tol:g} rad (the former criterion: long chains are "
+    acc = solver.acceptance
+    if acc.validation_mode == "open_loop":
+        return (f"open-loop replay within {acc.validation_tol:g} rad (the former criterion: long chains are "
                 "dropped for their sensitivity, not for being wrong)")
-    return (f"every interval within {solver.validation_tol:g} rad and angular momentum within "
-            f"{solver.momentum_tol:g} of the largest body's")
+    return (f"every interval within {acc.validation_tol:g} rad and angular momentum within "
+            f"{acc.momentum_tol:g} of the largest body's")
 
 
 def compute_findings(results: pd.DataFrame, effort: pd.DataFrame | None = None,

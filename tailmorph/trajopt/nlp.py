@@ -156,7 +156,7 @@ class TranscribedNLP:
 
 def nlp_key(problem: Problem) -> NLPKey:
     n = problem.n_links
-    expand = problem.solver.expand if problem.solver.expand is not None else n <= 12
+    tr = problem.solver.transcription
     return NLPKey(
         n,
         problem.variable_lengths,
@@ -165,12 +165,12 @@ def nlp_key(problem: Problem) -> NLPKey:
         problem.limits,
         problem.collision,
         problem.collision_pairs(),
-        bool(expand),
-        tuple(sorted(problem.solver.ipopt_options().items(), key=lambda kv: kv[0])),
-        problem.solver.transcription,
-        problem.solver.dynamics,
-        float(problem.solver.acceleration_scale),
-        float(problem.solver.torque_regularisation),
+        tr.expands(n),
+        tuple(sorted(problem.solver.ipopt.options().items(), key=lambda kv: kv[0])),
+        tr.form,
+        tr.dynamics,
+        float(tr.acceleration_scale),
+        float(problem.torque_regularisation),
     )
 
 

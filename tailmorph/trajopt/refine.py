@@ -29,7 +29,7 @@ NOT_REFINABLE = ("explicit-dynamics solutions are not refined — the finer grid
 
 def refinable(solver) -> bool:
     """Whether solutions obtained with ``solver`` (:class:`SolverOptions`) can be refined: implicit dynamics only."""
-    return solver.dynamics != "explicit"
+    return solver.transcription.dynamics != "explicit"
 
 
 @dataclass(frozen=True)
@@ -85,7 +85,7 @@ def refine(solution, factor: int = 2) -> Refinement:
     if not refinable(p.solver):
         raise ValueError(f"refine: {NOT_REFINABLE}; solve with implicit dynamics to refine")
     grid = Grid(dt=p.grid.dt / factor, duration=p.grid.duration)
-    solver = p.solver.__class__.from_dict({**p.solver.to_dict(), "extra": {**dict(p.solver.extra), **dict(WARM_IPOPT)}})
+    solver = p.solver.with_(extra=WARM_IPOPT)  # merged over the solve's own raw IPOPT options
     fine = p.with_(grid=grid, solver=solver)
     if p.variable_lengths:  # the lengths are variables: start them at the coarse optimum
         fine = fine.with_(design=fine.design.__class__(tuple(solution.lengths), fine.design.body))

@@ -4,13 +4,13 @@ Every start of ``problem.starts`` is solved from its initial guess (see
 :mod:`tailmorph.trajopt.guesses`); each start's IPOPT status, cost, iterations
 and wall time are recorded. The answer is the lowest-cost **converged** start
 (IPOPT ``Solve_Succeeded``, or also ``Solved_To_Acceptable_Level`` when
-``SolverOptions.accept_acceptable``). A start that did not converge is never
+``AcceptanceOptions.accept_acceptable``). A start that did not converge is never
 the answer; if none converged the solution has ``success = False``, the
 status of the best failed start, and no metrics or validation. A converged
 start whose trajectory fails validation — its angles differ from the
-collocation angles by more than ``SolverOptions.validation_tol`` (rad) when
+collocation angles by more than ``AcceptanceOptions.validation_tol`` (rad) when
 each interval is re-simulated from its knot, or its angular momentum about the
-pivot is not zero within ``SolverOptions.momentum_tol`` (see
+pivot is not zero within ``AcceptanceOptions.momentum_tol`` (see
 :mod:`tailmorph.trajopt.validation`) — is not a result either: its start record
 reads ``Validation_Failed`` and the next-cheapest converged start is validated.
 If none passes, the solution is failed with status ``Validation_Failed`` (and
@@ -36,7 +36,7 @@ from .refine import Refinement
 from .validation import Validation, validate
 
 CONVERGED = ("Solve_Succeeded",)
-#: Status of a converged start whose re-simulation differs by more than ``SolverOptions.validation_tol``.
+#: Status of a converged start whose re-simulation differs by more than ``AcceptanceOptions.validation_tol``.
 VALIDATION_FAILED = "Validation_Failed"
 ACCEPTABLE = ("Solved_To_Acceptable_Level",)
 
@@ -155,7 +155,7 @@ def _trajectory(nlp, w: np.ndarray, lengths0: np.ndarray, tail_length: float) ->
 
 
 def _converged(status: str, problem: Problem) -> bool:
-    return status in CONVERGED or (problem.solver.accept_acceptable and status in ACCEPTABLE)
+    return status in CONVERGED or (problem.solver.acceptance.accept_acceptable and status in ACCEPTABLE)
 
 
 def solve(problem: Problem, warm_start: dict | None = None, validate_solution: bool = True,
@@ -189,7 +189,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     target = problem.target.angles(t)
     lengths0 = np.asarray(problem.design.lengths)
     rest_cost = tracking_cost(t, np.zeros((t.size, problem.design.nq)), target)
-    params = nlp.params(target, lengths0, problem.solver.objective_weight(rest_cost))
+    params = nlp.params(target, lengths0, problem.solver.ipopt.objective_weight(rest_cost))
 
     records: list[StartRecord] = []
     converged: list[tuple[float, str, np.ndarray, int]] = []  # (cost, kind, w, iterations)
@@ -249,10 +249,10 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
         q, v, a, u, lengths = arrays
         validation = validate(problem, t, q, v, u, lengths, target, a) if validate_solution else None
         checked.append((candidate, arrays, validation))
-        if validation is None or validation.passes(problem.solver):
+        if validation is None or validation.passes(problem.solver.acceptance):
             break
         records = [replace(r, success=False, status=VALIDATION_FAILED) if r.kind == candidate[1] else r for r in records]
-    success = validation is None or validation.passes(problem.solver)
+    success = validation is None or validation.passes(problem.solver.acceptance)
     # The answer: the first that passed, or (none passed) the lowest-cost one, kept for inspection as failed.
     (cost, kind, w, iters), (q, v, a, u, lengths), validation = checked[-1] if success else checked[0]
     metrics = compute_metrics(problem, t, q, v, u, target, lengths)

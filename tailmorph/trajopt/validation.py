@@ -29,7 +29,7 @@
    applied blind. With the open-loop gap it measures sensitivity, not
    correctness, and never decides whether a result is kept.
 
-:meth:`Validation.passes` is the criterion (``SolverOptions.validation_mode``):
+:meth:`Validation.passes` is the criterion (``AcceptanceOptions.validation_mode``):
 ``"local"`` — the local gap ≤ ``validation_tol`` and the relative momentum ≤
 ``momentum_tol``; ``"open_loop"`` — the open-loop gap ≤ ``validation_tol``.
 """
@@ -92,13 +92,13 @@ class Validation:
             return float("nan") if not self.max_angular_momentum > 0 else float("inf")
         return self.max_angular_momentum / self.body_angular_momentum
 
-    def passes(self, solver) -> bool:
-        """The acceptance criterion of ``solver`` (:class:`SolverOptions`); NaN gaps fail."""
-        if solver.validation_mode == "open_loop":
-            return bool(self.max_angle_error <= solver.validation_tol)
+    def passes(self, acceptance) -> bool:
+        """The criterion of ``acceptance`` (:class:`~tailmorph.trajopt.options.AcceptanceOptions`); NaN gaps fail."""
+        if acceptance.validation_mode == "open_loop":
+            return bool(self.max_angle_error <= acceptance.validation_tol)
         rel = self.relative_angular_momentum
-        momentum_ok = rel <= solver.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
-        return bool(self.max_local_angle_error <= solver.validation_tol and momentum_ok)
+        momentum_ok = rel <= acceptance.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
+        return bool(self.max_local_angle_error <= acceptance.validation_tol and momentum_ok)
 
     def to_dict(self) -> dict:
         d = asdict(self)

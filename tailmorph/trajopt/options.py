@@ -1,0 +1,338 @@
+"""Solver settings, one frozen dataclass per kind (docs/model.md §4).
+
+:class:`SolverOptions` is three groups, because each answers another question:
+
+- :class:`TranscriptionOptions` — how the problem becomes an NLP (Hermite–Simpson
+  form, how the dynamics enter, variable scaling, SX expansion); it changes the
+  NLP that is built.
+- :class:`IpoptOptions` — how IPOPT solves that NLP (tolerances, limits, linear
+  solver, barrier strategy, objective scaling, raw options).
+- :class:`AcceptanceOptions` — which solves count as results (IPOPT statuses and
+  the validation criterion).
+
+Two former solver fields live elsewhere: the torque regulariser changes the
+problem solved, so it is ``Problem.torque_regularisation``; the BLAS thread
+count changes no result, so it is a worker setting (:func:`worker_blas_threads`)
+outside the options and outside every spec hash.
+
+Every field has one *flat name*, the name it had before the split (the only
+rename: ``TranscriptionOptions.form`` is flat ``transcription``). Flat names are
+what ``[solver]`` TOML tables, per-configuration overrides, CLI flags and
+:meth:`SolverOptions.flat` take; :meth:`SolverOptions.to_dict` writes the nested
+shape, and :meth:`SolverOptions.from_dict` reads both.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import dataclass, field, fields, replace
+
+#: How the dynamics enter the NLP (see :class:`TranscriptionOptions`).
+DYNAMICS_FORMS = ("implicit", "explicit", "momentum")
+#: Hermite–Simpson forms (see :class:`TranscriptionOptions`).
+TRANSCRIPTION_FORMS = ("separated", "compressed")
+#: Validation criteria (see :class:`AcceptanceOptions`).
+VALIDATION_MODES = ("local", "open_loop")
+#: Upper bound of the ``obj_scaling = "auto"`` weight (400× the factor of a median default target).
+MAX_OBJECTIVE_WEIGHT = 4.0e4
+#: Environment variable of the worker's BLAS thread count (:func:`worker_blas_threads`).
+BLAS_THREADS_ENV = "TAILMORPH_BLAS_THREADS"
+
+
+def _number(name: str, v, minimum: float = 0.0, strict: bool = True) -> None:
+    if isinstance(v, bool) or not isinstance(v, (float, int)) or not (v > minimum if strict else v >= minimum):
+        raise ValueError(f"solver.{name} must be a number {'>' if strict else '>='} {minimum:g}, got {v!r}")
+
+
+def _integer(name: str, v) -> None:
+    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+        raise ValueError(f"solver.{name} must be an integer >= 1, got {v!r}")
+
+
+def _choice(name: str, v, choices: tuple) -> None:
+    if v not in choices:
+        raise ValueError(f"solver.{name} must be one of {', '.join(map(repr, choices))}, got {v!r}")
+
+
+@dataclass(frozen=True)
+class TranscriptionOptions:
+    """How the problem becomes an NLP (changes the NLP built, not the problem).
+
+    Attributes
+    ----------
+    form : str
+        Hermite–Simpson form (flat name ``transcription``): ``"separated"`` (default) or
+        ``"compressed"``, which drops the midpoint q, v from the decision vector (they are
+        the Hermite interpolant of the knots; their bounds become constraints). Measured at
+        n = 4: 10 % less linear algebra but 2× the function-evaluation time and 2.7× the build.
+    dynamics : str
+        How the dynamics enter: ``"implicit"`` (default; accelerations are variables, inverse
+        dynamics is a constraint at every point), ``"explicit"`` (accelerations from the
+        articulated-body algorithm; a third of the KKT size, costlier second derivatives,
+        singular at torso pitch ±90°) or ``"momentum"`` (zero angular momentum about the pivot
+        per point instead of torso-rate defects; needs the separated form).
+    acceleration_scale : float
+        Implicit form only: the NLP holds a / acceleration_scale instead of the accelerations
+        a, rad/s², so that they are O(1) like the angles (default 1.0: unscaled).
+    expand : bool or None
+        Expand the NLP to CasADi SX (faster evaluation, slower build); None (default)
+        expands for n ≤ 12 links.
+    """
+
+    form: str = "separated"
+    dynamics: str = "implicit"
+    acceleration_scale: float = 1.0
+    expand: bool | None = None
+
+    def __post_init__(self) -> None:
+        _choice("transcription", self.form, TRANSCRIPTION_FORMS)
+        _choice("dynamics", self.dynamics, DYNAMICS_FORMS)
+        _number("acceleration_scale", self.acceleration_scale)
+        if self.expand not in (None, True, False):
+            raise ValueError(f"solver.expand must be true, false or unset, got {self.expand!r}")
+        if self.dynamics == "momentum" and self.form != "separated":
+            raise ValueError("solver.dynamics = 'momentum' needs transcription = 'separated' (the compressed midpoint "
+                             "would not satisfy h = 0)")
+        if self.dynamics == "explicit" and self.acceleration_scale != 1.0:
+            raise ValueError("solver.acceleration_scale applies to implicit dynamics only (explicit has no acceleration variables)")
+
+    def expands(self, n_links: int) -> bool:
+        """Whether an ``n_links`` NLP is expanded to SX (``expand``, or n ≤ 12 when unset)."""
+        return bool(self.expand) if self.expand is not None else n_links <= 12
+
+
+@dataclass(frozen=True)
+class IpoptOptions:
+    """How IPOPT (through CasADi) solves the NLP. ``extra`` passes any other IPOPT option verbatim.
+
+    Attributes
+    ----------
+    tol : float
+        IPOPT ``tol`` (default 1e-6).
+    max_iter : int
+        IPOPT ``max_iter`` per start (default 1000).
+    max_cpu_time : float
+        Wall limit per start, s (IPOPT ``max_wall_time``; default 600).
+    linear_solver : str
+        IPOPT ``linear_solver`` (default ``"mumps"``, shipped with CasADi's IPOPT).
+    mu_strategy : str
+        Barrier update: ``"adaptive"`` (default) or ``"monotone"``.
+    obj_scaling : float or "auto"
+        A number is IPOPT's ``obj_scaling_factor``; ``"auto"`` (default) multiplies the
+        objective by obj_scaling_reference / J_rest, J_rest (rad²·s) being the target's
+        rest-pose tracking error, as an NLP parameter (``benchmarks/README.md``).
+    obj_scaling_reference : float
+        Scaled rest-pose cost of ``obj_scaling = "auto"`` (default 24: a median default
+        target, J_rest 0.24 rad²·s, gets the former factor of 100).
+    extra : tuple of (name, value)
+        Raw IPOPT options, applied last (``[solver.extra]`` in TOML).
+    """
+
+    tol: float = 1e-6
+    max_iter: int = 1000
+    max_cpu_time: float = 600.0
+    linear_solver: str = "mumps"
+    mu_strategy: str = "adaptive"
+    obj_scaling: float | str = "auto"
+    obj_scaling_reference: float = 24.0
+    extra: tuple[tuple[str, object], ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("tol", "max_cpu_time", "obj_scaling_reference") + (() if self.obj_scaling == "auto" else ("obj_scaling",)):
+            _number(name, getattr(self, name))
+        _integer("max_iter", self.max_iter)
+        _choice("mu_strategy", self.mu_strategy, ("adaptive", "monotone"))
+        if not isinstance(self.linear_solver, str):
+            raise ValueError(f"solver.linear_solver must be a string, got {self.linear_solver!r}")
+        if isinstance(self.extra, dict):
+            object.__setattr__(self, "extra", tuple(sorted(self.extra.items())))
+
+    def options(self) -> dict:
+        """The ``ipopt`` options dict given to CasADi's ``nlpsol`` (silent; ``extra`` last)."""
+        opts = {
+            "tol": self.tol,
+            "max_iter": self.max_iter,
+            "max_wall_time": self.max_cpu_time,
+            "linear_solver": self.linear_solver,
+            "mu_strategy": self.mu_strategy,
+            "obj_scaling_factor": 1.0 if self.obj_scaling == "auto" else self.obj_scaling,
+            "print_level": 0,
+            "sb": "yes",
+        }
+        opts.update(dict(self.extra))
+        return opts
+
+    def objective_weight(self, rest_cost: float) -> float:
+        """Factor on the objective for a target whose rest-pose tracking error is ``rest_cost`` (rad²·s).
+
+        1 for a numeric ``obj_scaling`` (IPOPT applies it); ``obj_scaling_reference / rest_cost``
+        for ``"auto"``, at most ``MAX_OBJECTIVE_WEIGHT`` (a target that is almost zero everywhere
+        must not get an unbounded weight).
+        """
+        if self.obj_scaling != "auto" or not rest_cost > 0:
+            return 1.0
+        return min(self.obj_scaling_reference / rest_cost, MAX_OBJECTIVE_WEIGHT)
+
+
+@dataclass(frozen=True)
+class AcceptanceOptions:
+    """Which solves count as results (docs/model.md, "Validation").
+
+    Attributes
+    ----------
+    accept_acceptable : bool
+        Count IPOPT's ``Solved_To_Acceptable_Level`` as converged (default False: only
+        ``Solve_Succeeded``).
+    validation_mode : str
+        ``"local"`` (default): every interval re-simulated from its knot stays within
+        validation_tol rad, and the angular momentum about the pivot stays below momentum_tol
+        of the largest single body's. ``"open_loop"``: the torques replayed from rest stay
+        within validation_tol rad (a test of the chain's sensitivity at 4+ links).
+    validation_tol : float
+        Largest allowed angle gap, rad, between re-simulated and collocation torso/tail angles
+        (default 1e-3); a converged solve over it is reported as ``Validation_Failed``.
+    momentum_tol : float
+        ``"local"`` mode: largest allowed ‖h(q, v)‖ relative to the largest single-body angular
+        momentum about the pivot, dimensionless (default 1e-3).
+    """
+
+    accept_acceptable: bool = False
+    validation_mode: str = "local"
+    validation_tol: float = 1e-3
+    momentum_tol: float = 1e-3
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.accept_acceptable, bool):
+            raise ValueError(f"solver.accept_acceptable must be true or false, got {self.accept_acceptable!r}")
+        _choice("validation_mode", self.validation_mode, VALIDATION_MODES)
+        _number("validation_tol", self.validation_tol)
+        _number("momentum_tol", self.momentum_tol)
+
+
+#: The groups of :class:`SolverOptions`, by attribute name.
+GROUPS = {"transcription": TranscriptionOptions, "ipopt": IpoptOptions, "acceptance": AcceptanceOptions}
+#: Flat name → (group, field) of every solver setting.
+FLAT_NAMES = {("transcription" if f.name == "form" else f.name): (group, f.name)
+              for group, cls in GROUPS.items() for f in fields(cls)}
+#: Keys of old flat solver tables that are no longer solver options (see :func:`split_legacy`).
+MOVED_KEYS = ("torque_regularisation", "blas_threads")
+
+
+def split_legacy(table: dict) -> tuple[dict, float | None]:
+    """A flat solver table without the keys that moved out, and its ``torque_regularisation`` (None if absent).
+
+    Stores and ``[solver]`` tables written before the split hold ``torque_regularisation``
+    (now ``Problem.torque_regularisation``: the caller puts it there) and ``blas_threads``
+    (now a worker setting: dropped, with a warning when it is not the default 1).
+    """
+    table = dict(table)
+    threads = table.pop("blas_threads", 1)
+    if threads != 1:
+        warnings.warn(f"solver.blas_threads = {threads!r} is ignored: the BLAS thread count is a worker setting now "
+                      f"(--blas-threads, or the {BLAS_THREADS_ENV} environment variable)", stacklevel=2)
+    return table, table.pop("torque_regularisation", None)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Every solver setting: transcription, IPOPT and acceptance (see the module docstring).
+
+    Build from flat names with :meth:`flat` (``SolverOptions.flat(dynamics="explicit",
+    max_cpu_time=300)``) or from the groups; change flat names with :meth:`with_`.
+    """
+
+    transcription: TranscriptionOptions = field(default_factory=TranscriptionOptions)
+    ipopt: IpoptOptions = field(default_factory=IpoptOptions)
+    acceptance: AcceptanceOptions = field(default_factory=AcceptanceOptions)
+
+    @classmethod
+    def flat(cls, **settings) -> "SolverOptions":
+        """Options from flat names (the defaults elsewhere); ``extra`` may be a dict or pairs."""
+        return cls().with_(**settings)
+
+    def with_(self, **settings) -> "SolverOptions":
+        """These options with the given flat names changed; ``extra`` entries are merged over the current ones."""
+        unknown = sorted(set(settings) - set(FLAT_NAMES))
+        if unknown:
+            moved = [k for k in unknown if k in MOVED_KEYS]
+            hint = (f"; {moved} are not solver options any more (Problem.torque_regularisation; the BLAS thread "
+                    "count is a worker setting)" if moved else "; put raw IPOPT options under 'extra'")
+            raise ValueError(f"unknown solver option(s) {unknown}{hint}")
+        changes: dict[str, dict] = {g: {} for g in GROUPS}
+        for name, value in settings.items():
+            group, fname = FLAT_NAMES[name]
+            if name == "extra":
+                value = tuple(sorted({**dict(self.ipopt.extra), **dict(value or ())}.items()))
+            changes[group][fname] = value
+        return replace(self, **{g: replace(getattr(self, g), **c) for g, c in changes.items() if c})
+
+    @property
+    def blas_threads(self) -> int:
+        """The worker's BLAS thread count (:func:`worker_blas_threads`), read when the NLP is built; not an option."""
+        return worker_blas_threads()
+
+    def flat_dict(self) -> dict:
+        """Every setting by flat name (``extra`` as a dict)."""
+        d = {name: getattr(getattr(self, g), f) for name, (g, f) in FLAT_NAMES.items()}
+        d["extra"] = dict(self.ipopt.extra)
+        return d
+
+    def to_dict(self) -> dict:
+        """The nested shape ``{"transcription": {...}, "ipopt": {..., "extra": {...}}, "acceptance": {...}}``."""
+        d = {g: {f.name: getattr(getattr(self, g), f.name) for f in fields(cls)} for g, cls in GROUPS.items()}
+        d["ipopt"]["extra"] = dict(self.ipopt.extra)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SolverOptions":
+        """Inverse of :meth:`to_dict`; also reads flat tables (old stores, ``[solver]`` TOML). Missing fields take defaults.
+
+        A flat table's ``blas_threads`` is dropped (:func:`split_legacy`); a nonzero
+        ``torque_regularisation`` raises — it belongs to the problem, so callers that read
+        whole problems or specs take it out first with :func:`split_legacy`.
+        """
+        d = dict(d)
+        if any(isinstance(d.get(g), dict) for g in GROUPS):
+            unknown = sorted(set(d) - set(GROUPS))
+            if unknown:
+                raise ValueError(f"nested solver options: unknown group(s) {unknown}; use {', '.join(GROUPS)}")
+            flat = {}
+            for g, cls_ in GROUPS.items():
+                group = dict(d.get(g) or {})
+                names = {f.name for f in fields(cls_)}
+                if set(group) - names:
+                    raise ValueError(f"unknown solver.{g} option(s) {sorted(set(group) - names)}")
+                flat.update({("transcription" if k == "form" else k): v for k, v in group.items()})
+            return cls.flat(**flat)
+        d, reg = split_legacy(d)
+        if reg:
+            raise ValueError(f"solver.torque_regularisation = {reg!r} belongs to the problem now: "
+                             "set Problem.torque_regularisation (TOML: [objective] torque_regularisation)")
+        return cls.flat(**d)
+
+
+def worker_blas_threads() -> int:
+    """Threads of the OpenBLAS that CasADi's MUMPS links against: ``$TAILMORPH_BLAS_THREADS``, default 1.
+
+    A worker setting, not a solver option: it changes no result, so it is in no spec hash.
+    The KKT blocks are small, so extra threads only spin against the other worker on a
+    2-core machine (measured 25–40 % slower with 2). ``--blas-threads`` and the campaign
+    runner's ``blas_threads`` set the variable in the process that solves.
+    """
+    text = os.environ.get(BLAS_THREADS_ENV, "1")
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise ValueError(f"{BLAS_THREADS_ENV} must be an integer >= 1, got {text!r}")
+    return n
+
+
+def set_worker_blas_threads(n: int | None) -> None:
+    """Make ``n`` threads this process's :func:`worker_blas_threads` (None: leave it)."""
+    if n is None:
+        return
+    _integer("blas_threads", n)
+    os.environ[BLAS_THREADS_ENV] = str(int(n))

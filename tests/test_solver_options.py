@@ -1,0 +1,143 @@
+"""Solver settings split by kind (README, "Solver options"): flat and nested tables, old stores and TOML, the shared CLI flags.
+
+Real IPOPT and real SQLite stores; the old store is ``tests/data/store_f6e2f8f.sqlite``,
+written by tailmorph at commit f6e2f8f (flat ``solver`` table with ``blas_threads`` and
+``torque_regularisation``) from ``tests/data/store_f6e2f8f.toml``.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sqlite3
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from tailmorph.campaign import CampaignSpec, load, load_spec, run_campaign
+from tailmorph.campaign.spec import spec_from_toml_dict
+from tailmorph.cli import app
+from tailmorph.trajopt.cli_options import FLAG_NAMES, NO_FLAG, flag_name
+from tailmorph.trajopt.options import (
+    BLAS_THREADS_ENV,
+    FLAT_NAMES,
+    AcceptanceOptions,
+    IpoptOptions,
+    SolverOptions,
+    TranscriptionOptions,
+    worker_blas_threads,
+)
+from tailmorph.trajopt.problem import Problem, default_problem
+
+DATA = Path(__file__).parent / "data"
+OLD = DATA / "store_f6e2f8f"
+
+#: The flat solver table every store written before the split holds (defaults of the time).
+OLD_FLAT = {"tol": 1e-06, "max_iter": 1000, "max_cpu_time": 600.0, "linear_solver": "mumps", "mu_strategy": "adaptive",
+            "accept_acceptable": False, "expand": None, "obj_scaling": "auto", "obj_scaling_reference": 24.0,
+            "blas_threads": 1, "transcription": "separated", "dynamics": "implicit", "validation_mode": "local",
+            "validation_tol": 1e-3, "momentum_tol": 1e-3, "acceleration_scale": 1.0, "torque_regularisation": 0.0, "extra": {}}
+
+
+def test_flat_names_build_the_groups():
+    s = SolverOptions.flat(dynamics="explicit", max_cpu_time=300, validation_tol=0.5, transcription="compressed",
+                           extra={"mu_init": 1e-3})
+    assert s.transcription == TranscriptionOptions(form="compressed", dynamics="explicit")
+    assert s.ipopt == IpoptOptions(max_cpu_time=300, extra=(("mu_init", 1e-3),))
+    assert s.acceptance == AcceptanceOptions(validation_tol=0.5)
+    assert SolverOptions.from_dict(s.to_dict()) == s == SolverOptions.from_dict(s.flat_dict())
+    # extra entries are merged by with_, as configuration overrides merge them over the campaign's
+    assert dict(s.with_(extra={"bound_push": 1e-6}).ipopt.extra) == {"mu_init": 1e-3, "bound_push": 1e-6}
+    assert set(FLAT_NAMES) == set(OLD_FLAT) - {"blas_threads", "torque_regularisation"}
+
+
+def test_an_old_flat_table_reads_as_the_same_options_and_ipopt_dict():
+    s = SolverOptions.from_dict(OLD_FLAT)
+    assert s == SolverOptions()
+    # the options CasADi gets are those of the flat class before the split (read off its ipopt_options())
+    assert s.ipopt.options() == {"tol": 1e-6, "max_iter": 1000, "max_wall_time": 600.0, "linear_solver": "mumps",
+                                 "mu_strategy": "adaptive", "obj_scaling_factor": 1.0, "print_level": 0, "sb": "yes"}
+    with pytest.warns(UserWarning, match="blas_threads"):
+        assert SolverOptions.from_dict({**OLD_FLAT, "blas_threads": 2}) == SolverOptions()
+
+
+def test_a_stored_nonzero_regulariser_moves_onto_the_problem():
+    p = default_problem(1, 0)
+    d = p.to_dict()
+    d.pop("torque_regularisation")
+    d["solver"] = {**OLD_FLAT, "torque_regularisation": 1e-4}
+    assert Problem.from_dict(d).torque_regularisation == 1e-4
+    assert Problem.from_dict(p.with_(torque_regularisation=2e-4).to_dict()).torque_regularisation == 2e-4
+
+    spec = load_spec("tiny")
+    old = spec.to_dict()
+    old["solver"] = {**OLD_FLAT, "torque_regularisation": 1e-4}
+    back = CampaignSpec.from_dict(old)
+    assert back.torque_regularisation == 1e-4 and back.problem(back.tasks()[0]).torque_regularisation == 1e-4
+    assert back.hash != spec.hash and CampaignSpec.from_dict(back.to_dict()) == back
+
+
+def test_toml_reads_the_regulariser_from_objective_or_an_old_solver_table():
+    doc = {"configurations": {"uniform": [1, 2], "overrides": {"uniform-2": {"solver": {"torque_regularisation": 3e-4}}}},
+           "targets": {"ids": [0]}, "solver": {"torque_regularisation": 1e-4, "max_iter": 50}}
+    spec = spec_from_toml_dict(doc)
+    assert spec.torque_regularisation == 1e-4 and spec.solver.ipopt.max_iter == 50
+    assert [spec.problem(t).torque_regularisation for t in spec.tasks()] == [1e-4, 3e-4]
+    new = spec_from_toml_dict({**doc, "solver": {"max_iter": 50}, "objective": {"torque_regularisation": 1e-4}})
+    assert new.hash == spec.hash
+
+
+def test_blas_threads_are_a_worker_setting_outside_the_hash(monkeypatch):
+    spec = load_spec("tiny")
+    monkeypatch.setenv(BLAS_THREADS_ENV, "2")
+    assert worker_blas_threads() == 2 and SolverOptions().blas_threads == 2
+    assert load_spec("tiny").hash == spec.hash
+    assert "blas_threads" not in json.dumps(spec.solve_dict())
+
+
+def test_a_store_written_before_the_split_resumes_with_its_own_toml(tmp_path):
+    """The stored spec (flat solver table) hashes differently; read back through CampaignSpec.from_dict it is the TOML's spec."""
+    for suffix in (".sqlite", ".sqlite-wal", ".sqlite-shm"):
+        if OLD.with_suffix(suffix).exists():
+            shutil.copy(OLD.with_suffix(suffix), tmp_path / f"old{suffix}")
+    path = tmp_path / "old.sqlite"
+    spec = load_spec(OLD.with_suffix(".toml"))
+    con = sqlite3.connect(path)
+    meta = dict(con.execute("SELECT key, value FROM meta"))
+    con.close()
+    stored = json.loads(meta["spec_json"])
+    assert "blas_threads" in stored["solver"] and meta["spec_hash"] != spec.hash  # really an old store
+    assert CampaignSpec.from_dict(stored).hash == spec.hash
+    before = load(path)
+    summary = run_campaign(spec, path, workers=1, progress=False)
+    assert (summary.ran, summary.skipped, summary.pending) == (0, 2, 0)
+    assert load(path).equals(before)
+    with pytest.raises(Exception, match="Refusing to mix results"):  # a real difference is still refused
+        run_campaign(spec.with_(solver=spec.solver.with_(validation_tol=0.5)), path, workers=1, progress=False)
+
+
+def test_solve_and_predict_take_every_solver_flag():
+    import typer.main
+
+    commands = typer.main.get_command(app).commands
+    for command in ("solve", "predict"):
+        flags = {o for p in commands[command].params for o in p.opts}
+        assert {flag_name(n) for n in set(FLAT_NAMES) - set(NO_FLAG)} | {"--solver-file", "--blas-threads"} <= flags, command
+    assert "--blas-threads" in {o for p in commands["campaign"].commands["run"].params for o in p.opts}
+    assert FLAG_NAMES == {"max_cpu_time": "--max-seconds"}
+
+
+def test_solve_flags_override_the_solver_file(tmp_path):
+    """One real solve: the file sets the barrier strategy and a raw IPOPT option, a flag overrides its max_iter."""
+    path = tmp_path / "solver.toml"
+    path.write_text('[solver]\nmu_strategy = "monotone"\nmax_iter = 1\n[solver.extra]\nmu_init = 0.01\n')
+    out_json = tmp_path / "sol.json"
+    result = CliRunner().invoke(app, ["solve", "-n", "1", "--dt", "0.05", "--starts", "zero", "--solver-file", str(path),
+                                      "--max-iter", "2", "--validation-tol", "1", "--momentum-tol", "1",
+                                      "--json", str(out_json)])
+    assert result.exit_code == 2, result.output  # two IPOPT iterations do not converge
+    solver = SolverOptions.from_dict(json.loads(out_json.read_text())["problem"]["solver"])
+    assert solver.ipopt.mu_strategy == "monotone" and solver.ipopt.max_iter == 2 and dict(solver.ipopt.extra) == {"mu_init": 0.01}
+    bad = CliRunner().invoke(app, ["solve", "-n", "1", "--dynamics", "lagrangian"])
+    assert bad.exit_code == 2 and "--dynamics" in bad.output
