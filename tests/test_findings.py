@@ -9,6 +9,7 @@ import pytest
 from scipy import stats as sps
 from typer.testing import CliRunner
 
+from tailmorph.schema import STATISTIC
 from tailmorph.stats.findings import compute_findings
 
 
@@ -47,7 +48,7 @@ def test_variable_vs_uniform_is_scipy_paired_t_and_names_the_dropped_target():
     u = res[res.config == "uniform-3"].set_index("target").cost
     v = res[res.config == "variable-3"].set_index("target").cost.dropna()
     ref = sps.ttest_rel(v, u.loc[v.index])
-    assert vu.loc[3, "t"] == pytest.approx(ref.statistic) and vu.loc[3, "pval"] == pytest.approx(ref.pvalue)
+    assert vu.loc[3, STATISTIC] == pytest.approx(ref.statistic) and vu.loc[3, "pval"] == pytest.approx(ref.pvalue)
     assert vu.loc[3, "df"] == 4 and vu.loc[3, "n_pairs"] == 5 and vu.loc[3, "n_excluded"] == 1
     assert vu.loc[3, "dropped_because"] == "variable Maximum_WallTime_Exceeded ×1"
     assert vu.loc[2, "dropped_because"] == "none"

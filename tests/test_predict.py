@@ -130,7 +130,7 @@ def test_predict_cli_solver_file_reaches_the_store_and_flags_override(tmp_path):
     assert res.exit_code == 0, res.output
     with sqlite3.connect(out / "predict.sqlite") as con:
         (spec_json,) = con.execute("select value from meta where key = 'spec_json'").fetchone()
-    solver = json.loads(spec_json)["solver"]
+    solver = SolverOptions.from_dict(json.loads(spec_json)["solver"]).flat_dict()
     assert solver["mu_strategy"] == "monotone" and solver["extra"] == {"mu_init": 0.01}
     assert solver["max_cpu_time"] == 120.0 and solver["validation_tol"] == 1.0
 

@@ -23,7 +23,7 @@ def two_links_study_grid():
 
 def test_a_correct_solution_passes_with_both_figures_well_inside(two_links_study_grid):
     sol = two_links_study_grid
-    val, opts = sol.validation, sol.problem.solver
+    val, opts = sol.validation, sol.problem.solver.acceptance
     assert sol.success and val.passes(opts)
     assert val.max_local_angle_error < 0.1 * opts.validation_tol
     assert val.relative_angular_momentum < 0.2 * opts.momentum_tol

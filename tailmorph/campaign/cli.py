@@ -94,12 +94,7 @@ def status_command(
 
 def format_status(st, failures: int = 20) -> str:
     meta = st.meta()
-    rows = st.con.execute(
-        "SELECT config, MIN(n_links), MIN(lengths_mode), COUNT(*), SUM(state = 'done'), "
-        "SUM(state = 'done' AND success = 1), SUM(state = 'done' AND success = 0), "
-        "AVG(CASE WHEN success = 1 THEN cost END), SUM(wall_seconds) "
-        "FROM tasks GROUP BY config ORDER BY MIN(position)"
-    ).fetchall()
+    rows = st.status_by_config()
     c = st.counts()
     import json
 
@@ -118,16 +113,11 @@ def format_status(st, failures: int = 20) -> str:
             f"{name:<22} {n:>2} {mode:<9} {total:>6} {done or 0:>6} {ok or 0:>6} {bad or 0:>6} "
             f"{total - (done or 0):>7} {mc:>11} {secs or 0:>8.1f}"
         )
-    failed = st.con.execute(
-        "SELECT config, target, status FROM tasks WHERE state = 'done' AND success = 0 ORDER BY position LIMIT ?",
-        (failures,),
-    ).fetchall()
+    failed = st.failed_tasks(limit=failures)
     if failed:
         lines += ["", f"failed tasks ({c['failed']}{', first ' + str(failures) if c['failed'] > failures else ''}):"]
         lines += [f"  {cfg:<22} target {t:>3}  {status}" for cfg, t, status in failed]
-        by_status = st.con.execute(
-            "SELECT status, COUNT(*) FROM tasks WHERE state = 'done' AND success = 0 GROUP BY status ORDER BY 2 DESC"
-        ).fetchall()
+        by_status = st.failures_by_status()
         lines += ["", "failures by status: " + ", ".join(f"{s} × {k}" for s, k in by_status)]
     return "\n".join(lines)
 

@@ -34,6 +34,7 @@ import pandas as pd
 
 from ..dynamics.collision import CollisionGeometry
 from ..model.config import Limits
+from ..schema import DF, PVAL, STATISTIC
 from ..targets import TargetError, scaled_target, with_duration
 from ..trajopt.options import split_legacy
 from ..trajopt.problem import Grid, parse_starts
@@ -173,7 +174,7 @@ def headline(results: pd.DataFrame, lengths: pd.DataFrame) -> dict:
     """The headline findings of one variant's results (the quantities :func:`compare_variants` compares).
 
     ``gain_links_pct`` — mean tracking error of the longest uniform chain vs uniform 1, %;
-    ``gain_variable_pct``, ``t``, ``df``, ``pval`` — variable vs uniform at the largest n in
+    ``gain_variable_pct``, ``statistic`` (t), ``df``, ``pval`` — variable vs uniform at the largest n in
     both modes (paired t-test, % change of the mean); ``shortest_link``, ``longest_link`` —
     the position (1 = base) most often shortest / longest among the optimised lengths, with
     the fraction of targets; ``lengths`` — mean optimised lengths, m; ``effort_active`` — mean
@@ -192,8 +193,8 @@ def headline(results: pd.DataFrame, lengths: pd.DataFrame) -> dict:
     vu = f.variable_vs_uniform
     if len(vu):
         last = vu.sort_values("n_links").iloc[-1]
-        row.update(gain_variable_pct=float(last["pct_change"]), t=float(last["t"]), df=last["df"], pval=float(last["pval"]),
-                   n_pairs=int(last["n_pairs"]))
+        row.update({"gain_variable_pct": float(last["pct_change"]), STATISTIC: float(last[STATISTIC]), DF: last[DF],
+                    PVAL: float(last[PVAL]), "n_pairs": int(last["n_pairs"])})
     lp = f.length_pattern
     if len(lp):
         last_n = lp["n_links"].max()
@@ -238,7 +239,7 @@ def robustness(table: pd.DataFrame) -> pd.DataFrame:
         "more links track better (uniform n vs 1 lowers the mean error)": table.get("gain_links_pct", pd.Series(dtype=float)) < 0,
         "optimised lengths track better than equal ones (mean change < 0)": table.get("gain_variable_pct", pd.Series(dtype=float)) < 0,
         "… and significantly (paired t, p < 0.05)": (table.get("gain_variable_pct", pd.Series(dtype=float)) < 0)
-        & (table.get("pval", pd.Series(dtype=float)) < 0.05),
+        & (table.get(PVAL, pd.Series(dtype=float)) < 0.05),
     }
     if "shortest_link" in table:
         mode = table["shortest_link"].mode().iloc[0]

@@ -11,7 +11,7 @@ a :class:`Findings` with one DataFrame per question:
     limit is active.
 ``variable_vs_uniform``
     per n: paired t-test of the tracking error, variable − uniform lengths
-    (mean % change, t, df, p, pairs) and why targets were dropped.
+    (mean % change, ``statistic`` (t), ``df``, ``pval``, pairs) and why targets were dropped.
 ``length_pattern``
     per (n, link position) of the variable-length solutions: mean and SD of the
     optimised length (m), the fraction of targets where this link is the
@@ -141,10 +141,8 @@ def by_links(results: pd.DataFrame) -> pd.DataFrame:
 
 def variable_vs_uniform(results: pd.DataFrame) -> pd.DataFrame:
     table = paired_variable_vs_uniform(results, metrics=("cost",))
-    # The printed findings table heads the statistic by its test ("t"), as the README's table does;
-    # campaign.sensitivity.headline reads that column. Every other table keeps STATISTIC.
     out = table[["n_links", "n_pairs", "n_excluded", "mean_uniform", "mean_variable", "pct_change", STATISTIC, DF,
-                 PVAL]].rename(columns={STATISTIC: "t"}).copy()
+                 PVAL]].copy()
     reasons = []
     for n in out["n_links"]:
         sel = results.loc[results["n_links"] == n]
