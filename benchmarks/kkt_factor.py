@@ -67,7 +67,7 @@ def measure(n: int, iterations: int, dt: float, dynamics: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         log_path = Path(tmp) / "ipopt.log"
         solver = SolverOptions.flat(max_iter=iterations, dynamics=dynamics,
-                               extra=(("output_file", str(log_path)), ("file_print_level", 7), ("print_timing_statistics", "yes")))
+                                    extra=(("output_file", str(log_path)), ("file_print_level", 7), ("print_timing_statistics", "yes")))
         problem = default_problem(n, 0, solver=solver, starts=("zero",), grid=Grid(dt=dt))
         solve(problem, validate_solution=False)
         return _parse(log_path.read_text())
