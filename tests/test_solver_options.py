@@ -91,7 +91,7 @@ def test_toml_reads_the_regulariser_from_objective_or_an_old_solver_table():
 def test_blas_threads_are_a_worker_setting_outside_the_hash(monkeypatch):
     spec = load_spec("tiny")
     monkeypatch.setenv(BLAS_THREADS_ENV, "2")
-    assert worker_blas_threads() == 2 and SolverOptions().blas_threads == 2
+    assert worker_blas_threads() == 2 and not hasattr(SolverOptions(), "blas_threads")
     assert load_spec("tiny").hash == spec.hash
     assert "blas_threads" not in json.dumps(spec.solve_dict())
 

@@ -256,7 +256,7 @@ def forward_dynamics(n_links: int, body: BodyPlan = BodyPlan()) -> ca.Function:
     Featherstone's articulated-body algorithm (:func:`_aba_expr`), O(n) in the
     number of links, so it stays small enough to differentiate twice for
     per-vertebra chains (n = 20–30). Used by the explicit-dynamics transcription
-    (``SolverOptions.dynamics = "explicit"``); validation uses Pinocchio's ABA.
+    (``TranscriptionOptions.dynamics = "explicit"``); validation uses Pinocchio's ABA.
     """
     q, v, _, u, L = _symbols(n_links)
     joints, _ = _chain(n_links, body, L)

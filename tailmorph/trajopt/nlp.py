@@ -3,7 +3,7 @@
 The decision vector's layout (which value sits where in ``w``, in every form)
 is :class:`~tailmorph.transcription.layout.Layout`'s; which values are
 constrained and their bounds are :class:`~tailmorph.trajopt.constraints.ConstraintTable`'s.
-This module chooses how the dynamics enter (``SolverOptions.dynamics``):
+This module chooses how the dynamics enter (``TranscriptionOptions.dynamics``):
 
 * ``"implicit"`` (default): z_j = [q_j, v_j, a_j, u_j]; inverse dynamics at
   every point, ``rnea(q_j, v_j, a_j, L) = [0₃; u_j]``; state derivative (v, a).
@@ -49,6 +49,7 @@ from ..model.urdf import TORSO_SELECT
 from ..transcription import hermite_simpson as hs
 from ..transcription.layout import Layout
 from .constraints import ConstraintTable
+from .options import worker_blas_threads
 from .problem import Grid, Problem
 
 
@@ -177,7 +178,7 @@ def nlp_key(problem: Problem) -> NLPKey:
 def build_nlp(problem: Problem) -> TranscribedNLP:
     """The (cached) NLP for this problem's structure; targets and fixed lengths are parameters."""
     nlp = _build(nlp_key(problem))
-    set_blas_threads(problem.solver.blas_threads)
+    set_blas_threads(worker_blas_threads())
     return nlp
 
 

@@ -267,11 +267,6 @@ class SolverOptions:
             changes[group][fname] = value
         return replace(self, **{g: replace(getattr(self, g), **c) for g, c in changes.items() if c})
 
-    @property
-    def blas_threads(self) -> int:
-        """The worker's BLAS thread count (:func:`worker_blas_threads`), read when the NLP is built; not an option."""
-        return worker_blas_threads()
-
     def flat_dict(self) -> dict:
         """Every setting by flat name (``extra`` as a dict)."""
         d = {name: getattr(getattr(self, g), f) for name, (g, f) in FLAT_NAMES.items()}
