@@ -23,7 +23,7 @@ The optimal-control problem in Crocoddyl (same mechanics as tailmorph's NLP):
   angles are q[[2, 1, 0]]), terminal node weight dt/2, plus a small torque
   regulariser ``--u-reg`` · dt · ‖u‖² (DDP needs Quu > 0; the tracking error alone
   gives a singular Gauss–Newton Quu); the objective weight is tailmorph's
-  ``SolverOptions.objective_weight`` (24 / J_rest);
+  ``IpoptOptions.objective_weight`` (24 / J_rest);
 * limits: ``csqp`` (mim-solvers ``SolverCSQP``): |u| ≤ torque, |q|, |v| ≤ the
   state bounds and uᵀu ≤ E as *constraints* (``ConstraintModelResidual``; uᵀu is a
   small Python residual); ``boxfddp`` (Crocoddyl ``SolverBoxFDDP``): |u| ≤ torque
@@ -310,9 +310,9 @@ def main(argv=None):
         design = TailDesign.uniform(n)
         for tid in args.targets:
             target = default_targets([tid])[0]
-            base = default_problem(n, tid, starts=("zero",), solver=SolverOptions(max_cpu_time=args.max_seconds))
+            base = default_problem(n, tid, starts=("zero",), solver=SolverOptions.flat(max_cpu_time=args.max_seconds))
             rest = tracking_cost(t_hs, np.zeros((t_hs.size, design.nq)), target.angles(t_hs))
-            weight = base.solver.objective_weight(rest)
+            weight = base.solver.ipopt.objective_weight(rest)
             guesses = {}
             for spec in args.croc.split(","):
                 kind, dt = spec.split("@")[0], float(spec.split("@")[1])
@@ -331,12 +331,12 @@ def main(argv=None):
                 for wname in warm_sets:
                     if src not in guesses:
                         continue
-                    p = base.with_(solver=SolverOptions(max_cpu_time=args.max_seconds, extra=WARM_SETS[wname]))
+                    p = base.with_(solver=SolverOptions.flat(max_cpu_time=args.max_seconds, extra=WARM_SETS[wname]))
                     r = ipopt(p, {"crocoddyl": guesses[src]})
                     emit({"n": n, "target": tid, "method": f"ipopt-{wname}-from-{src}", **r,
                           "load": os.getloadavg()[0]}, args.out)
             for wname in (warm_sets if args.warm_control else []):  # control: the same warm options from the zero start
-                p = base.with_(solver=SolverOptions(max_cpu_time=args.max_seconds, extra=WARM_SETS[wname]))
+                p = base.with_(solver=SolverOptions.flat(max_cpu_time=args.max_seconds, extra=WARM_SETS[wname]))
                 r = ipopt(p)
                 emit({"n": n, "target": tid, "method": f"ipopt-{wname}-from-zero", **r, "load": os.getloadavg()[0]}, args.out)
             if args.zero:
