@@ -13,7 +13,7 @@ from pathlib import Path
 from ..dynamics.collision import CollisionGeometry
 from ..model.config import BodyPlan, DesignError, Limits
 from ..targets import TargetError, default_targets, load_targets_csv, target_from_dict
-from ..trajopt.problem import Grid, parse_starts
+from ..trajopt.problem import Grid, check_torque_regularisation, parse_starts
 
 from .spec_model import CampaignSpec, Configuration, SpecError, solver_from_table
 
@@ -179,9 +179,10 @@ def _objective_from(sec: dict, old: float | None) -> float:
     if old is not None and "torque_regularisation" in sec:
         raise SpecError("torque_regularisation is given in [objective] and in [solver]: keep the [objective] one")
     reg = sec.get("torque_regularisation", old if old is not None else 0.0)
-    if isinstance(reg, bool) or not isinstance(reg, (int, float)) or not reg >= 0:
-        raise SpecError(f"[objective] torque_regularisation must be a number >= 0, got {reg!r}")
-    return float(reg)
+    try:
+        return check_torque_regularisation(reg, "[objective] torque_regularisation")
+    except ValueError as exc:
+        raise SpecError(str(exc)) from None
 
 
 def _refine_from(sec: dict) -> dict:

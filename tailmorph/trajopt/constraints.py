@@ -130,14 +130,8 @@ class ConstraintTable:
         return {"total_effort": ca.dot(u, u), "collision": self.collision_function(q[3:], lengths)}
 
     def interval_values(self, u_k, u_m, u_k1):
-        """Torque rates at both ends of an interval (CasADi or NumPy, shaped like the controls stacked)."""
-        r0, r1 = hs.control_rates(u_k, u_m, u_k1, self.dt)
-        return r0, r1
-
-    def point_rows(self, count: int, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """(lbg, ubg) for ``count`` rows of family ``name``."""
-        f = self.families[name]
-        return np.full(count, f.lower), np.full(count, f.upper)
+        """Torque rates (start, end) of an interval's quadratic control (CasADi or NumPy, shaped like the controls)."""
+        return hs.control_rates(u_k, u_m, u_k1, self.dt)
 
     # ------------------------------------------------------------ numeric usage
     def usage(self, q: np.ndarray, v: np.ndarray, u: np.ndarray, lengths) -> dict[str, np.ndarray]:

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import casadi as ca
 import numpy as np
@@ -69,14 +69,14 @@ class NLPKey:
     acceleration_scale: float = 1.0
     torque_regularisation: float = 0.0
 
-    @property
+    @cached_property
     def layout(self) -> Layout:
         nq = 3 + 2 * self.n_links
         return Layout(nq, 2 * self.n_links, self.grid.intervals, self.grid.dt, self.form,
                       has_accelerations=self.dynamics != "explicit", acceleration_scale=self.acceleration_scale,
                       n_lengths=self.n_links if self.variable_lengths else 0)
 
-    @property
+    @cached_property
     def constraints(self) -> ConstraintTable:
         return ConstraintTable(self.n_links, self.body, self.limits, self.collision, self.collision_pairs, self.grid.dt)
 

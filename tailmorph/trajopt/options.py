@@ -28,10 +28,10 @@ import os
 import warnings
 from dataclasses import dataclass, field, fields, replace
 
+from ..transcription.layout import FORMS as TRANSCRIPTION_FORMS
+
 #: How the dynamics enter the NLP (see :class:`TranscriptionOptions`).
 DYNAMICS_FORMS = ("implicit", "explicit", "momentum")
-#: Hermite–Simpson forms (see :class:`TranscriptionOptions`).
-TRANSCRIPTION_FORMS = ("separated", "compressed")
 #: Validation criteria (see :class:`AcceptanceOptions`).
 VALIDATION_MODES = ("local", "open_loop")
 #: Upper bound of the ``obj_scaling = "auto"`` weight (400× the factor of a median default target).
@@ -215,6 +215,8 @@ GROUPS = {"transcription": TranscriptionOptions, "ipopt": IpoptOptions, "accepta
 #: Flat name → (group, field) of every solver setting.
 FLAT_NAMES = {("transcription" if f.name == "form" else f.name): (group, f.name)
               for group, cls in GROUPS.items() for f in fields(cls)}
+#: (group, field) → flat name: the inverse of :data:`FLAT_NAMES`.
+FIELD_NAMES = {where: name for name, where in FLAT_NAMES.items()}
 #: Keys of old flat solver tables that are no longer solver options (see :func:`split_legacy`).
 MOVED_KEYS = ("torque_regularisation", "blas_threads")
 
@@ -298,7 +300,7 @@ class SolverOptions:
                 names = {f.name for f in fields(cls_)}
                 if set(group) - names:
                     raise ValueError(f"unknown solver.{g} option(s) {sorted(set(group) - names)}")
-                flat.update({("transcription" if k == "form" else k): v for k, v in group.items()})
+                flat.update({FIELD_NAMES[g, k]: v for k, v in group.items()})
             return cls.flat(**flat)
         d, reg = split_legacy(d)
         if reg:

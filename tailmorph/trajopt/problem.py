@@ -53,6 +53,13 @@ class Grid:
         return {"dt": self.dt, "duration": self.duration, "intervals": self.intervals}
 
 
+def check_torque_regularisation(value, name: str = "torque_regularisation") -> float:
+    """``value`` as the regulariser ε ((N·m)⁻²·s⁻¹ weight, ≥ 0); ValueError naming ``name`` otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (float, int)) or not value >= 0:
+        raise ValueError(f"{name} must be a number >= 0, got {value!r}")
+    return float(value)
+
+
 @dataclass(frozen=True)
 class Problem:
     """One trajectory-optimisation problem: a design tracking one target.
@@ -95,9 +102,7 @@ class Problem:
     torque_regularisation: float = 0.0
 
     def __post_init__(self) -> None:
-        reg = self.torque_regularisation
-        if isinstance(reg, bool) or not isinstance(reg, (float, int)) or not reg >= 0:
-            raise ValueError(f"torque_regularisation must be a number >= 0, got {reg!r}")
+        check_torque_regularisation(self.torque_regularisation)
         bad = [s for s in self.starts if s not in START_KINDS + EXTRA_START_KINDS]
         if bad:
             raise ValueError(f"unknown start kind(s) {bad}; choose from {START_KINDS + EXTRA_START_KINDS}")
