@@ -18,6 +18,11 @@ targets, :func:`tailmorph.trajopt.solve.solve` is run with the given starts
   uniform n in the list) — with tolerance ``--rtol`` relative + 1e-9 absolute;
 * ``won``: start kinds that gave the best cost, with counts.
 
+``--extra name=value,...`` passes raw IPOPT options (``--extra warmB`` is the
+warm-barrier set of ``benchmarks/README.md``); ``--validate`` re-simulates each
+answer and adds ``valid`` (targets whose answer passed validation); ``--csv F``
+writes one row per (configuration, target, start) for ``compare_runs.py``.
+
 With ``--continuation`` each uniform n > smallest also gets a ``continuation``
 start from the uniform n − 1 answer and each variable n one from the uniform n
 answer (docs/model.md §4 mapping; see ``tailmorph.trajopt.guesses``).
@@ -47,6 +52,28 @@ from tailmorph.trajopt.problem import DYNAMICS_FORMS, START_KINDS, Grid, SolverO
 from tailmorph.trajopt.solve import solve
 
 CAMPAIGN = {"targets": 100, "starts": 6, "cores": 2, "links": range(1, 7)}
+#: The warm-barrier IPOPT option set ("warmB", found by the Crocoddyl probe's control run).
+WARMB = {"mu_init": 1e-4, "bound_push": 1e-6, "bound_frac": 1e-6, "warm_start_init_point": "yes",
+         "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6, "warm_start_mult_bound_push": 1e-6}
+CSV_ROWS: list[dict] = []
+
+
+def _extra(text: str) -> dict:
+    """``name=value,...`` (numbers parsed; ``warmB`` expands to :data:`WARMB`) → IPOPT options."""
+    out = {}
+    for item in (x.strip() for x in text.split(",") if x.strip()):
+        if item == "warmB":
+            out.update(WARMB)
+            continue
+        name, sep, value = (x.strip() for x in item.partition("="))
+        if not sep or not name:
+            raise argparse.ArgumentTypeError(f"expected name=value or warmB, got {item!r}")
+        try:
+            number = float(value)
+            out[name] = int(number) if number.is_integer() and "." not in value and "e" not in value.lower() else number
+        except ValueError:
+            out[name] = value
+    return out
 
 
 def _int_list(text: str) -> list[int]:
@@ -80,6 +107,9 @@ def parse_args(argv=None):
     ap.add_argument("--max-seconds", type=float, default=600.0, help="IPOPT wall limit per start, s (default 600)")
     ap.add_argument("--continuation", action="store_true", help="add continuation starts (n−1 → n, uniform → variable)")
     ap.add_argument("--dynamics", choices=DYNAMICS_FORMS, default="implicit", help="SolverOptions.dynamics (default implicit)")
+    ap.add_argument("--extra", type=_extra, default={}, help="raw IPOPT options name=value,... ('warmB' for the warm-barrier set)")
+    ap.add_argument("--validate", action="store_true", help="re-simulate each answer; adds the 'valid' column")
+    ap.add_argument("--csv", default=None, help="write one row per (configuration, target, start) to this CSV")
     ap.add_argument("--rtol", type=float, default=1e-4, help="relative tolerance of the monotonicity check (default 1e-4)")
     args = ap.parse_args(argv)
     if args.targets < 1:
@@ -91,13 +121,19 @@ def parse_args(argv=None):
 
 def run_config(n, variable, args, warm_starts):
     """Solve the first K targets for one configuration; returns (records, best per target, solutions)."""
-    solver = SolverOptions.flat(max_cpu_time=args.max_seconds, dynamics=args.dynamics)
+    solver = SolverOptions.flat(max_cpu_time=args.max_seconds, dynamics=args.dynamics, extra=args.extra)
     grid = Grid(dt=args.dt, duration=args.duration)
     rows, best, sols, build = [], {}, {}, 0.0
     for tid in range(args.targets):
         problem = default_problem(n, tid, variable_lengths=variable, solver=solver, starts=args.starts, grid=grid)
-        sol = solve(problem, warm_start=warm_starts.get(tid), validate_solution=False)
+        sol = solve(problem, warm_start=warm_starts.get(tid), validate_solution=args.validate)
         for r in sol.starts:
+            CSV_ROWS.append({"lengths_mode": "variable" if variable else "uniform", "n_links": n, "target": tid,
+                             "start": r.kind, "status": r.status, "success": r.success, "cost": r.cost,
+                             "iterations": r.iterations, "seconds": r.seconds,
+                             "seconds_function_evals": r.seconds_function_evals, "build_seconds": sol.build_seconds,
+                             "is_best": r.kind == sol.best_start, "answer_status": sol.status,
+                             "answer_success": sol.success})
             print(f"#   {'variable' if variable else 'uniform'} n={n} target {tid} {r.kind}: {r.status} "
                   f"cost={r.cost:.6g} it={r.iterations} {r.seconds:.1f} s", file=sys.stderr, flush=True)
         build = max(build, sol.build_seconds)
@@ -140,9 +176,11 @@ def main(argv=None) -> int:
         sols[(n, variable)] = s
         print(f"# done {'variable' if variable else 'uniform'} n={n} ({time.perf_counter() - t_all:.0f} s)", file=sys.stderr, flush=True)
 
-    hdr = f"{'config':<12}{'s/start':>9}{'iters':>7}{'ok':>7}{'cost':>12}{'fe s':>8}{'la s':>8}{'build s':>9}{'mono':>7}  won"
+    hdr = (f"{'config':<12}{'s/start':>9}{'iters':>7}{'ok':>7}{'valid':>7}{'cost':>12}{'fe s':>8}{'la s':>8}"
+           f"{'build s':>9}{'mono':>7}  won")
+    extra = ",".join(f"{k}={v}" for k, v in sorted(args.extra.items()))
     print(f"# dt={args.dt} duration={args.duration} targets={args.targets} starts={','.join(args.starts)} dynamics={args.dynamics}"
-          f"{' +continuation' if args.continuation else ''}")
+          f"{' +continuation' if args.continuation else ''}{' extra=' + extra if extra else ''}")
     print(hdr)
     medians = {}
     for (n, variable), (rows, best, build) in results.items():
@@ -161,7 +199,10 @@ def main(argv=None) -> int:
         won = ",".join(f"{k}:{v}" for k, v in Counter(k for _, k in best.values() if k).most_common())
         name = f"{'variable' if variable else 'uniform'} {n}"
         medians[(n, variable)] = (secs, build)
-        print(f"{name:<12}{secs:9.2f}{its:7.0f}{ok:>4}/{args.targets:<2}{cost:12.6f}{fe:8.2f}{la:8.2f}{build:9.1f}{mono:>7}  {won}")
+        mode = "variable" if variable else "uniform"
+        valid = (sum(r["answer_success"] for r in CSV_ROWS if r["is_best"] and r["n_links"] == n and r["lengths_mode"] == mode)
+                 if args.validate else "-")
+        print(f"{name:<12}{secs:9.2f}{its:7.0f}{ok:>4}/{args.targets:<2}{valid:>7}{cost:12.6f}{fe:8.2f}{la:8.2f}{build:9.1f}{mono:>7}  {won}")
 
     total, notes = 0.0, []
     per_start = CAMPAIGN["targets"] * CAMPAIGN["starts"] / CAMPAIGN["cores"]
@@ -183,6 +224,10 @@ def main(argv=None) -> int:
             total += secs * per_start + build * CAMPAIGN["cores"]
     extra = f" (extrapolated: {', '.join(notes)})" if notes else ""
     print(f"projected campaign (100 targets × 12 configs × 6 starts, 2 cores): {total / 3600:.2f} h{extra}")
+    if args.csv:
+        import pandas as pd
+
+        pd.DataFrame(CSV_ROWS).to_csv(args.csv, index=False)
     print(f"# benchmark wall time {time.perf_counter() - t_all:.0f} s")
     return 0
 
