@@ -48,13 +48,13 @@ from collections import Counter
 
 import numpy as np
 
+from tailmorph.trajopt.options import BARRIER_STARTS
 from tailmorph.trajopt.problem import DYNAMICS_FORMS, START_KINDS, Grid, SolverOptions, default_problem
 from tailmorph.trajopt.solve import solve
 
 CAMPAIGN = {"targets": 100, "starts": 6, "cores": 2, "links": range(1, 7)}
-#: The warm-barrier IPOPT option set ("warmB", found by the Crocoddyl probe's control run).
-WARMB = {"mu_init": 1e-4, "bound_push": 1e-6, "bound_frac": 1e-6, "warm_start_init_point": "yes",
-         "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6, "warm_start_mult_bound_push": 1e-6}
+#: The warm-barrier IPOPT option set ("warmB" in benchmarks/README.md).
+WARMB = BARRIER_STARTS["warm"]
 CSV_ROWS: list[dict] = []
 
 

@@ -9,9 +9,9 @@ off, 300 s wall limit per start. Usage::
 import sys
 from tailmorph.trajopt.problem import default_problem
 from tailmorph.trajopt.options import SolverOptions
+from tailmorph.trajopt.options import BARRIER_STARTS
 from tailmorph.trajopt.solve import solve
-WARMB = (("mu_init", 1e-4), ("bound_push", 1e-6), ("bound_frac", 1e-6), ("warm_start_init_point", "yes"),
-         ("warm_start_bound_push", 1e-6), ("warm_start_bound_frac", 1e-6), ("warm_start_mult_bound_push", 1e-6))
+WARMB = tuple(BARRIER_STARTS["warm"].items())
 n = int(sys.argv[1]); tids = [int(x) for x in sys.argv[2].split(",")]
 for tid in tids:
     for name, extra in (("default", ()), ("warmB", WARMB)):

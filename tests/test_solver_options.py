@@ -20,6 +20,7 @@ from tailmorph.campaign.spec import spec_from_toml_dict
 from tailmorph.cli import app
 from tailmorph.trajopt.cli_options import FLAG_NAMES, NO_FLAG, flag_name
 from tailmorph.trajopt.options import (
+    BARRIER_STARTS,
     BLAS_THREADS_ENV,
     FLAT_NAMES,
     AcceptanceOptions,
@@ -49,7 +50,8 @@ def test_flat_names_build_the_groups():
     assert SolverOptions.from_dict(s.to_dict()) == s == SolverOptions.from_dict(s.flat_dict())
     # extra entries are merged by with_, as configuration overrides merge them over the campaign's
     assert dict(s.with_(extra={"bound_push": 1e-6}).ipopt.extra) == {"mu_init": 1e-3, "bound_push": 1e-6}
-    assert set(FLAT_NAMES) == set(OLD_FLAT) - {"blas_threads", "torque_regularisation"}
+    # barrier_start was added after the split
+    assert set(FLAT_NAMES) == (set(OLD_FLAT) - {"blas_threads", "torque_regularisation"}) | {"barrier_start"}
 
 
 def test_an_old_flat_table_reads_as_the_same_options_and_ipopt_dict():
@@ -141,3 +143,29 @@ def test_solve_flags_override_the_solver_file(tmp_path):
     assert solver.ipopt.mu_strategy == "monotone" and solver.ipopt.max_iter == 2 and dict(solver.ipopt.extra) == {"mu_init": 0.01}
     bad = CliRunner().invoke(app, ["solve", "-n", "1", "--dynamics", "lagrangian"])
     assert bad.exit_code == 2 and "--dynamics" in bad.output
+
+
+def test_the_warm_barrier_start_is_a_named_option_set_that_extra_overrides():
+    warm = IpoptOptions(barrier_start="warm", extra={"mu_init": 1e-3})
+    opts = warm.options()
+    assert {k: opts[k] for k in BARRIER_STARTS["warm"] if k != "mu_init"} == {
+        k: v for k, v in BARRIER_STARTS["warm"].items() if k != "mu_init"}
+    assert opts["mu_init"] == 1e-3 and opts["warm_start_init_point"] == "yes"
+    assert not set(BARRIER_STARTS["warm"]) & set(IpoptOptions(barrier_start="standard").options())
+    with pytest.raises(ValueError, match="solver.barrier_start must be one of 'standard', 'warm'"):
+        IpoptOptions(barrier_start="hot")
+
+
+def test_the_warm_barrier_start_reaches_the_standard_optimum_on_one_link():
+    """Real IPOPT, uniform 1 on a coarse grid: the two initial-point settings find the same optimum."""
+    from tailmorph.trajopt.problem import Grid
+    from tailmorph.trajopt.solve import solve
+
+    costs = {}
+    for start in BARRIER_STARTS:
+        p = default_problem(1, 0, starts=("zero",), grid=Grid(dt=0.02, duration=0.5),
+                            solver=SolverOptions.flat(barrier_start=start))
+        sol = solve(p, validate_solution=False)
+        assert sol.success, (start, sol.status)
+        costs[start] = sol.cost
+    assert costs["warm"] == pytest.approx(costs["standard"], rel=1e-6)

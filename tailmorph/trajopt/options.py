@@ -36,6 +36,15 @@ DYNAMICS_FORMS = ("implicit", "explicit", "momentum")
 VALIDATION_MODES = ("local", "open_loop")
 #: Upper bound of the ``obj_scaling = "auto"`` weight (400× the factor of a median default target).
 MAX_OBJECTIVE_WEIGHT = 4.0e4
+#: IPOPT initial-point settings by name (:attr:`IpoptOptions.barrier_start`). ``"standard"`` is IPOPT's
+#: own (mu_init 0.1, bound push and frac 0.01). ``"warm"`` starts the barrier small and keeps the start
+#: close to its bounds: it was found as the control run of the Crocoddyl probe and is measured against
+#: ``"standard"`` in ``benchmarks/README.md`` ("warmB" there).
+BARRIER_STARTS = {
+    "standard": {},
+    "warm": {"mu_init": 1e-4, "bound_push": 1e-6, "bound_frac": 1e-6, "warm_start_init_point": "yes",
+             "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6, "warm_start_mult_bound_push": 1e-6},
+}
 #: Environment variable of the worker's BLAS thread count (:func:`worker_blas_threads`).
 BLAS_THREADS_ENV = "TAILMORPH_BLAS_THREADS"
 
@@ -118,6 +127,10 @@ class IpoptOptions:
         IPOPT ``linear_solver`` (default ``"mumps"``, shipped with CasADi's IPOPT).
     mu_strategy : str
         Barrier update: ``"adaptive"`` (default) or ``"monotone"``.
+    barrier_start : str
+        Initial barrier and bound push: ``"standard"`` (default; IPOPT's own) or ``"warm"``
+        (mu_init 1e-4, bound push and frac 1e-6, IPOPT's warm-start initial point; the set is
+        ``BARRIER_STARTS``). Options in ``extra`` override it.
     obj_scaling : float or "auto"
         A number is IPOPT's ``obj_scaling_factor``; ``"auto"`` (default) multiplies the
         objective by obj_scaling_reference / J_rest, J_rest (rad²·s) being the target's
@@ -134,6 +147,7 @@ class IpoptOptions:
     max_cpu_time: float = 600.0
     linear_solver: str = "mumps"
     mu_strategy: str = "adaptive"
+    barrier_start: str = "standard"
     obj_scaling: float | str = "auto"
     obj_scaling_reference: float = 24.0
     extra: tuple[tuple[str, object], ...] = ()
@@ -143,13 +157,14 @@ class IpoptOptions:
             _number(name, getattr(self, name))
         _integer("max_iter", self.max_iter)
         _choice("mu_strategy", self.mu_strategy, ("adaptive", "monotone"))
+        _choice("barrier_start", self.barrier_start, tuple(BARRIER_STARTS))
         if not isinstance(self.linear_solver, str):
             raise ValueError(f"solver.linear_solver must be a string, got {self.linear_solver!r}")
         if isinstance(self.extra, dict):
             object.__setattr__(self, "extra", tuple(sorted(self.extra.items())))
 
     def options(self) -> dict:
-        """The ``ipopt`` options dict given to CasADi's ``nlpsol`` (silent; ``extra`` last)."""
+        """The ``ipopt`` options dict given to CasADi's ``nlpsol`` (silent; the barrier start, then ``extra``, last)."""
         opts = {
             "tol": self.tol,
             "max_iter": self.max_iter,
@@ -160,6 +175,7 @@ class IpoptOptions:
             "print_level": 0,
             "sb": "yes",
         }
+        opts.update(BARRIER_STARTS[self.barrier_start])
         opts.update(dict(self.extra))
         return opts
 

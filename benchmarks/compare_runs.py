@@ -1,0 +1,102 @@
+"""Compare two ``solve_times.py --csv`` runs on the same configurations and targets: one line per configuration.
+
+Columns (A = first file, B = second; one start per target is assumed, as in the benchmark's default):
+
+* ``s A/B``, ``it A/B``: median wall seconds and IPOPT iterations of one start;
+* ``conv A/B``: targets where the start converged; ``valid A/B``: targets whose answer passed
+  validation (``--validate`` runs; ``-`` otherwise);
+* ``same``: targets where both converged to the same optimum (|J_B − J_A| ≤ ``--rtol`` · J_A);
+  ``B lower`` / ``B higher``: where both converged to different optima, with the largest relative
+  difference in brackets;
+* ``mono A/B``: targets on which monotonicity holds, over those where both sides of the check
+  converged (uniform n against uniform n − 1, variable n against uniform n; 1e-4 relative).
+
+Usage::
+
+    python benchmarks/compare_runs.py /tmp/default.csv /tmp/warmB.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import pandas as pd
+
+MONOTONE_RTOL = 1e-4
+
+
+def _best(frame: pd.DataFrame) -> pd.Series:
+    """Best converged cost per (lengths_mode, n_links, target); NaN where no start converged."""
+    conv = frame[frame["success"]]
+    best = conv.groupby(["lengths_mode", "n_links", "target"])["cost"].min()
+    keys = frame.groupby(["lengths_mode", "n_links", "target"]).size().index
+    return best.reindex(keys)
+
+
+def _monotone(best: pd.Series, mode: str, n: int) -> str:
+    ref_key = ("uniform", n) if mode == "variable" else ("uniform", n - 1)
+    if ref_key not in {(m, k) for m, k, _ in best.index} or (mode == "uniform" and n == 1):
+        return "-"
+    mine, ref = best.loc[(mode, n)], best.loc[ref_key]
+    both = mine.notna() & ref.reindex(mine.index).notna()
+    ok = (mine[both] <= ref.reindex(mine.index)[both] * (1 + MONOTONE_RTOL) + 1e-9).sum()
+    return f"{ok}/{both.sum()}"
+
+
+def compare(a: pd.DataFrame, b: pd.DataFrame, rtol: float) -> pd.DataFrame:
+    """One row per configuration present in both runs (see the module docstring)."""
+    best_a, best_b = _best(a), _best(b)
+    rows = []
+    for (mode, n), ga in a.groupby(["lengths_mode", "n_links"], sort=False):
+        gb = b[(b["lengths_mode"] == mode) & (b["n_links"] == n)]
+        if gb.empty:
+            continue
+        ca, cb = best_a.loc[(mode, n)], best_b.loc[(mode, n)].reindex(best_a.loc[(mode, n)].index)
+        both = ca.notna() & cb.notna()
+        rel = ((cb - ca) / ca)[both]
+        same = rel.abs() <= rtol
+        lower, higher = rel[~same & (rel < 0)], rel[~same & (rel > 0)]
+
+        def valid(g):
+            if "answer_success" not in g or g["answer_status"].isna().all():
+                return "-"
+            return int(g[g["is_best"]]["answer_success"].sum())
+
+        rows.append({
+            "config": f"{mode} {n}",
+            "s A": ga["seconds"].median(), "s B": gb["seconds"].median(),
+            "it A": ga["iterations"].median(), "it B": gb["iterations"].median(),
+            "conv A": int(ca.notna().sum()), "conv B": int(cb.notna().sum()),
+            "valid A": valid(ga), "valid B": valid(gb),
+            "same": int(same.sum()),
+            "B lower": f"{len(lower)} ({lower.min():+.1e})" if len(lower) else "0",
+            "B higher": f"{len(higher)} ({higher.max():+.1e})" if len(higher) else "0",
+            "mono A": _monotone(best_a, mode, n), "mono B": _monotone(best_b, mode, n),
+        })
+    return pd.DataFrame(rows)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("a", help="first solve_times.py --csv file (A)")
+    ap.add_argument("b", help="second solve_times.py --csv file (B)")
+    ap.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of 'same optimum' (default 1e-6)")
+    args = ap.parse_args(argv)
+    frames = []
+    for path in (args.a, args.b):
+        try:
+            frames.append(pd.read_csv(path))
+        except (OSError, pd.errors.ParserError) as exc:
+            ap.error(f"{path}: {exc}")
+    table = compare(*frames, rtol=args.rtol)
+    if table.empty:
+        ap.error(f"{args.a} and {args.b} share no configuration")
+    with pd.option_context("display.width", 200, "display.max_columns", 20):
+        print(table.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
+    print(f"# medians per start; 'same' within {args.rtol:g} relative; A = {args.a}, B = {args.b}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
