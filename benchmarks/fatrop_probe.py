@@ -174,9 +174,9 @@ def build_fatrop(n: int, tid: int, form: str = "full", fatrop_opts: dict | None 
     return opti, X, C, tracking, dict(nx=nz, nu=nc, N=N, weight=weight)
 
 
-def run_fatrop(n: int, tid: int, form: str) -> dict:
+def run_fatrop(n: int, tid: int, form: str, fatrop_opts: dict | None = None) -> dict:
     t0 = time.perf_counter()
-    opti, X, C, tracking, info = build_fatrop(n, tid, form)
+    opti, X, C, tracking, info = build_fatrop(n, tid, form, fatrop_opts)
     build = time.perf_counter() - t0
     for f in os.listdir(WORKDIR):
         if f.startswith("debug_fatrop_"):
@@ -266,12 +266,12 @@ def _last_iteration(form: str, n: int, tid: int) -> str:
         return "no log"
 
 
-def run_ipopt(n: int, tid: int) -> dict:
+def run_ipopt(n: int, tid: int, barrier_start: str = "standard") -> dict:
     from tailmorph.trajopt.problem import default_problem
     from tailmorph.trajopt.solve import solve
 
     pr = default_problem(n, tid, starts=("zero",))
-    pr = pr.with_(solver=pr.solver.with_(max_cpu_time=WALL_CAP))
+    pr = pr.with_(solver=pr.solver.with_(max_cpu_time=WALL_CAP, barrier_start=barrier_start))
     t0 = time.perf_counter()
     sol = solve(pr, validate_solution=False)
     wall = time.perf_counter() - t0
@@ -291,12 +291,15 @@ def main():
     ap.add_argument("--n", default="2,4")
     ap.add_argument("--targets", default="0,1,2")
     ap.add_argument("--solvers", default="ipopt,fatrop")
+    ap.add_argument("--fatrop-opts", default="{}", help="JSON object of FATROP options, e.g. '{\"mu_init\": 1e-4}'")
+    ap.add_argument("--barrier-start", default="standard", help="IpoptOptions.barrier_start of the IPOPT reference")
     args = ap.parse_args()
+    fatrop_opts = json.loads(args.fatrop_opts)
     os.makedirs(WORKDIR, exist_ok=True)
     os.chdir(WORKDIR)
     if args.one:
         s, n, tid = args.one[0], int(args.one[1]), int(args.one[2])
-        res = run_ipopt(n, tid) if s == "ipopt" else run_fatrop(n, tid, args.form)
+        res = run_ipopt(n, tid, args.barrier_start) if s == "ipopt" else run_fatrop(n, tid, args.form, fatrop_opts)
         print("RESULT " + json.dumps(res))
         return
     rows = []
@@ -304,7 +307,8 @@ def main():
     for n in [int(x) for x in args.n.split(",")]:
         for s in args.solvers.split(","):
             for tid in [int(x) for x in args.targets.split(",")]:
-                cmd = [sys.executable, SCRIPT, "--one", s, str(n), str(tid), "--form", args.form]
+                cmd = [sys.executable, SCRIPT, "--one", s, str(n), str(tid), "--form", args.form,
+                       "--fatrop-opts", args.fatrop_opts, "--barrier-start", args.barrier_start]
                 try:
                     p = subprocess.run(cmd, capture_output=True, text=True, timeout=WALL_CAP + 900)
                     line = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]

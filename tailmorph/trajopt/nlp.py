@@ -155,7 +155,8 @@ class TranscribedNLP:
         return np.concatenate([np.asarray(target_angles, float).ravel(), np.asarray(lengths, float), [float(objective_weight)]])
 
 
-def nlp_key(problem: Problem) -> NLPKey:
+def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | None = None) -> NLPKey:
+    """The structure of ``problem``'s NLP; ``collision_pairs`` (default: all the problem checks) are its collision rows."""
     n = problem.n_links
     tr = problem.solver.transcription
     return NLPKey(
@@ -165,7 +166,7 @@ def nlp_key(problem: Problem) -> NLPKey:
         problem.design.body,
         problem.limits,
         problem.collision,
-        problem.collision_pairs(),
+        problem.collision_pairs() if collision_pairs is None else tuple(collision_pairs),
         tr.expands(n),
         tuple(sorted(problem.solver.ipopt.options().items(), key=lambda kv: kv[0])),
         tr.form,
@@ -175,9 +176,13 @@ def nlp_key(problem: Problem) -> NLPKey:
     )
 
 
-def build_nlp(problem: Problem) -> TranscribedNLP:
-    """The (cached) NLP for this problem's structure; targets and fixed lengths are parameters."""
-    nlp = _build(nlp_key(problem))
+def build_nlp(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | None = None) -> TranscribedNLP:
+    """The (cached) NLP for this problem's structure; targets and fixed lengths are parameters.
+
+    ``collision_pairs`` (default: every pair the problem checks) are the collision rows it holds
+    (a subset for ``collision_constraints = "lazy"``).
+    """
+    nlp = _build(nlp_key(problem, collision_pairs))
     set_blas_threads(worker_blas_threads())
     return nlp
 

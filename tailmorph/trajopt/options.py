@@ -32,6 +32,8 @@ from ..transcription.layout import FORMS as TRANSCRIPTION_FORMS
 
 #: How the dynamics enter the NLP (see :class:`TranscriptionOptions`).
 DYNAMICS_FORMS = ("implicit", "explicit", "momentum")
+#: Which collision rows the NLP holds (see :class:`TranscriptionOptions`).
+COLLISION_CONSTRAINTS = ("all", "lazy")
 #: Validation criteria (see :class:`AcceptanceOptions`).
 VALIDATION_MODES = ("local", "open_loop")
 #: Upper bound of the ``obj_scaling = "auto"`` weight (400× the factor of a median default target).
@@ -87,15 +89,24 @@ class TranscriptionOptions:
     expand : bool or None
         Expand the NLP to CasADi SX (faster evaluation, slower build); None (default)
         expands for n ≤ 12 links.
+    collision_constraints : str
+        ``"all"`` (default): every checked (tail point, torso sphere) pair is a constraint at
+        every point. ``"lazy"``: each start is solved with only the pairs found necessary so
+        far; on a converged answer every pair is checked at every point, and if one is over
+        its limit the pairs that are are added and the start is solved again, until none is.
+        The answer then satisfies every constraint of the full problem and is a local optimum
+        of it (it is one of a relaxation of it); the problem solved is the same.
     """
 
     form: str = "separated"
     dynamics: str = "implicit"
     acceleration_scale: float = 1.0
     expand: bool | None = None
+    collision_constraints: str = "all"
 
     def __post_init__(self) -> None:
         _choice("transcription", self.form, TRANSCRIPTION_FORMS)
+        _choice("collision_constraints", self.collision_constraints, COLLISION_CONSTRAINTS)
         _choice("dynamics", self.dynamics, DYNAMICS_FORMS)
         _number("acceleration_scale", self.acceleration_scale)
         if self.expand not in (None, True, False):

@@ -29,6 +29,7 @@ from ..model.urdf import joint_names
 from ..transcription import hermite_simpson as hs
 from .guesses import make_guess
 from .metrics import Metrics, compute_metrics, tracking_cost
+from .constraints import ConstraintTable
 from .nlp import build_nlp
 from .problem import Problem
 from .record import SolutionRecord, StartRecord
@@ -154,6 +155,41 @@ def _trajectory(nlp, w: np.ndarray, lengths0: np.ndarray, tail_length: float) ->
     return parts["q"], parts["v"], parts["a"], parts["u"], lengths
 
 
+def _timed_build(problem: Problem, pairs) -> tuple:
+    """(NLP holding these collision pairs, build seconds — 0 when it came from the cache)."""
+    t0 = time.perf_counter()
+    nlp = build_nlp(problem, collision_pairs=pairs)
+    seconds = time.perf_counter() - t0
+    return nlp, (0.0 if seconds < 0.5 * nlp.build_seconds else seconds)  # cached: its cost was reported once
+
+
+def _run_ipopt(nlp, w0: np.ndarray, params) -> tuple[str, int, float, float, np.ndarray]:
+    """One IPOPT run from ``w0``: (status, iterations, function-evaluation s, tracking error rad²·s, w)."""
+    res = nlp.solver(x0=w0, p=params, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+    stats = nlp.solver.stats()
+    w = np.array(res["x"]).ravel()
+    # The tracking error: the objective may carry a weight and a torque regularisation.
+    return (str(stats.get("return_status", "unknown")), int(stats.get("iter_count", -1)),
+            float(sum(v for k, v in stats.items() if k.startswith("t_wall_nlp"))), float(nlp.tracking_cost(w, params)), w)
+
+
+#: A collision pair the NLP does not hold counts as violated above this value of its constraint, m²
+#: (IPOPT holds the pairs it has to about this accuracy).
+COLLISION_CHECK_TOL = 1e-8
+
+
+def _collision_violations(table: ConstraintTable, nlp, w: np.ndarray, lengths0, held) -> tuple:
+    """The pairs of ``table`` not in ``held`` whose collision value exceeds :data:`COLLISION_CHECK_TOL` at some point."""
+    if not table.n_collision:
+        return ()
+    parts = nlp.unpack(w, lengths0)
+    lengths = parts["lengths"] if parts["lengths"] is not None else lengths0
+    q = parts["q"]
+    values = np.array(table.collision_function.map(q.shape[0])(q[:, 3:].T, np.tile(np.asarray(lengths, float)[:, None], q.shape[0])))
+    worst = values.max(axis=1)
+    return tuple(pair for pair, g in zip(table.pairs, worst) if g > COLLISION_CHECK_TOL and pair not in held)
+
+
 def _converged(status: str, problem: Problem) -> bool:
     return status in CONVERGED or (problem.solver.acceptance.accept_acceptable and status in ACCEPTABLE)
 
@@ -180,11 +216,10 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     if warm_start is not None and "continuation" not in starts:
         starts = starts + ("continuation",)
         problem = problem.with_(starts=starts)
-    t_build = time.perf_counter()
-    nlp = build_nlp(problem)
-    build_seconds = time.perf_counter() - t_build
-    if build_seconds < 0.5 * nlp.build_seconds:  # cached: report the original build cost once
-        build_seconds = 0.0
+    lazy = problem.solver.transcription.collision_constraints == "lazy"
+    every_pair = ConstraintTable.for_problem(problem)
+    working: tuple[tuple[int, int], ...] = () if lazy else every_pair.pairs  # the collision rows the NLP holds
+    nlp, build_seconds = _timed_build(problem, working)
     t = hs.collocation_times(problem.grid.duration, problem.grid.dt)
     target = problem.target.angles(t)
     lengths0 = np.asarray(problem.design.lengths)
@@ -194,7 +229,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     records: list[StartRecord] = []
     converged: list[tuple[float, str, np.ndarray, int]] = []  # (cost, kind, w, iterations)
     best_failed = None  # (cost, kind, status, iterations) of the lowest-cost failed start
-    t_all = time.perf_counter()
+    t_all, rebuilds = time.perf_counter(), 0.0
     for kind in (starts if guesses is None else tuple(guesses)):
         t0 = time.perf_counter()
         try:
@@ -202,14 +237,19 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             if guess.get("fallback"):
                 kind = f"{kind}({guess['fallback']}-fallback)"
             w0 = nlp.pack(guess["q"], guess["v"], guess["a"], guess["u"], guess["lengths"])
-            res = nlp.solver(x0=w0, p=params, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
-            stats = nlp.solver.stats()
-            status = str(stats.get("return_status", "unknown"))
-            iters = int(stats.get("iter_count", -1))
-            evals = float(sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")))
-            w = np.array(res["x"]).ravel()
-            # The tracking error (rad²·s): the objective may carry a weight and a torque regularisation.
-            cost = float(nlp.tracking_cost(w, params))
+            status, iters, evals, cost, w = _run_ipopt(nlp, w0, params)
+            while lazy and _converged(status, problem):
+                over = _collision_violations(every_pair, nlp, w, lengths0, working)
+                if not over:
+                    break
+                working = tuple(sorted(set(working) | set(over)))
+                t_rebuild = time.perf_counter()
+                nlp, seconds = _timed_build(problem, working)
+                build_seconds += seconds
+                rebuilds += time.perf_counter() - t_rebuild
+                t0 += time.perf_counter() - t_rebuild  # a build is not part of the start's time
+                status, more, more_evals, cost, w = _run_ipopt(nlp, w0, params)
+                iters, evals = iters + more, evals + more_evals
         except RuntimeError as exc:  # CasADi evaluation errors (e.g. NaN) or a failed guess simulation
             status, iters, evals, cost, w = f"Error: {exc}".splitlines()[0][:200], 0, float("nan"), float("nan"), None
         ok = _converged(status, problem) and np.isfinite(cost)
@@ -219,7 +259,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             converged.append((cost, kind, w, iters))
         if not ok and (best_failed is None or (np.isfinite(cost) and cost < best_failed[0])):
             best_failed = (cost if np.isfinite(cost) else np.inf, kind, status, max(iters, 0))
-    solve_seconds = time.perf_counter() - t_all
+    solve_seconds = time.perf_counter() - t_all - rebuilds
 
     if not converged:
         return Solution(
