@@ -50,8 +50,8 @@ def test_flat_names_build_the_groups():
     assert SolverOptions.from_dict(s.to_dict()) == s == SolverOptions.from_dict(s.flat_dict())
     # extra entries are merged by with_, as configuration overrides merge them over the campaign's
     assert dict(s.with_(extra={"bound_push": 1e-6}).ipopt.extra) == {"mu_init": 1e-3, "bound_push": 1e-6}
-    # barrier_start was added after the split
-    assert set(FLAT_NAMES) == (set(OLD_FLAT) - {"blas_threads", "torque_regularisation"}) | {"barrier_start"}
+    # barrier_start and collision_constraints were added after the split
+    assert set(FLAT_NAMES) == (set(OLD_FLAT) - {"blas_threads", "torque_regularisation"}) | {"barrier_start", "collision_constraints"}
 
 
 def test_an_old_flat_table_reads_as_the_same_options_and_ipopt_dict():
