@@ -169,3 +169,20 @@ def test_the_warm_barrier_start_reaches_the_standard_optimum_on_one_link():
         assert sol.success, (start, sol.status)
         costs[start] = sol.cost
     assert costs["warm"] == pytest.approx(costs["standard"], rel=1e-6)
+
+
+def test_a_stored_table_without_a_later_setting_reads_the_value_stores_used_then():
+    from tailmorph.trajopt.options import ADDED_SETTINGS
+
+    # a user's table without them takes today's defaults; a stored one, the values of the time
+    fresh = SolverOptions.from_dict(OLD_FLAT)
+    stored = SolverOptions.from_dict(OLD_FLAT, stored=True)
+    assert stored.flat_dict() == {**fresh.flat_dict(), **ADDED_SETTINGS}
+    nested = SolverOptions().to_dict()
+    for group in nested.values():
+        group.pop("barrier_start", None)
+        group.pop("collision_constraints", None)
+    assert SolverOptions.from_dict(nested, stored=True).flat_dict() == {**SolverOptions().flat_dict(), **ADDED_SETTINGS}
+    # a stored table that names them keeps its own values
+    warm = SolverOptions.flat(barrier_start="warm", collision_constraints="lazy")
+    assert SolverOptions.from_dict(warm.to_dict(), stored=True) == warm

@@ -22,7 +22,7 @@ from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
 SPEC_VERSION = 1
 
 
-def solver_from_table(table: dict) -> tuple[SolverOptions, float | None]:
+def solver_from_table(table: dict, stored: bool = False) -> tuple[SolverOptions, float | None]:
     """A solver table as options, and the ``torque_regularisation`` it held (None if none).
 
     The table is flat (:data:`~tailmorph.trajopt.options.FLAT_NAMES`; raw IPOPT options
@@ -30,10 +30,11 @@ def solver_from_table(table: dict) -> tuple[SolverOptions, float | None]:
     solver settings are parsed — the TOML ``[solver]`` table, a stored spec's ``solver``,
     ``tailmorph predict --solver-file``. A table written before the split may hold the
     problem's regulariser (returned, for the caller to put on the problem) and
-    ``blas_threads`` (a worker setting now: dropped).
+    ``blas_threads`` (a worker setting now: dropped). ``stored``: a store's table
+    (:meth:`SolverOptions.from_dict`).
     """
     rest, reg = split_legacy(table)
-    return SolverOptions.from_dict(rest), reg
+    return SolverOptions.from_dict(rest, stored=stored), reg
 
 
 class SpecError(ValueError):
@@ -314,7 +315,7 @@ class CampaignSpec:
     @classmethod
     def from_dict(cls, d: dict) -> "CampaignSpec":
         """Inverse of :meth:`to_dict` (e.g. the spec stored in a results store, also one written before the solver split)."""
-        solver, reg = solver_from_table(d["solver"])
+        solver, reg = solver_from_table(d["solver"], stored=True)
         objective = d.get("objective") or {}
         return cls(
             name=d.get("name", "campaign"),

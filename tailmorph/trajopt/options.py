@@ -244,6 +244,10 @@ FLAT_NAMES = {("transcription" if f.name == "form" else f.name): (group, f.name)
               for group, cls in GROUPS.items() for f in fields(cls)}
 #: (group, field) → flat name: the inverse of :data:`FLAT_NAMES`.
 FIELD_NAMES = {where: name for name, where in FLAT_NAMES.items()}
+#: Settings added after stores began to be written, by flat name, with the value every store written
+#: before them used. A *stored* table (``from_dict(..., stored=True)``) that lacks one is read with
+#: this value, not with today's default, so an old store keeps describing what it ran.
+ADDED_SETTINGS = {"barrier_start": "standard", "collision_constraints": "all"}
 #: Keys of old flat solver tables that are no longer solver options (see :func:`split_legacy`).
 MOVED_KEYS = ("torque_regularisation", "blas_threads")
 
@@ -309,13 +313,26 @@ class SolverOptions:
         return d
 
     @classmethod
-    def from_dict(cls, d: dict) -> "SolverOptions":
+    def from_dict(cls, d: dict, stored: bool = False) -> "SolverOptions":
         """Inverse of :meth:`to_dict`; also reads flat tables (old stores, ``[solver]`` TOML). Missing fields take defaults.
 
+        ``stored=True`` reads a table a store (or a solve record) wrote: a setting of
+        :data:`ADDED_SETTINGS` it lacks takes the value stores used before it existed.
         A flat table's ``blas_threads`` is dropped (:func:`split_legacy`); a nonzero
         ``torque_regularisation`` raises — it belongs to the problem, so callers that read
         whole problems or specs take it out first with :func:`split_legacy`.
         """
+        options = cls._from_table(d)
+        if stored:
+            given = set(d)  # flat names, or the groups' field names (as flat names) in the nested shape
+            for g in GROUPS:
+                given |= {FIELD_NAMES.get((g, k), k) for k in d[g]} if isinstance(d.get(g), dict) else set()
+            missing = {k: v for k, v in ADDED_SETTINGS.items() if k not in given}
+            options = options.with_(**missing) if missing else options
+        return options
+
+    @classmethod
+    def _from_table(cls, d: dict) -> "SolverOptions":
         d = dict(d)
         if any(isinstance(d.get(g), dict) for g in GROUPS):
             unknown = sorted(set(d) - set(GROUPS))

@@ -165,7 +165,7 @@ class Problem:
             variable_lengths=bool(d.get("variable_lengths", False)),
             limits=Limits.from_dict(d.get("limits", {})),
             grid=Grid(dt=grid.get("dt", 0.004), duration=grid.get("duration", 0.5)),
-            solver=SolverOptions.from_dict(solver),
+            solver=SolverOptions.from_dict(solver, stored=True),
             collision=CollisionGeometry(**d.get("collision", {})),
             starts=tuple(d.get("starts", START_KINDS)),
             seed=int(d.get("seed", 0)),
