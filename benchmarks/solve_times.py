@@ -47,6 +47,7 @@ import time
 from collections import Counter
 
 import numpy as np
+import pandas as pd
 
 from tailmorph.trajopt.options import BARRIER_STARTS
 from tailmorph.trajopt.problem import DYNAMICS_FORMS, START_KINDS, Grid, SolverOptions, default_problem
@@ -172,6 +173,8 @@ def main(argv=None) -> int:
             if src:
                 warm = {tid: _warm(s) for tid, s in src.items() if _warm(s) is not None}
         rows, best, s, build = run_config(n, variable, args, warm)
+        if args.csv:  # rewritten after every configuration: a run that is stopped keeps what it measured
+            pd.DataFrame(CSV_ROWS).to_csv(args.csv, index=False)
         results[(n, variable)] = (rows, best, build)
         sols[(n, variable)] = s
         print(f"# done {'variable' if variable else 'uniform'} n={n} ({time.perf_counter() - t_all:.0f} s)", file=sys.stderr, flush=True)
@@ -224,10 +227,6 @@ def main(argv=None) -> int:
             total += secs * per_start + build * CAMPAIGN["cores"]
     extra = f" (extrapolated: {', '.join(notes)})" if notes else ""
     print(f"projected campaign (100 targets × 12 configs × 6 starts, 2 cores): {total / 3600:.2f} h{extra}")
-    if args.csv:
-        import pandas as pd
-
-        pd.DataFrame(CSV_ROWS).to_csv(args.csv, index=False)
     print(f"# benchmark wall time {time.perf_counter() - t_all:.0f} s")
     return 0
 
