@@ -1,15 +1,20 @@
 """Compare two ``solve_times.py --csv`` runs on the same configurations and targets: one line per configuration.
 
-Columns (A = first file, B = second; one start per target is assumed, as in the benchmark's default):
+Columns (A = first file, B = second; one start per target is assumed, as in the benchmark's default;
+``targets``: the targets of A's configuration, which every other column is over):
 
 * ``s A/B``, ``it A/B``: median wall seconds and IPOPT iterations of one start;
-* ``conv A/B``: targets where the start converged; ``valid A/B``: targets whose answer passed
-  validation (``--validate`` runs; ``-`` otherwise);
+* ``conv A/B``: targets where IPOPT converged (``Solve_Succeeded``, also when the answer then
+  failed validation); ``valid A/B``: targets whose answer passed validation (``-`` when the
+  run did not validate);
 * ``same``: targets where both converged to the same optimum (|J_B − J_A| ≤ ``--rtol`` · J_A);
   ``B lower`` / ``B higher``: where both converged to different optima, with the largest relative
   difference in brackets;
 * ``mono A/B``: targets on which monotonicity holds, over those where both sides of the check
   converged (uniform n against uniform n − 1, variable n against uniform n; 1e-4 relative).
+
+Either file may also be the progress log ``solve_times.py`` writes to stderr (a run stopped
+before it wrote its CSV): its per-start lines carry the status, cost, iterations and seconds.
 
 Usage::
 
@@ -19,16 +24,40 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 import pandas as pd
 
+from tailmorph.trajopt.solve import CONVERGED, VALIDATION_FAILED
+
 MONOTONE_RTOL = 1e-4
+#: IPOPT converged (the answer may then have failed validation).
+IPOPT_CONVERGED = (*CONVERGED, VALIDATION_FAILED)
+LOG_LINE = re.compile(r"^#\s+(uniform|variable) n=(\d+) target (\d+) (\S+): (\S+) cost=(\S+) it=(-?\d+) ([0-9.]+) s")
+
+
+def read_run(path: str) -> pd.DataFrame:
+    """A ``solve_times.py --csv`` file, or the per-start lines of its progress log."""
+    if path.endswith(".csv"):
+        return pd.read_csv(path)
+    rows = []
+    with open(path) as fh:
+        for line in fh:
+            m = LOG_LINE.match(line)
+            if m:
+                mode, n, tid, start, status, cost, it, secs = m.groups()
+                rows.append({"lengths_mode": mode, "n_links": int(n), "target": int(tid), "start": start,
+                             "status": status, "success": status in CONVERGED, "cost": float(cost),
+                             "iterations": int(it), "seconds": float(secs)})
+    if not rows:
+        raise ValueError("no per-start lines found")
+    return pd.DataFrame(rows)
 
 
 def _best(frame: pd.DataFrame) -> pd.Series:
     """Best converged cost per (lengths_mode, n_links, target); NaN where no start converged."""
-    conv = frame[frame["success"]]
+    conv = frame[frame["status"].isin(IPOPT_CONVERGED)]
     best = conv.groupby(["lengths_mode", "n_links", "target"])["cost"].min()
     keys = frame.groupby(["lengths_mode", "n_links", "target"]).size().index
     return best.reindex(keys)
@@ -59,12 +88,12 @@ def compare(a: pd.DataFrame, b: pd.DataFrame, rtol: float) -> pd.DataFrame:
         lower, higher = rel[~same & (rel < 0)], rel[~same & (rel > 0)]
 
         def valid(g):
-            if "answer_success" not in g or g["answer_status"].isna().all():
+            if "answer_success" not in g:
                 return "-"
             return int(g[g["is_best"]]["answer_success"].sum())
 
         rows.append({
-            "config": f"{mode} {n}",
+            "config": f"{mode} {n}", "targets": len(ca),
             "s A": ga["seconds"].median(), "s B": gb["seconds"].median(),
             "it A": ga["iterations"].median(), "it B": gb["iterations"].median(),
             "conv A": int(ca.notna().sum()), "conv B": int(cb.notna().sum()),
@@ -86,8 +115,8 @@ def main(argv=None) -> int:
     frames = []
     for path in (args.a, args.b):
         try:
-            frames.append(pd.read_csv(path))
-        except (OSError, pd.errors.ParserError) as exc:
+            frames.append(read_run(path))
+        except (OSError, ValueError, pd.errors.ParserError) as exc:
             ap.error(f"{path}: {exc}")
     table = compare(*frames, rtol=args.rtol)
     if table.empty:
