@@ -78,7 +78,7 @@ def compare(a: pd.DataFrame, b: pd.DataFrame, rtol: float) -> pd.DataFrame:
     best_a, best_b = _best(a), _best(b)
     rows = []
     for (mode, n), ga in a.groupby(["lengths_mode", "n_links"], sort=False):
-        gb = b[(b["lengths_mode"] == mode) & (b["n_links"] == n)]
+        gb = b[(b["lengths_mode"] == mode) & (b["n_links"] == n) & b["target"].isin(ga["target"])]
         if gb.empty:
             continue
         ca, cb = best_a.loc[(mode, n)], best_b.loc[(mode, n)].reindex(best_a.loc[(mode, n)].index)
@@ -111,6 +111,7 @@ def main(argv=None) -> int:
     ap.add_argument("a", help="first solve_times.py --csv file (A)")
     ap.add_argument("b", help="second solve_times.py --csv file (B)")
     ap.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance of 'same optimum' (default 1e-6)")
+    ap.add_argument("--markdown", action="store_true", help="print a Markdown table")
     args = ap.parse_args(argv)
     frames = []
     for path in (args.a, args.b):
@@ -121,8 +122,13 @@ def main(argv=None) -> int:
     table = compare(*frames, rtol=args.rtol)
     if table.empty:
         ap.error(f"{args.a} and {args.b} share no configuration")
-    with pd.option_context("display.width", 200, "display.max_columns", 20):
-        print(table.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
+    if args.markdown:
+        cells = [[f"{v:.1f}" if isinstance(v, float) else str(v) for v in row] for row in table.itertuples(index=False)]
+        print("| " + " | ".join(table.columns) + " |\n|" + "---|" * len(table.columns))
+        print("\n".join("| " + " | ".join(row) + " |" for row in cells))
+    else:
+        with pd.option_context("display.width", 200, "display.max_columns", 20):
+            print(table.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
     print(f"# medians per start; 'same' within {args.rtol:g} relative; A = {args.a}, B = {args.b}")
     return 0
 

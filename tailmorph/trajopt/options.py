@@ -39,9 +39,9 @@ VALIDATION_MODES = ("local", "open_loop")
 #: Upper bound of the ``obj_scaling = "auto"`` weight (400× the factor of a median default target).
 MAX_OBJECTIVE_WEIGHT = 4.0e4
 #: IPOPT initial-point settings by name (:attr:`IpoptOptions.barrier_start`). ``"standard"`` is IPOPT's
-#: own (mu_init 0.1, bound push and frac 0.01). ``"warm"`` starts the barrier small and keeps the start
-#: close to its bounds: it was found as the control run of the Crocoddyl probe and is measured against
-#: ``"standard"`` in ``benchmarks/README.md`` ("warmB" there).
+#: own (mu_init 0.1, bound push and frac 0.01). ``"warm"`` (the default) starts the barrier small and
+#: keeps the start close to its bounds: it was found as the control run of the Crocoddyl probe and is
+#: measured against ``"standard"`` in ``benchmarks/README.md`` ("warmB" there).
 BARRIER_STARTS = {
     "standard": {},
     "warm": {"mu_init": 1e-4, "bound_push": 1e-6, "bound_frac": 1e-6, "warm_start_init_point": "yes",
@@ -139,9 +139,10 @@ class IpoptOptions:
     mu_strategy : str
         Barrier update: ``"adaptive"`` (default) or ``"monotone"``.
     barrier_start : str
-        Initial barrier and bound push: ``"standard"`` (default; IPOPT's own) or ``"warm"``
-        (mu_init 1e-4, bound push and frac 1e-6, IPOPT's warm-start initial point; the set is
-        ``BARRIER_STARTS``). Options in ``extra`` override it.
+        Initial barrier and bound push: ``"warm"`` (default: mu_init 1e-4, bound push and frac
+        1e-6, IPOPT's warm-start initial point; the set is ``BARRIER_STARTS``) or ``"standard"``
+        (IPOPT's own; the default before, and what the study's findings were measured with).
+        Options in ``extra`` override it.
     obj_scaling : float or "auto"
         A number is IPOPT's ``obj_scaling_factor``; ``"auto"`` (default) multiplies the
         objective by obj_scaling_reference / J_rest, J_rest (rad²·s) being the target's
@@ -158,7 +159,7 @@ class IpoptOptions:
     max_cpu_time: float = 600.0
     linear_solver: str = "mumps"
     mu_strategy: str = "adaptive"
-    barrier_start: str = "standard"
+    barrier_start: str = "warm"
     obj_scaling: float | str = "auto"
     obj_scaling_reference: float = 24.0
     extra: tuple[tuple[str, object], ...] = ()
