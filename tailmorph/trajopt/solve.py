@@ -15,6 +15,11 @@ pivot is not zero within ``AcceptanceOptions.momentum_tol`` (see
 reads ``Validation_Failed`` and the next-cheapest converged start is validated.
 If none passes, the solution is failed with status ``Validation_Failed`` (and
 keeps the lowest-cost trajectory for inspection).
+
+With ``TranscriptionOptions.collision_constraints = "lazy"`` a start is first solved
+without collision rows; a converged answer that violates a pair is solved again, from
+the same guess, with the violated pairs added (the pairs stay for the later starts). Its
+record's iterations and seconds are those of all its runs; the builds count as build time.
 """
 
 from __future__ import annotations
@@ -27,9 +32,9 @@ import pandas as pd
 
 from ..model.urdf import joint_names
 from ..transcription import hermite_simpson as hs
+from .constraints import ConstraintTable
 from .guesses import make_guess
 from .metrics import Metrics, compute_metrics, tracking_cost
-from .constraints import ConstraintTable
 from .nlp import build_nlp
 from .problem import Problem
 from .record import SolutionRecord, StartRecord
