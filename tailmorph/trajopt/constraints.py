@@ -157,12 +157,16 @@ class ConstraintTable:
         rate[2::2] = np.fmax(rate[2::2], f["torque_rate"].usage(r1).max(axis=1))
         out["torque_rate"] = rate
         if self.n_collision:
-            L = np.tile(np.asarray(lengths, float)[:, None], m)
-            G = np.array(self.collision_function.map(m)(q[:, 3:].T, L))
-            out["collision"] = f["collision"].usage(G.max(axis=0))
+            out["collision"] = f["collision"].usage(self.collision_values(q, lengths).max(axis=0))
         else:
             out["collision"] = np.full(m, np.nan)
         return out
+
+    def collision_values(self, q: np.ndarray, lengths) -> np.ndarray:
+        """(n_pairs, m) collision values at ``m`` points, m² (≤ 0 when clear); ``q`` (m, nq), ``lengths`` (n,) m."""
+        m = q.shape[0]
+        L = np.tile(np.asarray(lengths, float)[:, None], m)
+        return np.array(self.collision_function.map(m)(q[:, 3:].T, L))
 
     def within(self, q, v, u, lengths) -> bool:
         """True when every family's usage is ≤ 1 at every point (the start guesses' test)."""

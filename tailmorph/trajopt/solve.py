@@ -189,9 +189,7 @@ def _collision_violations(table: ConstraintTable, nlp, w: np.ndarray, lengths0, 
         return ()
     parts = nlp.unpack(w, lengths0)
     lengths = parts["lengths"] if parts["lengths"] is not None else lengths0
-    q = parts["q"]
-    values = np.array(table.collision_function.map(q.shape[0])(q[:, 3:].T, np.tile(np.asarray(lengths, float)[:, None], q.shape[0])))
-    worst = values.max(axis=1)
+    worst = table.collision_values(parts["q"], lengths).max(axis=1)
     return tuple(pair for pair, g in zip(table.pairs, worst) if g > COLLISION_CHECK_TOL and pair not in held)
 
 
