@@ -153,7 +153,7 @@ def test_forward_simulation_conserves_angular_momentum():
 @pytest.mark.parametrize("n_links", [1, 2])
 def test_momentum_form_reaches_the_implicit_optimum(n_links):
     """Same mechanics, a different discretisation of the torso's rows: optima agree to O(h⁴)."""
-    ref = solve(default_problem(n_links, 1, starts=("zero",)))
+    ref = solve(default_problem(n_links, 1, starts=("zero",), solver=SolverOptions.flat(dynamics="implicit")))
     sol = solve(default_problem(n_links, 1, starts=("zero",), solver=SolverOptions.flat(dynamics="momentum")))
     assert ref.success and sol.success, (ref.status, sol.status)
     assert sol.cost == pytest.approx(ref.cost, rel=1e-4)

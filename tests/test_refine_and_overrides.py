@@ -54,7 +54,7 @@ TOML = {
 def test_overrides_reach_the_problem_and_the_hash():
     spec = spec_from_toml_dict(TOML)
     u1, v2 = spec.problem(spec.tasks()[0]), spec.problem(spec.tasks()[1])
-    assert u1.starts == ("zero", "line") and u1.solver.transcription.dynamics == "implicit"
+    assert u1.starts == ("zero", "line") and u1.solver.transcription.dynamics == SolverOptions().transcription.dynamics
     assert v2.starts == ("zero",) and v2.solver.transcription.dynamics == "explicit" and v2.solver.acceptance.validation_tol == 1.0
     plain = spec_from_toml_dict({**TOML, "configurations": {"uniform": [1], "variable": [2]}})
     assert plain.hash != spec.hash

@@ -56,7 +56,7 @@ def test_flat_names_build_the_groups():
 
 def test_an_old_flat_table_reads_as_the_same_options_and_ipopt_dict():
     s = SolverOptions.from_dict(OLD_FLAT, stored=True)
-    assert s == SolverOptions.flat(barrier_start="standard")
+    assert s == SolverOptions.flat(barrier_start="standard", dynamics="implicit")
     # the options CasADi gets are those of the flat class before the split (read off its ipopt_options())
     assert s.ipopt.options() == {"tol": 1e-6, "max_iter": 1000, "max_wall_time": 600.0, "linear_solver": "mumps",
                                  "mu_strategy": "adaptive", "obj_scaling_factor": 1.0, "print_level": 0, "sb": "yes"}
@@ -104,11 +104,11 @@ def test_a_store_written_before_the_split_resumes_with_its_own_toml(tmp_path):
         if OLD.with_suffix(suffix).exists():
             shutil.copy(OLD.with_suffix(suffix), tmp_path / f"old{suffix}")
     path = tmp_path / "old.sqlite"
-    # the store ran with IPOPT's own initial barrier, the default of the time; the TOML read today
-    # gets today's default, so it names the old one to describe the same solves
+    # the store ran with IPOPT's own initial barrier and implicit dynamics, the defaults of the time;
+    # the TOML read today gets today's defaults, so it names the old ones to describe the same solves
     today = load_spec(OLD.with_suffix(".toml"))
-    assert today.solver.ipopt.barrier_start == "warm"
-    spec = today.with_(solver=today.solver.with_(barrier_start="standard"))
+    assert (today.solver.ipopt.barrier_start, today.solver.transcription.dynamics) == ("warm", "momentum")
+    spec = today.with_(solver=today.solver.with_(barrier_start="standard", dynamics="implicit"))
     con = sqlite3.connect(path)
     meta = dict(con.execute("SELECT key, value FROM meta"))
     con.close()
@@ -121,8 +121,10 @@ def test_a_store_written_before_the_split_resumes_with_its_own_toml(tmp_path):
     assert load(path).equals(before)
     with pytest.raises(Exception, match="Refusing to mix results"):  # a real difference is still refused
         run_campaign(spec.with_(solver=spec.solver.with_(validation_tol=0.5)), path, workers=1, progress=False)
-    with pytest.raises(Exception, match="barrier_start"):  # ... and so is today's default, by name
+    with pytest.raises(Exception, match="barrier_start"):  # ... and so are today's defaults, by name
         run_campaign(today, path, workers=1, progress=False)
+    with pytest.raises(Exception, match="dynamics"):
+        run_campaign(spec.with_(solver=spec.solver.with_(dynamics="momentum")), path, workers=1, progress=False)
 
 
 def test_solve_and_predict_take_every_solver_flag():

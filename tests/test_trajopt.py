@@ -197,17 +197,20 @@ def test_solve_cli_writes_json(tmp_path):
 
 
 def test_converged_but_inaccurate_solution_is_reported_as_failed():
-    # n = 3 on the coarse grid: IPOPT converges, but single intervals re-simulated from their knots
-    # depart from the collocation angles by more than 1e-3 rad (measured 2.2e-3 rad on target 0) and
-    # the angular momentum is not conserved (measured 1.6e-2 of the largest body's), so it is not a result.
-    sol = solve(default_problem(3, 0, grid=COARSE, starts=("zero",)))
+    # n = 3 on the coarse grid, implicit dynamics: IPOPT converges, but single intervals re-simulated
+    # from their knots depart from the collocation angles by more than 1e-3 rad (measured 2.2e-3 rad on
+    # target 0) and the angular momentum is not conserved (measured 1.6e-2 of the largest body's), so it
+    # is not a result. (The default momentum form holds h = 0 at the points; its coarse answers fail on the
+    # per-interval gap: test_validation_criterion.py.)
+    implicit = SolverOptions.flat(dynamics="implicit")
+    sol = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=implicit))
     assert sol.starts[0].iterations > 0 and np.isfinite(sol.starts[0].cost)  # IPOPT converged ...
     assert sol.starts[0].status == "Validation_Failed"  # ... but the start is not a result
     assert sol.validation.max_local_angle_error > sol.problem.solver.acceptance.validation_tol
     assert sol.validation.relative_angular_momentum > sol.problem.solver.acceptance.momentum_tol
     assert not sol.success and sol.status == "Validation_Failed"
     # The same solve with a looser, explicit tolerance counts.
-    loose = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=LOOSE))
+    loose = solve(default_problem(3, 0, grid=COARSE, starts=("zero",), solver=LOOSE.with_(dynamics="implicit")))
     assert loose.success and loose.cost == pytest.approx(sol.cost, rel=1e-9)
 
 

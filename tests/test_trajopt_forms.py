@@ -21,7 +21,7 @@ COARSE = Grid(dt=0.02, duration=0.5)
 
 def _problem(variable: bool, torque_regularisation: float = 0.0, **solver) -> Problem:
     return default_problem(2, 1, variable_lengths=variable, grid=COARSE, starts=("zero",), torque_regularisation=torque_regularisation,
-                           solver=SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0, **solver))
+                           solver=SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0, **{"dynamics": "implicit", **solver}))
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["uniform", "variable"])
@@ -73,13 +73,13 @@ def test_explicit_pack_unpack_round_trip(form, variable):
 def test_scaled_accelerations_pack_unpack_round_trip(form):
     """With acceleration_scale S the NLP holds a / S; pack and unpack convert both ways."""
     p = Problem(design=TailDesign.uniform(2), target=default_problem(2, 0).target, grid=COARSE,
-                solver=SolverOptions.flat(acceleration_scale=50.0, transcription=form))
+                solver=SolverOptions.flat(acceleration_scale=50.0, transcription=form, dynamics="implicit"))
     nlp = build_nlp(p)
     rng = np.random.default_rng(1)
     n_pts, nq, nu = nlp.n_points, nlp.nq, nlp.nu
     q, v, a, u = (rng.normal(size=(n_pts, k)) for k in (nq, nq, nq, nu))
     w = nlp.pack(q, v, a * 100.0, u, None)
-    unscaled = build_nlp(Problem(design=TailDesign.uniform(2), target=p.target, grid=COARSE, solver=SolverOptions.flat(transcription=form)))
+    unscaled = build_nlp(Problem(design=TailDesign.uniform(2), target=p.target, grid=COARSE, solver=SolverOptions.flat(transcription=form, dynamics="implicit")))
     w_unscaled = unscaled.pack(q, v, a * 100.0, u, None)
     back = nlp.unpack(w)
     np.testing.assert_allclose(back["a"][0::2], a[0::2] * 100.0, rtol=1e-12)
@@ -100,7 +100,7 @@ def test_scaled_accelerations_pack_unpack_round_trip(form):
 def test_acceleration_scale_must_be_positive_and_implicit():
     with pytest.raises(ValueError, match="acceleration_scale"):
         SolverOptions.flat(acceleration_scale=0.0)
-    with pytest.raises(ValueError, match="implicit dynamics only"):
+    with pytest.raises(ValueError, match="implicit and momentum dynamics only"):
         SolverOptions.flat(acceleration_scale=10.0, dynamics="explicit")
 
 

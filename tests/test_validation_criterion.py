@@ -60,14 +60,21 @@ def test_perturbed_torso_velocities_break_momentum_conservation(two_links_study_
     assert not val.passes(sol.problem.solver.acceptance)
 
 
-def test_a_too_coarse_transcription_is_rejected():
+@pytest.mark.parametrize("dynamics", ["momentum", "implicit"])
+def test_a_too_coarse_transcription_is_rejected(dynamics):
     # dt = 0.05 s (10 intervals): IPOPT converges, but the transcription is not the dynamics.
-    sol = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero",)))
+    sol = solve(default_problem(2, 0, grid=Grid(dt=0.05), starts=("zero",), solver=SolverOptions.flat(dynamics=dynamics)))
     assert sol.starts[0].iterations > 0 and np.isfinite(sol.starts[0].cost)  # IPOPT converged ...
     assert sol.starts[0].status == "Validation_Failed"  # ... but the start is not a result
     assert sol.status == "Validation_Failed" and not sol.success
-    assert sol.validation.max_local_angle_error > sol.problem.solver.acceptance.validation_tol
-    assert sol.validation.relative_angular_momentum > sol.problem.solver.acceptance.momentum_tol
+    # The per-interval re-simulation rejects it in either form. The momentum form holds h = 0 at every
+    # point by construction, so only the implicit form's answer also fails the momentum figure.
+    acceptance = sol.problem.solver.acceptance
+    assert sol.validation.max_local_angle_error > acceptance.validation_tol
+    if dynamics == "implicit":
+        assert sol.validation.relative_angular_momentum > acceptance.momentum_tol
+    else:
+        assert sol.validation.relative_angular_momentum <= 1e-9
 
 
 def test_open_loop_mode_is_still_available_and_uses_the_open_loop_gap(two_links_study_grid):

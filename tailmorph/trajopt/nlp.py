@@ -5,11 +5,11 @@ is :class:`~tailmorph.transcription.layout.Layout`'s; which values are
 constrained and their bounds are :class:`~tailmorph.trajopt.constraints.ConstraintTable`'s.
 This module chooses how the dynamics enter (``TranscriptionOptions.dynamics``):
 
-* ``"implicit"`` (default): z_j = [q_j, v_j, a_j, u_j]; inverse dynamics at
+* ``"implicit"``: z_j = [q_j, v_j, a_j, u_j]; inverse dynamics at
   every point, ``rnea(q_j, v_j, a_j, L) = [0₃; u_j]``; state derivative (v, a).
 * ``"explicit"``: z_j = [q_j, v_j, u_j]; a_j = aba(q_j, v_j, u_j, L)
   (:func:`~tailmorph.dynamics.symbolic.forward_dynamics`, O(n)); no dynamics rows.
-* ``"momentum"``: the implicit layout and rows, but the torso's rows are used
+* ``"momentum"`` (default): the implicit layout and rows, but the torso's rows are used
   integrated once: nothing acts about the pivot and the body starts at rest,
   so the total angular momentum about the pivot is zero. h(q_j, v_j) = 0 at
   every point (3 rows) replaces the torso-rate defects (the torso rates are
@@ -64,10 +64,10 @@ class NLPKey:
     collision_pairs: tuple[tuple[int, int], ...]
     expand: bool
     ipopt: tuple
-    form: str = "separated"
-    dynamics: str = "implicit"
-    acceleration_scale: float = 1.0
-    torque_regularisation: float = 0.0
+    form: str
+    dynamics: str
+    acceleration_scale: float
+    torque_regularisation: float
 
     @cached_property
     def layout(self) -> Layout:

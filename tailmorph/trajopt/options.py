@@ -78,13 +78,16 @@ class TranscriptionOptions:
         the Hermite interpolant of the knots; their bounds become constraints). Measured at
         n = 4: 10 % less linear algebra but 2× the function-evaluation time and 2.7× the build.
     dynamics : str
-        How the dynamics enter: ``"implicit"`` (default; accelerations are variables, inverse
-        dynamics is a constraint at every point), ``"explicit"`` (accelerations from the
-        articulated-body algorithm; a third of the KKT size, costlier second derivatives,
-        singular at torso pitch ±90°) or ``"momentum"`` (zero angular momentum about the pivot
-        per point instead of torso-rate defects; needs the separated form).
+        How the dynamics enter: ``"momentum"`` (default; the implicit rows, with zero angular
+        momentum about the pivot at every point instead of the torso-rate defects; needs the
+        separated form), ``"implicit"`` (accelerations are variables, inverse dynamics is a
+        constraint at every point, the torso rates integrated from the torso accelerations) or
+        ``"explicit"`` (accelerations from the articulated-body algorithm; a third of the KKT
+        size, costlier second derivatives, singular at torso pitch ±90°). Why momentum is the
+        default: docs/model.md, "Dynamics rows".
     acceleration_scale : float
-        Implicit form only: the NLP holds a / acceleration_scale instead of the accelerations
+        Implicit and momentum forms (they have acceleration variables): the NLP holds
+        a / acceleration_scale instead of the accelerations
         a, rad/s², so that they are O(1) like the angles (default 1.0: unscaled).
     expand : bool or None
         Expand the NLP to CasADi SX (faster evaluation, slower build); None (default)
@@ -99,7 +102,7 @@ class TranscriptionOptions:
     """
 
     form: str = "separated"
-    dynamics: str = "implicit"
+    dynamics: str = "momentum"
     acceleration_scale: float = 1.0
     expand: bool | None = None
     collision_constraints: str = "all"
@@ -112,10 +115,11 @@ class TranscriptionOptions:
         if self.expand not in (None, True, False):
             raise ValueError(f"solver.expand must be true, false or unset, got {self.expand!r}")
         if self.dynamics == "momentum" and self.form != "separated":
-            raise ValueError("solver.dynamics = 'momentum' needs transcription = 'separated' (the compressed midpoint "
-                             "would not satisfy h = 0)")
+            raise ValueError("solver.dynamics = 'momentum' (the default) needs transcription = 'separated' (the compressed "
+                             "midpoint would not satisfy h = 0); with transcription = 'compressed' set dynamics = "
+                             "'implicit' or 'explicit'")
         if self.dynamics == "explicit" and self.acceleration_scale != 1.0:
-            raise ValueError("solver.acceleration_scale applies to implicit dynamics only (explicit has no acceleration variables)")
+            raise ValueError("solver.acceleration_scale applies to implicit and momentum dynamics only (explicit has no acceleration variables)")
 
     def expands(self, n_links: int) -> bool:
         """Whether an ``n_links`` NLP is expanded to SX (``expand``, or n ≤ 12 when unset)."""

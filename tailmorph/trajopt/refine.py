@@ -28,7 +28,7 @@ NOT_REFINABLE = ("explicit-dynamics solutions are not refined — the finer grid
 
 
 def refinable(solver) -> bool:
-    """Whether solutions obtained with ``solver`` (:class:`SolverOptions`) can be refined: implicit dynamics only."""
+    """Whether solutions obtained with ``solver`` (:class:`SolverOptions`) can be refined: implicit or momentum dynamics (not explicit)."""
     return solver.transcription.dynamics != "explicit"
 
 
