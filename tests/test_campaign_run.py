@@ -39,6 +39,8 @@ from tailmorph.targets import default_targets
 from tailmorph.trajopt.problem import Grid, Problem, SolverOptions
 from tailmorph.trajopt.solve import solve
 
+pytestmark = pytest.mark.slow  # minutes of end-to-end runs: scheduled first (tests/conftest.py)
+
 TINY = load_spec("tiny")
 
 

@@ -12,6 +12,8 @@ from typer.testing import CliRunner
 from tailmorph.schema import STATISTIC
 from tailmorph.stats.findings import compute_findings
 
+pytestmark = pytest.mark.slow  # minutes of end-to-end runs: scheduled first (tests/conftest.py)
+
 
 def _results():
     rng = np.random.default_rng(0)

@@ -13,6 +13,8 @@ from tailmorph.cli import app
 from tailmorph.campaign import load, run_campaign
 from tailmorph.reports.runner import REPORT_NOTEBOOKS, run_reports
 
+pytestmark = pytest.mark.slow  # minutes of end-to-end runs: scheduled first (tests/conftest.py)
+
 REPO = Path(__file__).resolve().parents[1]
 SPECIMENS = REPO / "data" / "specimens" / "synthetic_example_specimens.xlsx"
 
