@@ -25,10 +25,11 @@ demo: package-data
 	$(BIN)/tailmorph demo --out reports
 
 # TEST_WORKERS processes share the test files (pytest-xdist; a file's tests stay in one process,
-# so its module fixtures are built once). TEST_WORKERS=0 runs them in this process.
+# so its module fixtures are built once; files in collection order, the slow ones first: tests/conftest.py).
+# TEST_WORKERS=0 runs them in this process.
 TEST_WORKERS ?= 2
 test: package-data
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile tests || { rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected: failing"; fi; exit $$rc; }
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile --no-loadscope-reorder tests || { rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected: failing"; fi; exit $$rc; }
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/solve_times.py

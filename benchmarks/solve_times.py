@@ -107,7 +107,8 @@ def parse_args(argv=None):
     ap.add_argument("--duration", type=float, default=0.5, help="horizon, s (default 0.5)")
     ap.add_argument("--max-seconds", type=float, default=600.0, help="IPOPT wall limit per start, s (default 600)")
     ap.add_argument("--continuation", action="store_true", help="add continuation starts (n−1 → n, uniform → variable)")
-    ap.add_argument("--dynamics", choices=DYNAMICS_FORMS, default="implicit", help="SolverOptions.dynamics (default implicit)")
+    ap.add_argument("--dynamics", choices=DYNAMICS_FORMS, default=SolverOptions().transcription.dynamics,
+                    help="SolverOptions.dynamics (default: the package default, %(default)s)")
     ap.add_argument("--extra", type=_extra, default={}, help="raw IPOPT options name=value,... ('warmB' for the warm-barrier set)")
     ap.add_argument("--validate", action="store_true", help="re-simulate each answer; adds the 'valid' column")
     ap.add_argument("--csv", default=None, help="write one row per (configuration, target, start) to this CSV")

@@ -169,7 +169,7 @@ def solve_command(
     from .trajopt.refine import NOT_REFINABLE, refinable
 
     if refine and not refinable(problem.solver):
-        raise typer.BadParameter(f"{NOT_REFINABLE}; drop --refine or use --dynamics implicit", param_hint="--refine")
+        raise typer.BadParameter(f"{NOT_REFINABLE}; drop --refine or use --dynamics momentum (the default) or implicit", param_hint="--refine")
     solver_flags.apply_blas_threads()
     sol = solve(problem)
     if refine and sol.success:

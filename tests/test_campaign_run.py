@@ -156,7 +156,9 @@ def test_mismatched_spec_is_refused(local_store):
 
 def test_store_from_before_new_solver_options_still_resumes(local_store, tmp_path):
     # A store written before SolverOptions gained `dynamics` and `validation_mode` holds a spec
-    # without them; their defaults are the old behaviour, so the same spec must resume, not mismatch.
+    # without them. It ran what those settings call "implicit" and "open_loop" (options.ADDED_SETTINGS),
+    # not today's defaults: it resumes under a spec that names them, and today's defaults are refused.
+    # (The rows are tiny's, solved with today's settings: only the stored spec is rewritten here.)
     import hashlib
     import json
     import shutil
@@ -174,12 +176,15 @@ def test_store_from_before_new_solver_options_still_resumes(local_store, tmp_pat
         con.execute("UPDATE meta SET value = ? WHERE key = 'spec_hash'", (old_hash,))
     con.close()
     before = snapshot(path)
-    summary = run_campaign(TINY, path, workers=1, progress=False)
+    as_stored = TINY.with_(solver=TINY.solver.with_(dynamics="implicit", validation_mode="open_loop"))
+    summary = run_campaign(as_stored, path, workers=1, progress=False)
     assert (summary.ran, summary.skipped) == (0, 6)
     assert snapshot(path) == before
+    with pytest.raises(SpecMismatch, match=r"(?s)dynamics.*validation_mode|validation_mode.*dynamics"):
+        run_campaign(TINY, path, progress=False)
     # A real difference in the new options is still refused.
     with pytest.raises(SpecMismatch, match="dynamics"):
-        run_campaign(TINY.with_(solver=SolverOptions.flat(validation_tol=1.0, dynamics="explicit")), path, progress=False)
+        run_campaign(as_stored.with_(solver=as_stored.solver.with_(dynamics="explicit")), path, progress=False)
 
 
 def test_dask_local_cluster_matches_the_local_pool(local_store, tmp_path):

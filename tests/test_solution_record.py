@@ -166,9 +166,15 @@ def test_solve_json_written_before_the_metrics_key_still_reads(campaign, tmp_pat
     assert rec.metrics["activity"] == metrics["activity"] and rec.body == BODY
 
 
-def test_a_store_written_before_the_record_still_loads():
+def test_a_store_written_before_the_record_still_loads(tmp_path):
     """``tests/data/store_f6e2f8f.sqlite``: written by tailmorph at commit f6e2f8f from ``store_f6e2f8f.toml``."""
-    path = DATA / "store_f6e2f8f.sqlite"
+    import shutil
+
+    # a copy (with its WAL files): the shipped file is never opened, whatever else runs beside this test
+    for suffix in (".sqlite", ".sqlite-wal", ".sqlite-shm"):
+        if (DATA / f"store_f6e2f8f{suffix}").exists():
+            shutil.copy(DATA / f"store_f6e2f8f{suffix}", tmp_path / f"old{suffix}")
+    path = tmp_path / "old.sqlite"
     results = load(path)
     assert results["config"].tolist() == ["uniform-1", "heavy-2"] and results["success"].all()
     rec = load_solution(path, "heavy-2", 0)

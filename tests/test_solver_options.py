@@ -151,6 +151,11 @@ def test_solve_flags_override_the_solver_file(tmp_path):
     assert solver.ipopt.mu_strategy == "monotone" and solver.ipopt.max_iter == 2 and dict(solver.ipopt.extra) == {"mu_init": 0.01}
     bad = CliRunner().invoke(app, ["solve", "-n", "1", "--dynamics", "lagrangian"])
     assert bad.exit_code == 2 and "--dynamics" in bad.output
+    # the compressed form with the default (momentum) dynamics: the flag given is blamed, not a solver file
+    bad = CliRunner().invoke(app, ["solve", "-n", "1", "--transcription", "compressed"])
+    flat = " ".join(bad.output.split())
+    assert bad.exit_code == 2 and "Invalid value for --transcription" in flat and "--solver-file" not in flat
+    assert "set dynamics = 'implicit' or 'explicit'" in flat
 
 
 def test_the_warm_barrier_start_is_a_named_option_set_that_extra_overrides():
@@ -185,11 +190,13 @@ def test_a_stored_table_without_a_later_setting_reads_the_value_stores_used_then
     # a user's table without them takes today's defaults; a stored one, the values of the time
     fresh = SolverOptions.from_dict(OLD_FLAT)
     stored = SolverOptions.from_dict(OLD_FLAT, stored=True)
-    assert stored.flat_dict() == {**fresh.flat_dict(), **ADDED_SETTINGS}
+    then = {k: v for k, v in ADDED_SETTINGS.items() if k not in OLD_FLAT}  # OLD_FLAT names dynamics and validation_mode
+    assert set(then) == {"barrier_start", "collision_constraints"}
+    assert stored.flat_dict() == {**fresh.flat_dict(), **then}
     nested = SolverOptions().to_dict()
     for group in nested.values():
-        group.pop("barrier_start", None)
-        group.pop("collision_constraints", None)
+        for name in ADDED_SETTINGS:
+            group.pop("form" if name == "transcription" else name, None)
     assert SolverOptions.from_dict(nested, stored=True).flat_dict() == {**SolverOptions().flat_dict(), **ADDED_SETTINGS}
     # a stored table that names them keeps its own values
     warm = SolverOptions.flat(barrier_start="warm", collision_constraints="lazy")

@@ -97,7 +97,16 @@ def test_scaled_accelerations_pack_unpack_round_trip(form):
     np.testing.assert_allclose(back["q"], unscaled.unpack(w_unscaled)["q"], rtol=1e-12)
 
 
-def test_acceleration_scale_must_be_positive_and_implicit():
+def test_scaled_accelerations_reach_the_momentum_optimum():
+    """The default (momentum) form has acceleration variables too; scaling them changes no optimum."""
+    ref = solve(_problem(False, dynamics="momentum"), validate_solution=False)
+    sol = solve(_problem(False, dynamics="momentum", acceleration_scale=100.0), validate_solution=False)
+    assert ref.success and sol.success, (ref.status, sol.status)
+    assert sol.cost == pytest.approx(ref.cost, rel=1e-5)
+    np.testing.assert_allclose(sol.q, ref.q, atol=2e-3 * max(1.0, float(np.abs(ref.q).max())))
+
+
+def test_acceleration_scale_must_be_positive_and_not_explicit():
     with pytest.raises(ValueError, match="acceleration_scale"):
         SolverOptions.flat(acceleration_scale=0.0)
     with pytest.raises(ValueError, match="implicit and momentum dynamics only"):

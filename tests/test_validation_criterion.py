@@ -26,9 +26,19 @@ def test_a_correct_solution_passes_with_both_figures_well_inside(two_links_study
     val, opts = sol.validation, sol.problem.solver.acceptance
     assert sol.success and val.passes(opts)
     assert val.max_local_angle_error < 0.1 * opts.validation_tol
-    assert val.relative_angular_momentum < 0.2 * opts.momentum_tol
+    assert val.relative_angular_momentum < 1e-9  # the default momentum form imposes h = 0 at the points
     # The open-loop replay of an accurate short chain tracks like the collocation trajectory.
     assert val.open_loop_cost == pytest.approx(sol.cost, rel=1e-2)
+
+
+def test_a_correct_implicit_solution_conserves_momentum_without_imposing_it():
+    # The implicit form integrates the torso rates from the torso accelerations: h = 0 is not a row,
+    # so a correct solution's momentum figure is a real check of its accuracy.
+    sol = solve(default_problem(2, 0, starts=("zero",), solver=SolverOptions.flat(dynamics="implicit")))
+    val, opts = sol.validation, sol.problem.solver.acceptance
+    assert sol.success and val.passes(opts)
+    assert 1e-9 < val.relative_angular_momentum < 0.2 * opts.momentum_tol
+    assert val.max_local_angle_error < 0.1 * opts.validation_tol
 
 
 def test_perturbed_torques_are_rejected(two_links_study_grid):

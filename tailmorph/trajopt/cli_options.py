@@ -94,6 +94,17 @@ class SolverFlags:
     solver_file: Path | None = None
     blas_threads: int | None = None
 
+    def _hint(self, message: str) -> str:
+        """The flag to blame for ``message``: the setting it names first (``solver.X``), else another given
+        flag it names, else the solver file, else the first flag given."""
+        named = [n for n in re.findall(r"solver\.(\w+)", message) if n in self.given]
+        named += [n for n in self.given if re.search(rf"\b{n}\b", message)]
+        if named:
+            return flag_name(named[0])
+        if self.solver_file is not None or not self.given:
+            return "--solver-file"
+        return flag_name(next(iter(self.given)))
+
     def resolve(self) -> tuple[SolverOptions, float]:
         """(options, torque regulariser) from defaults ← ``--solver-file`` ← flags; ``typer.BadParameter`` naming the flag."""
         table, objective = {}, {}
@@ -110,8 +121,7 @@ class SolverFlags:
             solver = SolverOptions.from_dict(rest).with_(**{k: _value(k, v) for k, v in self.given.items()})
             reg = float(objective.get("torque_regularisation", reg or 0.0))
         except (ValueError, TypeError) as exc:
-            named = re.search(r"solver\.(\w+)", str(exc))
-            hint = flag_name(named.group(1)) if named and named.group(1) in self.given else "--solver-file"
+            hint = self._hint(str(exc))
             where = f" (from {self.solver_file} and the flags)" if self.solver_file is not None else ""
             raise typer.BadParameter(f"solver options{where}: {exc}", param_hint=hint)
         if self.blas_threads is not None and self.blas_threads < 1:

@@ -75,8 +75,9 @@ class TranscriptionOptions:
     form : str
         Hermite–Simpson form (flat name ``transcription``): ``"separated"`` (default) or
         ``"compressed"``, which drops the midpoint q, v from the decision vector (they are
-        the Hermite interpolant of the knots; their bounds become constraints). Measured at
-        n = 4: 10 % less linear algebra but 2× the function-evaluation time and 2.7× the build.
+        the Hermite interpolant of the knots; their bounds become constraints; needs dynamics
+        ``"implicit"`` or ``"explicit"``). Measured at n = 4: 10 % less linear algebra but 2× the
+        function-evaluation time and 2.7× the build.
     dynamics : str
         How the dynamics enter: ``"momentum"`` (default; the implicit rows, with zero angular
         momentum about the pivot at every point instead of the torso-rate defects; needs the
@@ -115,9 +116,9 @@ class TranscriptionOptions:
         if self.expand not in (None, True, False):
             raise ValueError(f"solver.expand must be true, false or unset, got {self.expand!r}")
         if self.dynamics == "momentum" and self.form != "separated":
-            raise ValueError("solver.dynamics = 'momentum' (the default) needs transcription = 'separated' (the compressed "
-                             "midpoint would not satisfy h = 0); with transcription = 'compressed' set dynamics = "
-                             "'implicit' or 'explicit'")
+            raise ValueError("solver.dynamics = 'momentum' needs transcription = 'separated' (the compressed midpoint "
+                             "would not satisfy h = 0); momentum is the default dynamics: with transcription = "
+                             "'compressed' set dynamics = 'implicit' or 'explicit'")
         if self.dynamics == "explicit" and self.acceleration_scale != 1.0:
             raise ValueError("solver.acceleration_scale applies to implicit and momentum dynamics only (explicit has no acceleration variables)")
 
@@ -252,7 +253,8 @@ FIELD_NAMES = {where: name for name, where in FLAT_NAMES.items()}
 #: Settings added after stores began to be written, by flat name, with the value every store written
 #: before them used. A *stored* table (``from_dict(..., stored=True)``) that lacks one is read with
 #: this value, not with today's default, so an old store keeps describing what it ran.
-ADDED_SETTINGS = {"barrier_start": "standard", "collision_constraints": "all"}
+ADDED_SETTINGS = {"dynamics": "implicit", "validation_mode": "open_loop", "barrier_start": "standard",
+                  "collision_constraints": "all"}
 #: Keys of old flat solver tables that are no longer solver options (see :func:`split_legacy`).
 MOVED_KEYS = ("torque_regularisation", "blas_threads")
 

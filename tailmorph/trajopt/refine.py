@@ -83,7 +83,7 @@ def refine(solution, factor: int = 2) -> Refinement:
         raise ValueError("refine needs a converged solution (this one has no trajectory)")
     p = solution.problem
     if not refinable(p.solver):
-        raise ValueError(f"refine: {NOT_REFINABLE}; solve with implicit dynamics to refine")
+        raise ValueError(f"refine: {NOT_REFINABLE}; solve with momentum (the default) or implicit dynamics to refine")
     grid = Grid(dt=p.grid.dt / factor, duration=p.grid.duration)
     solver = p.solver.with_(extra=WARM_IPOPT)  # merged over the solve's own raw IPOPT options
     fine = p.with_(grid=grid, solver=solver)

@@ -16,7 +16,10 @@
    states and over the simulated states is reported (Pinocchio, kg·m²/s), with
    the scale it is judged against: the largest angular momentum about the pivot
    that any single body carries at any collocation point (the bodies' momenta
-   cancel; a residual small against each of them is conservation).
+   cancel; a residual small against each of them is conservation). Under
+   ``dynamics = "momentum"`` (the default) h = 0 is a constraint at every
+   collocation point, so this figure holds there by construction and the
+   per-interval re-simulation (1) is the independent check.
 3. **Torso drift implied by the tail motion** (a figure, not a criterion):
    the torso is unactuated, so given the tail's collocated motion its rates
    follow from h = 0, v_torso = −A_torso(q)⁻¹ A_tail(q) v_tail (Pinocchio's

@@ -5,7 +5,7 @@ Per collocation point j = 0 … 2N (knots even, midpoints odd) the variables are
     z_j = [q_j, v_j, a_j, u_j]      (q, v, a ∈ R^nq, u ∈ R^nu)
 
 where ``a`` is present only when the accelerations are decision variables
-(implicit dynamics) and is stored divided by ``acceleration_scale``. Two forms:
+(implicit and momentum dynamics, not explicit) and is stored divided by ``acceleration_scale``. Two forms:
 
 * ``separated``:  w = [z_0, z_1, …, z_2N, (lengths)]
 * ``compressed``: the midpoint q, v are not variables (they are the Hermite
