@@ -15,11 +15,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..transcription import hermite_simpson as hs
+from .options import BARRIER_STARTS
 from .problem import Grid
 
 #: IPOPT options of the refined solve: the start is already near the optimum, so a small barrier
 #: parameter and bound push keep IPOPT from throwing it back into the interior.
-WARM_IPOPT = (("bound_frac", 1e-6), ("bound_push", 1e-6), ("mu_init", 1e-4))
+WARM_IPOPT = tuple((k, BARRIER_STARTS["warm"][k]) for k in ("bound_frac", "bound_push", "mu_init"))
 
 
 #: Why explicit-dynamics solutions are not refined (measured).
