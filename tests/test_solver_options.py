@@ -25,6 +25,7 @@ from tailmorph.trajopt.options import (
     FLAT_NAMES,
     AcceptanceOptions,
     IpoptOptions,
+    SettingError,
     SolverOptions,
     TranscriptionOptions,
     worker_blas_threads,
@@ -201,3 +202,22 @@ def test_a_stored_table_without_a_later_setting_reads_the_value_stores_used_then
     # a stored table that names them keeps its own values
     warm = SolverOptions.flat(barrier_start="warm", collision_constraints="lazy")
     assert SolverOptions.from_dict(warm.to_dict(), stored=True) == warm
+
+
+def test_setting_errors_name_their_settings_and_the_cli_blames_the_given_one(tmp_path):
+    """The CLI blames a flag from the settings the error names, not from its wording."""
+    with pytest.raises(SettingError) as err:
+        SolverOptions.flat(transcription="compressed")
+    assert err.value.settings == ("dynamics", "transcription")
+    with pytest.raises(SettingError) as err:
+        SolverOptions.flat(max_iter=0)
+    assert err.value.settings == ("max_iter",)
+    # both given: the first named (dynamics) is blamed
+    both = CliRunner().invoke(app, ["solve", "-n", "1", "--dynamics", "momentum", "--transcription", "compressed"])
+    assert both.exit_code == 2 and "Invalid value for --dynamics" in " ".join(both.output.split())
+    # the bad pair comes from the file, an unrelated flag is given: the file is blamed
+    path = tmp_path / "solver.toml"
+    path.write_text('[solver]\ntranscription = "compressed"\n')
+    from_file = CliRunner().invoke(app, ["solve", "-n", "1", "--solver-file", str(path), "--max-iter", "5"])
+    flat = " ".join(from_file.output.split())
+    assert from_file.exit_code == 2 and "Invalid value for --solver-file" in flat and "--max-iter" not in flat

@@ -94,11 +94,10 @@ class SolverFlags:
     solver_file: Path | None = None
     blas_threads: int | None = None
 
-    def _hint(self, message: str) -> str:
-        """The flag to blame for ``message``: the setting it names first (``solver.X``), else another given
-        flag it names, else the solver file, else the first flag given."""
-        named = [n for n in re.findall(r"solver\.(\w+)", message) if n in self.given]
-        named += [n for n in self.given if re.search(rf"\b{n}\b", message)]
+    def _hint(self, exc: ValueError) -> str:
+        """The flag to blame for ``exc``: the first setting it names (:class:`SettingError`) that was given
+        as a flag, else the solver file, else the first flag given."""
+        named = [n for n in getattr(exc, "settings", ()) if n in self.given]
         if named:
             return flag_name(named[0])
         if self.solver_file is not None or not self.given:
@@ -121,7 +120,7 @@ class SolverFlags:
             solver = SolverOptions.from_dict(rest).with_(**{k: _value(k, v) for k, v in self.given.items()})
             reg = float(objective.get("torque_regularisation", reg or 0.0))
         except (ValueError, TypeError) as exc:
-            hint = self._hint(str(exc))
+            hint = self._hint(exc)
             where = f" (from {self.solver_file} and the flags)" if self.solver_file is not None else ""
             raise typer.BadParameter(f"solver options{where}: {exc}", param_hint=hint)
         if self.blas_threads is not None and self.blas_threads < 1:

@@ -51,19 +51,31 @@ BARRIER_STARTS = {
 BLAS_THREADS_ENV = "TAILMORPH_BLAS_THREADS"
 
 
+class SettingError(ValueError):
+    """A bad solver setting; ``settings`` names the flat settings involved, the one to blame first.
+
+    A ``ValueError``, so callers that catch that keep working; the CLI uses ``settings`` to say
+    which flag (or solver file) is at fault instead of reading the message.
+    """
+
+    def __init__(self, message: str, *settings: str) -> None:
+        super().__init__(message)
+        self.settings = settings
+
+
 def _number(name: str, v, minimum: float = 0.0, strict: bool = True) -> None:
     if isinstance(v, bool) or not isinstance(v, (float, int)) or not (v > minimum if strict else v >= minimum):
-        raise ValueError(f"solver.{name} must be a number {'>' if strict else '>='} {minimum:g}, got {v!r}")
+        raise SettingError(f"solver.{name} must be a number {'>' if strict else '>='} {minimum:g}, got {v!r}", name)
 
 
 def _integer(name: str, v) -> None:
     if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-        raise ValueError(f"solver.{name} must be an integer >= 1, got {v!r}")
+        raise SettingError(f"solver.{name} must be an integer >= 1, got {v!r}", name)
 
 
 def _choice(name: str, v, choices: tuple) -> None:
     if v not in choices:
-        raise ValueError(f"solver.{name} must be one of {', '.join(map(repr, choices))}, got {v!r}")
+        raise SettingError(f"solver.{name} must be one of {', '.join(map(repr, choices))}, got {v!r}", name)
 
 
 @dataclass(frozen=True)
@@ -114,13 +126,14 @@ class TranscriptionOptions:
         _choice("dynamics", self.dynamics, DYNAMICS_FORMS)
         _number("acceleration_scale", self.acceleration_scale)
         if self.expand not in (None, True, False):
-            raise ValueError(f"solver.expand must be true, false or unset, got {self.expand!r}")
+            raise SettingError(f"solver.expand must be true, false or unset, got {self.expand!r}", "expand")
         if self.dynamics == "momentum" and self.form != "separated":
-            raise ValueError("solver.dynamics = 'momentum' needs transcription = 'separated' (the compressed midpoint "
-                             "would not satisfy h = 0); momentum is the default dynamics: with transcription = "
-                             "'compressed' set dynamics = 'implicit' or 'explicit'")
+            raise SettingError("solver.dynamics = 'momentum' needs transcription = 'separated' (the compressed midpoint "
+                               "would not satisfy h = 0); momentum is the default dynamics: with transcription = "
+                               "'compressed' set dynamics = 'implicit' or 'explicit'", "dynamics", "transcription")
         if self.dynamics == "explicit" and self.acceleration_scale != 1.0:
-            raise ValueError("solver.acceleration_scale applies to implicit and momentum dynamics only (explicit has no acceleration variables)")
+            raise SettingError("solver.acceleration_scale applies to implicit and momentum dynamics only (explicit has no "
+                               "acceleration variables)", "acceleration_scale", "dynamics")
 
     def expands(self, n_links: int) -> bool:
         """Whether an ``n_links`` NLP is expanded to SX (``expand``, or n ≤ 12 when unset)."""
@@ -176,7 +189,7 @@ class IpoptOptions:
         _choice("mu_strategy", self.mu_strategy, ("adaptive", "monotone"))
         _choice("barrier_start", self.barrier_start, tuple(BARRIER_STARTS))
         if not isinstance(self.linear_solver, str):
-            raise ValueError(f"solver.linear_solver must be a string, got {self.linear_solver!r}")
+            raise SettingError(f"solver.linear_solver must be a string, got {self.linear_solver!r}", "linear_solver")
         if isinstance(self.extra, dict):
             object.__setattr__(self, "extra", tuple(sorted(self.extra.items())))
 
@@ -237,7 +250,8 @@ class AcceptanceOptions:
 
     def __post_init__(self) -> None:
         if not isinstance(self.accept_acceptable, bool):
-            raise ValueError(f"solver.accept_acceptable must be true or false, got {self.accept_acceptable!r}")
+            raise SettingError(f"solver.accept_acceptable must be true or false, got {self.accept_acceptable!r}",
+                               "accept_acceptable")
         _choice("validation_mode", self.validation_mode, VALIDATION_MODES)
         _number("validation_tol", self.validation_tol)
         _number("momentum_tol", self.momentum_tol)
@@ -298,7 +312,7 @@ class SolverOptions:
             moved = [k for k in unknown if k in MOVED_KEYS]
             hint = (f"; {moved} are not solver options any more (Problem.torque_regularisation; the BLAS thread "
                     "count is a worker setting)" if moved else "; put raw IPOPT options under 'extra'")
-            raise ValueError(f"unknown solver option(s) {unknown}{hint}")
+            raise SettingError(f"unknown solver option(s) {unknown}{hint}", *unknown)
         changes: dict[str, dict] = {g: {} for g in GROUPS}
         for name, value in settings.items():
             group, fname = FLAT_NAMES[name]
