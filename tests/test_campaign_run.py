@@ -326,7 +326,7 @@ def test_repair_replaces_a_failed_larger_chain_by_a_continuation_solve(local_sto
 
     result = CliRunner().invoke(app, ["campaign", "repair", "--store", str(path), "--no-progress"])
     assert result.exit_code == 0, result.output
-    assert "1 of 1 violations repaired" in result.output
+    assert "1 of 1 results replaced by a lower continuation optimum; 1 of 1 violations resolved" in result.output
     df = load(path).set_index(["config", "target"])
     row = df.loc[("uniform-2", 0)]
     assert bool(row["success"]) and row["best_start"] == "continuation(uniform-1)"
@@ -340,6 +340,29 @@ def test_repair_replaces_a_failed_larger_chain_by_a_continuation_solve(local_sto
     assert find_violations(path) == []
     again = CliRunner().invoke(app, ["campaign", "repair", "--store", str(path), "--no-progress"])
     assert "nothing to repair" in again.output
+
+
+def test_repair_says_when_a_lower_result_still_breaks_the_rule(local_store, tmp_path):
+    """A continuation optimum below the stored result but above the source's is replaced, not resolved."""
+    import shutil
+
+    from tailmorph.campaign import repair_monotonicity
+
+    path = tmp_path / "unresolved.sqlite"
+    shutil.copy(local_store[0], path)
+    df = load(path).set_index(["config", "target"])
+    true_two = float(df.loc[("uniform-2", 0), "cost"])
+    # The source claims an optimum no 2-link solve can reach; the stored 2-link result is made worse than its own.
+    con = sqlite3.connect(path)
+    with con:
+        con.execute("UPDATE tasks SET cost = ? WHERE config = 'uniform-1' AND target = 0", (true_two * 1e-3,))
+        con.execute("UPDATE tasks SET cost = ? WHERE config = 'uniform-2' AND target = 0", (true_two * 10,))
+    con.close()
+    table = repair_monotonicity(path, progress=False).set_index(["config", "target"])
+    row = table.loc[("uniform-2", 0)]
+    assert row["continuation_status"] == "Solve_Succeeded"
+    assert row["continuation_cost"] < true_two * 10 and row["continuation_cost"] > true_two * 1e-3
+    assert bool(row["replaced"]) and not bool(row["resolved"])
 
 
 def test_a_killed_worker_is_replaced_and_its_task_rerun_on_fewer_workers(tmp_path):

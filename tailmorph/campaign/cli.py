@@ -72,7 +72,8 @@ def repair_command(
         typer.echo("monotonicity holds on every target: nothing to repair")
         return
     typer.echo(table.to_string(index=False))
-    typer.echo(f"{int(table['replaced'].sum())} of {len(table)} violations repaired by a continuation start")
+    typer.echo(f"{int(table['replaced'].sum())} of {len(table)} results replaced by a lower continuation optimum; "
+               f"{int(table['resolved'].sum())} of {len(table)} violations resolved")
 
 
 @app.command("status")

@@ -102,6 +102,11 @@ def find_violations(store: "str | Path | Store", rtol: float = RTOL, atol: float
     return _violations(df, rtol, atol)
 
 
+def _holds(cost: float | None, source_cost: float, rtol: float, atol: float) -> bool:
+    """Whether a (converged) ``cost`` is no worse than ``source_cost`` within the check's slack."""
+    return cost is not None and cost <= source_cost * (1 + rtol) + atol
+
+
 def _violations(df: pd.DataFrame, rtol: float, atol: float) -> list[Violation]:
     by_key = {(r.config, int(r.target)): r for r in df.itertuples()}
     out = []
@@ -112,7 +117,7 @@ def _violations(df: pd.DataFrame, rtol: float, atol: float) -> list[Violation]:
             cur = by_key.get((config, t))
             if cur is None:
                 continue
-            if not cur.success or cur.cost > src.cost * (1 + rtol) + atol:
+            if not _holds(float(cur.cost) if cur.success else None, float(src.cost), rtol, atol):
                 out.append(Violation(t, config, source, float(cur.cost) if cur.success else None, float(src.cost)))
     return out
 
@@ -122,7 +127,10 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
 
     Returns a tidy table, one row per violation found: ``target, config,
     source, cost_before, source_cost, continuation_status, continuation_cost,
-    replaced``. Run after :func:`~tailmorph.campaign.run_campaign`; safe to
+    replaced, resolved``: ``replaced`` when the continuation optimum is lower and
+    now stored, ``resolved`` when the stored result then satisfies the rule
+    (a replacement can lower the cost and still leave it above the source's).
+    Run after :func:`~tailmorph.campaign.run_campaign`; safe to
     rerun (a repaired store has no violations left to act on, unless the
     continuation start also failed to beat the source).
     """
@@ -151,7 +159,7 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
                 sol = solve(problem, warm_start=src.warm_start())
             except Exception as exc:  # keep going; the table says what happened
                 records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": f"Error: {exc}"[:200],
-                                "continuation_cost": None, "replaced": False})
+                                "continuation_cost": None, "replaced": False, "resolved": False})
                 bar.update(1)
                 continue
             better = sol.success and (v.cost is None or sol.cost < v.cost)
@@ -162,10 +170,12 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
                 with Store.create_or_open(path, spec) as w:
                     w.replace_result(record)
             records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": sol.status,
-                            "continuation_cost": float(sol.cost) if sol.success else None, "replaced": bool(better)})
+                            "continuation_cost": float(sol.cost) if sol.success else None, "replaced": bool(better),
+                            "resolved": bool(better) and _holds(float(sol.cost), v.source_cost, rtol, atol)})
             bar.update(1)
     bar.close()
-    cols = ["target", "config", "source", "cost_before", "source_cost", "continuation_status", "continuation_cost", "replaced"]
+    cols = ["target", "config", "source", "cost_before", "source_cost", "continuation_status", "continuation_cost",
+            "replaced", "resolved"]
     return pd.DataFrame(records, columns=cols)
 
 
