@@ -126,6 +126,14 @@ def test_failed_solve_is_reported_as_failed():
     assert d["starts"][0]["success"] is False
 
 
+def test_a_solve_ipopt_refuses_is_failed_with_its_status_and_no_iterations():
+    """IPOPT stops before iterating (a linear solver it cannot load): CasADi's iteration count is unset then."""
+    bad = SolverOptions.flat(linear_solver="ma57", extra={"hsllib": "/nonexistent/libhsl.so"})
+    sol = solve(default_problem(1, 0, grid=COARSE, starts=("zero",), solver=bad))
+    assert not sol.success and sol.status == "Invalid_Option"
+    assert [s.iterations for s in sol.starts] == [0] and sol.iterations == 0
+
+
 def test_custom_lengths_and_problem_round_trip():
     design = TailDesign(lengths=(0.9, 0.6))
     p = Problem(design=design, target=default_problem(1, 3).target, grid=COARSE, starts=("zero",))

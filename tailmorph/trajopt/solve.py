@@ -168,13 +168,25 @@ def _timed_build(problem: Problem, pairs) -> tuple:
     return nlp, (0.0 if seconds < 0.5 * nlp.build_seconds else seconds)  # cached: its cost was reported once
 
 
+def _iterations(stats: dict) -> int:
+    """IPOPT's iteration count from CasADi's solver stats.
+
+    When IPOPT stops before its first iteration (e.g. ``Invalid_Option``) CasADi leaves
+    ``iter_count`` unset, and it reads as garbage; every iteration evaluates the constraint
+    Jacobian and the objective gradient, so a count above both call counts is not one: 0.
+    """
+    count = int(stats.get("iter_count", 0))
+    evaluated = max(int(stats.get("n_call_nlp_jac_g", 0)), int(stats.get("n_call_nlp_grad_f", 0)))
+    return count if 0 <= count <= evaluated else 0
+
+
 def _run_ipopt(nlp, w0: np.ndarray, params) -> tuple[str, int, float, float, np.ndarray]:
     """One IPOPT run from ``w0``: (status, iterations, function-evaluation s, tracking error rad²·s, w)."""
     res = nlp.solver(x0=w0, p=params, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
     stats = nlp.solver.stats()
     w = np.array(res["x"]).ravel()
     # The tracking error: the objective may carry a weight and a torque regularisation.
-    return (str(stats.get("return_status", "unknown")), int(stats.get("iter_count", -1)),
+    return (str(stats.get("return_status", "unknown")), _iterations(stats),
             float(sum(v for k, v in stats.items() if k.startswith("t_wall_nlp"))), float(nlp.tracking_cost(w, params)), w)
 
 
