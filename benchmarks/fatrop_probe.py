@@ -46,6 +46,11 @@ Usage (each solve in its own process, sequentially, 300 s wall cap each):
     .venv/bin/python benchmarks/fatrop_probe.py --n 2,4 --targets 0,1,2
     .venv/bin/python benchmarks/fatrop_probe.py --one fatrop 2 0 [--form reduced]   # one solve, JSON line
 
+``--fatrop-opts JSON`` passes FATROP options (an unsupported name stops the solve with
+"Fatrop option not supported"); ``--barrier-start warm|standard`` sets the IPOPT reference's
+initial barrier; ``--check-collision`` evaluates the collision rows (left out of the FATROP NLP)
+on the FATROP solution and adds ``coll_max`` (largest g, m², feasible iff <= 0) to the row.
+
 The table gives per solve: wall seconds (solve only; build separately),
 iterations, function-evaluation seconds (CasADi's t_wall of the nlp_* callbacks),
 the rest of the solve (solver = linear algebra + FATROP's own work), per-iteration
@@ -131,6 +136,7 @@ def build_fatrop(n: int, tid: int, form: str = "full", fatrop_opts: dict | None 
         return ca.vertcat(qm, vm, ck[:half]), ca.vertcat(q1, v1, ck[half:])
 
     cost = 0
+    qs = []  # q at every point (knots and midpoints, in time order), for the collision check
     for k in range(N + 1):
         xk = X[k]
         if k < N:
@@ -144,6 +150,7 @@ def build_fatrop(n: int, tid: int, form: str = "full", fatrop_opts: dict | None 
         for j, z in points:
             q, v, a, u, tau = parts(z)
             us.append(u)
+            qs.append(q)
             if full:
                 opti.subject_to(tau - ca.vertcat(ca.DM.zeros(3), u) == 0)
             else:
@@ -171,10 +178,20 @@ def build_fatrop(n: int, tid: int, form: str = "full", fatrop_opts: dict | None 
             "fatrop": {"tol": 1e-6, "max_iter": 1000, **(fatrop_opts or {})}}
     opti.solver("fatrop", opts)
     tracking = ca.Function("J", [ca.vertcat(*X, *C)], [cost])
-    return opti, X, C, tracking, dict(nx=nz, nu=nc, N=N, weight=weight)
+    points = ca.Function("Q", [ca.vertcat(*X, *C)], [ca.horzcat(*qs)])  # nq × (2N + 1)
+    return opti, X, C, tracking, dict(nx=nz, nu=nc, N=N, weight=weight, points=points, lengths=L)
 
 
-def run_fatrop(n: int, tid: int, form: str, fatrop_opts: dict | None = None) -> dict:
+def collision_max(n: int, q_points: np.ndarray, lengths: np.ndarray) -> float:
+    """Largest collision row value g (m²; feasible iff ≤ 0) over all points: tailmorph's default
+    pairs and geometry (the rows the IPOPT reference holds and the FATROP NLPs leave out)."""
+    from tailmorph.dynamics.collision import collision_function
+
+    g = collision_function(n).map(q_points.shape[1])(q_points[3:, :], ca.repmat(ca.DM(lengths), 1, q_points.shape[1]))
+    return float(np.max(np.asarray(g))) if g.numel() else float("-inf")
+
+
+def run_fatrop(n: int, tid: int, form: str, fatrop_opts: dict | None = None, check_collision: bool = False) -> dict:
     t0 = time.perf_counter()
     opti, X, C, tracking, info = build_fatrop(n, tid, form, fatrop_opts)
     build = time.perf_counter() - t0
@@ -220,6 +237,8 @@ def run_fatrop(n: int, tid: int, form: str, fatrop_opts: dict | None = None) -> 
                cost=float(tracking(xsol)), nx=info["nx"], nu=info["nu"], detected=structure, timing=timing,
                stats={k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))})
     out["log"] = log
+    if check_collision:
+        out["collision_max"] = collision_max(n, np.asarray(info["points"](xsol)), info["lengths"])
     return out
 
 
@@ -293,13 +312,17 @@ def main():
     ap.add_argument("--solvers", default="ipopt,fatrop")
     ap.add_argument("--fatrop-opts", default="{}", help="JSON object of FATROP options, e.g. '{\"mu_init\": 1e-4}'")
     ap.add_argument("--barrier-start", default="standard", help="IpoptOptions.barrier_start of the IPOPT reference")
+    ap.add_argument("--check-collision", action="store_true",
+                    help="FATROP: evaluate the (left-out) collision rows on the solution; the row gets coll_max "
+                         "= the largest g in m² (feasible iff <= 0)")
     args = ap.parse_args()
     fatrop_opts = json.loads(args.fatrop_opts)
     os.makedirs(WORKDIR, exist_ok=True)
     os.chdir(WORKDIR)
     if args.one:
         s, n, tid = args.one[0], int(args.one[1]), int(args.one[2])
-        res = run_ipopt(n, tid, args.barrier_start) if s == "ipopt" else run_fatrop(n, tid, args.form, fatrop_opts)
+        res = (run_ipopt(n, tid, args.barrier_start) if s == "ipopt"
+               else run_fatrop(n, tid, args.form, fatrop_opts, args.check_collision))
         print("RESULT " + json.dumps(res))
         return
     rows = []
@@ -309,6 +332,7 @@ def main():
             for tid in [int(x) for x in args.targets.split(",")]:
                 cmd = [sys.executable, SCRIPT, "--one", s, str(n), str(tid), "--form", args.form,
                        "--fatrop-opts", args.fatrop_opts, "--barrier-start", args.barrier_start]
+                cmd += ["--check-collision"] if args.check_collision else []
                 try:
                     p = subprocess.run(cmd, capture_output=True, text=True, timeout=WALL_CAP + 900)
                     line = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
@@ -335,7 +359,8 @@ def _row(r: dict) -> str:
             f"s={r['seconds']:7.2f} fe={r['fe']:6.2f} rest={la:6.2f} ms/it fe={1e3 * r['fe'] / it:6.1f} "
             f"rest={1e3 * la / it:6.1f} build={r['build']:5.1f} cost={r['cost']:.8f}"
             + (f" coll_active={r.get('collision_active')}" if r["solver"] == "ipopt" else
-               f" sd/it={1e3 * r['search_dir'] / it:.1f}ms stage nx={r['detected'].get('nx')} nu={r['detected'].get('nu')}"))
+               f" sd/it={1e3 * r['search_dir'] / it:.1f}ms stage nx={r['detected'].get('nx')} nu={r['detected'].get('nu')}"
+               + (f" coll_max={r['collision_max']:.3e}" if "collision_max" in r else "")))
 
 
 if __name__ == "__main__":
