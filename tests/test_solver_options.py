@@ -221,3 +221,18 @@ def test_setting_errors_name_their_settings_and_the_cli_blames_the_given_one(tmp
     from_file = CliRunner().invoke(app, ["solve", "-n", "1", "--solver-file", str(path), "--max-iter", "5"])
     flat = " ".join(from_file.output.split())
     assert from_file.exit_code == 2 and "Invalid value for --solver-file" in flat and "--max-iter" not in flat
+
+
+def test_an_unknown_raw_ipopt_option_is_a_located_setting_error(tmp_path):
+    """CasADi would raise at NLP construction; the options refuse it first, naming ``extra``."""
+    with pytest.raises(SettingError, match="not_an_ipopt_option") as err:
+        SolverOptions.flat(extra={"not_an_ipopt_option": 1, "mu_init": 1e-3})
+    assert err.value.settings == ("extra",)
+    with pytest.raises(SettingError, match="numbers or strings"):
+        SolverOptions.flat(extra={"mu_init": [1, 2]})
+    assert dict(SolverOptions.flat(extra={"mu_init": 1e-3}).ipopt.extra) == {"mu_init": 1e-3}
+    path = tmp_path / "solver.toml"
+    path.write_text("[solver.extra]\nnot_an_ipopt_option = 1\n")
+    bad = CliRunner().invoke(app, ["solve", "-n", "1", "--solver-file", str(path)])
+    flat = " ".join(bad.output.split())
+    assert bad.exit_code == 2 and "Invalid value for --solver-file" in flat and "not_an_ipopt_option" in flat

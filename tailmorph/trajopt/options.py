@@ -27,6 +27,7 @@ from __future__ import annotations
 import os
 import warnings
 from dataclasses import dataclass, field, fields, replace
+from functools import lru_cache
 
 from ..transcription.layout import FORMS as TRANSCRIPTION_FORMS
 
@@ -76,6 +77,22 @@ def _integer(name: str, v) -> None:
 def _choice(name: str, v, choices: tuple) -> None:
     if v not in choices:
         raise SettingError(f"solver.{name} must be one of {', '.join(map(repr, choices))}, got {v!r}", name)
+
+
+@lru_cache(maxsize=None)
+def _unknown_ipopt_options(extra: tuple[tuple[str, object], ...]) -> tuple[str, ...]:
+    """The names in ``extra`` the IPOPT inside CasADi does not know (CasADi checks names when it builds a solver)."""
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    unknown = []
+    for name, value in extra:
+        try:
+            ca.nlpsol("option_check", "ipopt", {"x": x, "f": x * x}, {"ipopt." + name: value, "print_time": False})
+        except RuntimeError as exc:
+            if "No such IPOPT option" in str(exc):
+                unknown.append(name)
+    return tuple(unknown)
 
 
 @dataclass(frozen=True)
@@ -192,6 +209,14 @@ class IpoptOptions:
             raise SettingError(f"solver.linear_solver must be a string, got {self.linear_solver!r}", "linear_solver")
         if isinstance(self.extra, dict):
             object.__setattr__(self, "extra", tuple(sorted(self.extra.items())))
+        try:
+            hash(self.extra)
+        except TypeError:
+            raise SettingError(f"solver.extra values must be numbers or strings, got {dict(self.extra)!r}", "extra")
+        unknown = _unknown_ipopt_options(self.extra)
+        if unknown:
+            raise SettingError(f"solver.extra: IPOPT has no option(s) {list(unknown)} (see IPOPT's options reference)",
+                               "extra")
 
     def options(self) -> dict:
         """The ``ipopt`` options dict given to CasADi's ``nlpsol`` (silent; the barrier start, then ``extra``, last)."""
