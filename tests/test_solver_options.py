@@ -18,7 +18,7 @@ from typer.testing import CliRunner
 from tailmorph.campaign import CampaignSpec, load, load_spec, run_campaign
 from tailmorph.campaign.spec import spec_from_toml_dict
 from tailmorph.cli import app
-from tailmorph.trajopt.cli_options import FLAG_NAMES, NO_FLAG, flag_name
+from tailmorph.trajopt.cli_options import FLAG_NAMES, NO_FLAG, SolverFlags, flag_name
 from tailmorph.trajopt.options import (
     BARRIER_STARTS,
     BLAS_THREADS_ENV,
@@ -221,6 +221,9 @@ def test_setting_errors_name_their_settings_and_the_cli_blames_the_given_one(tmp
     from_file = CliRunner().invoke(app, ["solve", "-n", "1", "--solver-file", str(path), "--max-iter", "5"])
     flat = " ".join(from_file.output.split())
     assert from_file.exit_code == 2 and "Invalid value for --solver-file" in flat and "--max-iter" not in flat
+    # a flag that mends the file's setting: file and flags are checked together, so it is accepted
+    mended = SolverFlags({"dynamics": "implicit"}, path).resolve()[0]
+    assert (mended.transcription.form, mended.transcription.dynamics) == ("compressed", "implicit")
 
 
 def test_an_unknown_raw_ipopt_option_is_a_located_setting_error(tmp_path):

@@ -134,6 +134,17 @@ def test_a_solve_ipopt_refuses_is_failed_with_its_status_and_no_iterations():
     assert [s.iterations for s in sol.starts] == [0] and sol.iterations == 0
 
 
+def test_iteration_count_is_read_from_casadi_stats():
+    from tailmorph.trajopt.solve import _iterations
+
+    assert _iterations({"iter_count": 7, "n_call_nlp_jac_g": 9, "n_call_nlp_grad_f": 18}) == 7
+    # constant Jacobians and gradient (evaluated once): the count stands
+    assert _iterations({"iter_count": 30, "n_call_nlp_jac_g": 1, "n_call_nlp_grad_f": 1, "n_call_nlp_f": 40}) == 30
+    assert _iterations({"iter_count": 5}) == 5  # no call counts in the stats
+    assert _iterations({"iter_count": -1418392576, "n_call_nlp_f": 0}) == 0
+    assert _iterations({"iter_count": 912837, "n_call_nlp_f": 0, "n_call_nlp_g": 0}) == 0  # unset, nothing evaluated
+
+
 def test_custom_lengths_and_problem_round_trip():
     design = TailDesign(lengths=(0.9, 0.6))
     p = Problem(design=design, target=default_problem(1, 3).target, grid=COARSE, starts=("zero",))

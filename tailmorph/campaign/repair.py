@@ -15,7 +15,7 @@ campaign, :func:`repair_monotonicity` finds every (target, pair) that breaks it
 (or where the larger chain failed and the smaller one converged), re-solves the
 larger problem from a ``continuation`` start — the smaller chain's stored
 solution mapped onto it — and replaces the stored result only when that start
-converges to a *lower* cost, so a repair never makes a result worse; a
+converges to a *lower* cost (by more than the check's slack), so a repair never makes a result worse; a
 remaining violation of the n → n + 1 rule may be the true optimum. The
 repaired row's ``best_start`` names its source, e.g. ``continuation(uniform-2)``,
 and its ``starts`` rows gain that start under the same name, so which start won
@@ -162,7 +162,8 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
                                 "continuation_cost": None, "replaced": False, "resolved": False})
                 bar.update(1)
                 continue
-            better = sol.success and (v.cost is None or sol.cost < v.cost)
+            # Lower by more than the check's slack: a round-off gain would only rename the winning start.
+            better = sol.success and (v.cost is None or sol.cost < v.cost * (1 - rtol) - atol)
             if better:
                 name = f"continuation({v.source})"  # the start that won, named after its source
                 starts = tuple(dataclasses.replace(r, kind=name) if r.kind == "continuation" else r for r in sol.starts)

@@ -117,7 +117,11 @@ class SolverFlags:
             table, objective = dict(doc["solver"]), dict(doc.get("objective") or {})
         try:
             rest, reg = split_legacy(table)
-            solver = SolverOptions.from_dict(rest).with_(**{k: _value(k, v) for k, v in self.given.items()})
+            flags = {k: _value(k, v) for k, v in self.given.items()}
+            if any(isinstance(rest.get(g), dict) for g in GROUPS):  # a nested table: its own shape, then the flags
+                solver = SolverOptions.from_dict(rest).with_(**flags)
+            else:  # flat: file and flags are checked together, so a flag may mend what the file alone gets wrong
+                solver = SolverOptions.from_dict({**rest, **flags})
             reg = float(objective.get("torque_regularisation", reg or 0.0))
         except (ValueError, TypeError) as exc:
             hint = self._hint(exc)

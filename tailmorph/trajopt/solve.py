@@ -172,12 +172,11 @@ def _iterations(stats: dict) -> int:
     """IPOPT's iteration count from CasADi's solver stats.
 
     When IPOPT stops before its first iteration (e.g. ``Invalid_Option``) CasADi leaves
-    ``iter_count`` unset, and it reads as garbage; every iteration evaluates the constraint
-    Jacobian and the objective gradient, so a count above both call counts is not one: 0.
+    ``iter_count`` unset, and it reads as garbage. IPOPT then evaluated nothing: 0.
     """
     count = int(stats.get("iter_count", 0))
-    evaluated = max(int(stats.get("n_call_nlp_jac_g", 0)), int(stats.get("n_call_nlp_grad_f", 0)))
-    return count if 0 <= count <= evaluated else 0
+    calls = [int(v) for k, v in stats.items() if k.startswith("n_call_nlp_")]
+    return 0 if count < 0 or (calls and max(calls) == 0) else count
 
 
 def _run_ipopt(nlp, w0: np.ndarray, params) -> tuple[str, int, float, float, np.ndarray]:
