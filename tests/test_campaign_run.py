@@ -212,7 +212,9 @@ def test_failed_solves_are_rows_with_their_status(tmp_path):
         grid=Grid(0.02, 0.5),
         solver=SolverOptions.flat(max_iter=2),  # IPOPT stops after 2 iterations: Maximum_Iterations_Exceeded
     )
-    broken = spec.with_(name="broken", solver=SolverOptions.flat(extra=(("no_such_option", 1),)), configurations=(Configuration.uniform(1),))
+    # a raw IPOPT option of the wrong type: its name passes the options' check, CasADi rejects it when it builds the NLP
+    broken = spec.with_(name="broken", solver=SolverOptions.flat(extra=(("mu_init", "not_a_number"),)),
+                        configurations=(Configuration.uniform(1),))
     summary = run_campaign(spec, tmp_path / "f.sqlite", workers=2, progress=False)
     assert (summary.ran, summary.failed, summary.succeeded, summary.pending) == (2, 2, 0, 0)
     df = load(tmp_path / "f.sqlite")
@@ -229,10 +231,10 @@ def test_failed_solves_are_rows_with_their_status(tmp_path):
     summary = run_campaign(broken, tmp_path / "b.sqlite", workers=1, progress=False)
     assert (summary.ran, summary.failed) == (1, 1)
     row = load(tmp_path / "b.sqlite").iloc[0]
-    assert row["status"].startswith("Error: RuntimeError") and "no_such_option" in row["status"]
+    assert row["status"].startswith("Error: RuntimeError") and "type mismatch" in row["status"]
     assert "Traceback" in load_solution(tmp_path / "b.sqlite", "uniform-1", 0).error
     out = CliRunner().invoke(app, ["campaign", "status", "--store", str(tmp_path / "b.sqlite")])
-    assert "failed tasks (1)" in out.output and "no_such_option" in out.output
+    assert "failed tasks (1)" in out.output and "type mismatch" in out.output
 
 
 def _alive_in_group(pgid: int) -> list[str]:
