@@ -212,7 +212,8 @@ def test_failed_solves_are_rows_with_their_status(tmp_path):
         grid=Grid(0.02, 0.5),
         solver=SolverOptions.flat(max_iter=2),  # IPOPT stops after 2 iterations: Maximum_Iterations_Exceeded
     )
-    # a raw IPOPT option of the wrong type: its name passes the options' check, CasADi rejects it when it builds the NLP
+    # a raw IPOPT option of the wrong type, given in Python (TOML specs and the CLI check it first): CasADi
+    # rejects it in the worker when it builds the NLP
     broken = spec.with_(name="broken", solver=SolverOptions.flat(extra=(("mu_init", "not_a_number"),)),
                         configurations=(Configuration.uniform(1),))
     summary = run_campaign(spec, tmp_path / "f.sqlite", workers=2, progress=False)

@@ -17,6 +17,7 @@ from typer.testing import CliRunner
 
 from tailmorph.campaign import CampaignSpec, load, load_spec, run_campaign
 from tailmorph.campaign.spec import spec_from_toml_dict
+from tailmorph.campaign.spec_model import solver_from_table
 from tailmorph.cli import app
 from tailmorph.trajopt.cli_options import FLAG_NAMES, NO_FLAG, SolverFlags, flag_name
 from tailmorph.trajopt.options import (
@@ -28,6 +29,7 @@ from tailmorph.trajopt.options import (
     SettingError,
     SolverOptions,
     TranscriptionOptions,
+    check_ipopt_extra,
     worker_blas_threads,
 )
 from tailmorph.trajopt.problem import Problem, default_problem
@@ -226,14 +228,21 @@ def test_setting_errors_name_their_settings_and_the_cli_blames_the_given_one(tmp
     assert (mended.transcription.form, mended.transcription.dynamics) == ("compressed", "implicit")
 
 
-def test_an_unknown_raw_ipopt_option_is_a_located_setting_error(tmp_path):
-    """CasADi would raise at NLP construction; the options refuse it first, naming ``extra``."""
-    with pytest.raises(SettingError, match="not_an_ipopt_option") as err:
-        SolverOptions.flat(extra={"not_an_ipopt_option": 1, "mu_init": 1e-3})
+def test_a_raw_ipopt_option_casadi_rejects_is_a_located_setting_error(tmp_path):
+    """CasADi would raise at NLP construction; user input is refused first, naming ``extra``."""
+    with pytest.raises(SettingError, match="not_an_ipopt_option: no such IPOPT option") as err:
+        check_ipopt_extra((("mu_init", 1e-3), ("not_an_ipopt_option", 1)))
     assert err.value.settings == ("extra",)
+    with pytest.raises(SettingError, match="mu_init: type mismatch"):
+        check_ipopt_extra((("mu_init", "not_a_number"),))
     with pytest.raises(SettingError, match="numbers or strings"):
-        SolverOptions.flat(extra={"mu_init": [1, 2]})
-    assert dict(SolverOptions.flat(extra={"mu_init": 1e-3}).ipopt.extra) == {"mu_init": 1e-3}
+        check_ipopt_extra((("mu_init", [1, 2]),))
+    check_ipopt_extra((("mu_init", 1e-3), ("hsllib", "/nonexistent/libhsl.so")))  # names and types IPOPT takes
+    # a stored table is read whatever CasADi takes today; a spec table is checked
+    stored = SolverOptions.from_dict({"extra": {"not_an_ipopt_option": 1}}, stored=True)
+    assert dict(stored.ipopt.extra) == {"not_an_ipopt_option": 1}
+    with pytest.raises(SettingError, match="not_an_ipopt_option"):
+        solver_from_table({"extra": {"not_an_ipopt_option": 1}})
     path = tmp_path / "solver.toml"
     path.write_text("[solver.extra]\nnot_an_ipopt_option = 1\n")
     bad = CliRunner().invoke(app, ["solve", "-n", "1", "--solver-file", str(path)])

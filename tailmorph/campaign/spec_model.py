@@ -16,7 +16,7 @@ from ..dynamics.collision import CollisionGeometry
 from ..model.config import BodyPlan, Limits, TailDesign
 from ..schema import LENGTHS_MODES
 from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
-from ..trajopt.options import FLAT_NAMES, MOVED_KEYS, split_legacy
+from ..trajopt.options import FLAT_NAMES, MOVED_KEYS, check_ipopt_extra, split_legacy
 from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
 
 SPEC_VERSION = 1
@@ -34,7 +34,10 @@ def solver_from_table(table: dict, stored: bool = False) -> tuple[SolverOptions,
     (:meth:`SolverOptions.from_dict`).
     """
     rest, reg = split_legacy(table)
-    return SolverOptions.from_dict(rest, stored=stored), reg
+    options = SolverOptions.from_dict(rest, stored=stored)
+    if not stored:
+        check_ipopt_extra(options.ipopt.extra)
+    return options, reg
 
 
 class SpecError(ValueError):

@@ -23,7 +23,7 @@ from typing import Optional
 
 import typer
 
-from .options import GROUPS, SolverOptions, set_worker_blas_threads, split_legacy
+from .options import GROUPS, SolverOptions, check_ipopt_extra, set_worker_blas_threads, split_legacy
 
 #: Flags whose name is not ``--`` + the flat name (``max_cpu_time`` is a wall-time limit).
 FLAG_NAMES = {"max_cpu_time": "--max-seconds"}
@@ -122,6 +122,7 @@ class SolverFlags:
                 solver = SolverOptions.from_dict(rest).with_(**flags)
             else:  # flat: file and flags are checked together, so a flag may mend what the file alone gets wrong
                 solver = SolverOptions.from_dict({**rest, **flags})
+            check_ipopt_extra(solver.ipopt.extra)
             reg = float(objective.get("torque_regularisation", reg or 0.0))
         except (ValueError, TypeError) as exc:
             hint = self._hint(exc)

@@ -80,19 +80,35 @@ def _choice(name: str, v, choices: tuple) -> None:
 
 
 @lru_cache(maxsize=None)
-def _unknown_ipopt_options(extra: tuple[tuple[str, object], ...]) -> tuple[str, ...]:
-    """The names in ``extra`` the IPOPT inside CasADi does not know (CasADi checks names when it builds a solver)."""
+def _rejected_ipopt_options(extra: tuple[tuple[str, object], ...]) -> tuple[str, ...]:
+    """What CasADi's IPOPT rejects in ``extra`` when it builds a solver: an unknown name or a value of the
+    wrong type, one message per option ("name: reason"); empty when it takes them all."""
     import casadi as ca
 
     x = ca.SX.sym("x")
-    unknown = []
+    rejected = []
     for name, value in extra:
         try:
             ca.nlpsol("option_check", "ipopt", {"x": x, "f": x * x}, {"ipopt." + name: value, "print_time": False})
         except RuntimeError as exc:
-            if "No such IPOPT option" in str(exc):
-                unknown.append(name)
-    return tuple(unknown)
+            reason = "no such IPOPT option" if "No such IPOPT option" in str(exc) else str(exc).strip().splitlines()[-1]
+            rejected.append(f"{name}: {reason}")
+    return tuple(rejected)
+
+
+def check_ipopt_extra(extra: tuple[tuple[str, object], ...]) -> None:
+    """Raise :class:`SettingError` (naming ``extra``) if CasADi's IPOPT rejects a raw option of ``extra``.
+
+    Called where settings come in from a user (a TOML ``[solver]`` table, the CLI's flags and solver
+    file), not in the dataclass: a stored table must stay readable whatever the CasADi of the day takes.
+    """
+    try:
+        hash(extra)
+    except TypeError:
+        raise SettingError(f"solver.extra values must be numbers or strings, got {dict(extra)!r}", "extra")
+    rejected = _rejected_ipopt_options(extra)
+    if rejected:
+        raise SettingError(f"solver.extra: IPOPT rejects {'; '.join(rejected)} (see IPOPT's options reference)", "extra")
 
 
 @dataclass(frozen=True)
@@ -209,14 +225,6 @@ class IpoptOptions:
             raise SettingError(f"solver.linear_solver must be a string, got {self.linear_solver!r}", "linear_solver")
         if isinstance(self.extra, dict):
             object.__setattr__(self, "extra", tuple(sorted(self.extra.items())))
-        try:
-            hash(self.extra)
-        except TypeError:
-            raise SettingError(f"solver.extra values must be numbers or strings, got {dict(self.extra)!r}", "extra")
-        unknown = _unknown_ipopt_options(self.extra)
-        if unknown:
-            raise SettingError(f"solver.extra: IPOPT has no option(s) {list(unknown)} (see IPOPT's options reference)",
-                               "extra")
 
     def options(self) -> dict:
         """The ``ipopt`` options dict given to CasADi's ``nlpsol`` (silent; the barrier start, then ``extra``, last)."""
