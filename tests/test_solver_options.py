@@ -17,7 +17,6 @@ from typer.testing import CliRunner
 
 from tailmorph.campaign import CampaignSpec, load, load_spec, run_campaign
 from tailmorph.campaign.spec import spec_from_toml_dict
-from tailmorph.campaign.spec_model import solver_from_table
 from tailmorph.cli import app
 from tailmorph.trajopt.cli_options import FLAG_NAMES, NO_FLAG, SolverFlags, flag_name
 from tailmorph.trajopt.options import (
@@ -30,6 +29,7 @@ from tailmorph.trajopt.options import (
     SolverOptions,
     TranscriptionOptions,
     check_ipopt_extra,
+    solver_from_table,
     worker_blas_threads,
 )
 from tailmorph.trajopt.problem import Problem, default_problem

@@ -163,7 +163,7 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
                 bar.update(1)
                 continue
             # Lower by more than the check's slack: a round-off gain would only rename the winning start.
-            better = sol.success and (v.cost is None or sol.cost < v.cost * (1 - rtol) - atol)
+            better = sol.success and (v.cost is None or not _holds(v.cost, float(sol.cost), rtol, atol))
             if better:
                 name = f"continuation({v.source})"  # the start that won, named after its source
                 starts = tuple(dataclasses.replace(r, kind=name) if r.kind == "continuation" else r for r in sol.starts)

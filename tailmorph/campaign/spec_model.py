@@ -16,28 +16,10 @@ from ..dynamics.collision import CollisionGeometry
 from ..model.config import BodyPlan, Limits, TailDesign
 from ..schema import LENGTHS_MODES
 from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
-from ..trajopt.options import FLAT_NAMES, MOVED_KEYS, check_ipopt_extra, split_legacy
+from ..trajopt.options import FLAT_NAMES, MOVED_KEYS, solver_from_table, split_legacy
 from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
 
 SPEC_VERSION = 1
-
-
-def solver_from_table(table: dict, stored: bool = False) -> tuple[SolverOptions, float | None]:
-    """A solver table as options, and the ``torque_regularisation`` it held (None if none).
-
-    The table is flat (:data:`~tailmorph.trajopt.options.FLAT_NAMES`; raw IPOPT options
-    under ``extra``) or nested (:meth:`SolverOptions.to_dict`). The one place a spec's
-    solver settings are parsed — the TOML ``[solver]`` table, a stored spec's ``solver``,
-    ``tailmorph predict --solver-file``. A table written before the split may hold the
-    problem's regulariser (returned, for the caller to put on the problem) and
-    ``blas_threads`` (a worker setting now: dropped). ``stored``: a store's table
-    (:meth:`SolverOptions.from_dict`).
-    """
-    rest, reg = split_legacy(table)
-    options = SolverOptions.from_dict(rest, stored=stored)
-    if not stored:
-        check_ipopt_extra(options.ipopt.extra)
-    return options, reg
 
 
 class SpecError(ValueError):

@@ -8,7 +8,7 @@ specs, and optionally ``[objective] torque_regularisation``) and
 ``--blas-threads`` (a worker setting). Flags override the file; the file
 overrides the defaults. A new solver option is a flag of both commands without
 touching either. Campaign specs read the same flat names from TOML
-(:func:`tailmorph.campaign.spec_model.solver_from_table`).
+(both through :func:`~tailmorph.trajopt.options.solver_from_table`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from typing import Optional
 
 import typer
 
-from .options import GROUPS, SolverOptions, check_ipopt_extra, set_worker_blas_threads, split_legacy
+from .options import GROUPS, SolverOptions, set_worker_blas_threads, solver_from_table
 
 #: Flags whose name is not ``--`` + the flat name (``max_cpu_time`` is a wall-time limit).
 FLAG_NAMES = {"max_cpu_time": "--max-seconds"}
@@ -116,13 +116,7 @@ class SolverFlags:
                 raise typer.BadParameter(f"{self.solver_file}: needs a [solver] table", param_hint="--solver-file")
             table, objective = dict(doc["solver"]), dict(doc.get("objective") or {})
         try:
-            rest, reg = split_legacy(table)
-            flags = {k: _value(k, v) for k, v in self.given.items()}
-            if any(isinstance(rest.get(g), dict) for g in GROUPS):  # a nested table: its own shape, then the flags
-                solver = SolverOptions.from_dict(rest).with_(**flags)
-            else:  # flat: file and flags are checked together, so a flag may mend what the file alone gets wrong
-                solver = SolverOptions.from_dict({**rest, **flags})
-            check_ipopt_extra(solver.ipopt.extra)
+            solver, reg = solver_from_table(table, overrides={k: _value(k, v) for k, v in self.given.items()})
             reg = float(objective.get("torque_regularisation", reg or 0.0))
         except (ValueError, TypeError) as exc:
             hint = self._hint(exc)
