@@ -22,11 +22,14 @@ def run_command(
     blas_threads: Optional[int] = typer.Option(
         None, "--blas-threads", help="OpenBLAS threads of every worker (a worker setting, not in the spec hash) "
         "\\[default: $TAILMORPH_BLAS_THREADS or 1].", show_default=False),
+    strict: bool = typer.Option(False, "--strict", help="Refuse to resume a store whose results were solved by other "
+                                "code (another version or other solver sources); without it that is a warning."),
 ) -> None:
     """Run a campaign into a store; rerun the same command to resume it.
 
     Solver settings come from the spec's [solver] table (the flat names of ``tailmorph solve``'s flags).
     """
+    from ..provenance import MixedCodeError
     from .runner import run_campaign
     from .spec import SpecError, load_spec
     from .store import StoreError
@@ -42,8 +45,9 @@ def run_command(
     if scheduler is not None and workers is not None:
         typer.echo("note: --workers is ignored with --scheduler (the cluster's workers are used)", err=True)
     try:
-        summary = run_campaign(s, store, workers=workers, scheduler=scheduler, progress=progress, blas_threads=blas_threads)
-    except StoreError as exc:
+        summary = run_campaign(s, store, workers=workers, scheduler=scheduler, progress=progress, blas_threads=blas_threads,
+                               strict=strict)
+    except (StoreError, MixedCodeError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2)
     typer.echo(str(summary))
@@ -114,6 +118,10 @@ def format_status(st, failures: int = 20) -> str:
             f"{name:<22} {n:>2} {mode:<9} {total:>6} {done or 0:>6} {ok or 0:>6} {bad or 0:>6} "
             f"{total - (done or 0):>7} {mc:>11} {secs or 0:>8.1f}"
         )
+    from ..provenance import describe
+
+    lines += ["", "code that solved the stored results:"]
+    lines += [f"  {n:>6} task(s): {describe(code)}" for code, n in st.code_mix()] or ["  (none stored yet)"]
     failed = st.failed_tasks(limit=failures)
     if failed:
         lines += ["", f"failed tasks ({c['failed']}{', first ' + str(failures) if c['failed'] > failures else ''}):"]

@@ -37,11 +37,13 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from ..provenance import MixedCodeError, code_provenance, mixed_code_message
 from .spec import CampaignSpec, load_spec
 from .store import Store
 from .worker import run_task, watch_client
@@ -238,6 +240,7 @@ def run_campaign(
     max_pool_restarts: int = 2,
     extend: bool = False,
     blas_threads: int | None = None,
+    strict: bool = False,
 ) -> CampaignSummary:
     """Run (or resume) a campaign into a results store.
 
@@ -262,6 +265,10 @@ def run_campaign(
     blas_threads : int, optional
         BLAS threads of every worker (:func:`~tailmorph.trajopt.options.worker_blas_threads`;
         default: each worker's ``$TAILMORPH_BLAS_THREADS``, else 1). Not part of the spec hash.
+    strict : bool
+        Refuse (:class:`~tailmorph.provenance.MixedCodeError`) to resume a store whose stored results were
+        solved by other code (another version or other solver sources, :mod:`tailmorph.provenance`);
+        without it that case is a :class:`UserWarning` and the run goes on.
 
     Returns
     -------
@@ -273,6 +280,11 @@ def run_campaign(
     t0 = time.perf_counter()
     store = Store.create_or_open(store_path, spec, extend=extend)
     try:
+        mixed = mixed_code_message(store.code_mix(), code_provenance())
+        if mixed and strict:
+            raise MixedCodeError(f"{store_path}: {mixed}\nrefusing to resume with --strict")
+        if mixed:
+            warnings.warn(f"{store_path}: {mixed}", UserWarning, stacklevel=2)
         pending = store.pending()
         todo = [_payload(spec, t, blas_threads) for t in spec.tasks() if (t.config, t.target) in pending]
         before = store.counts()

@@ -25,7 +25,7 @@ from ..trajopt.record import SolutionRecord
 from .spec import CampaignSpec, diff_specs
 from .store_read import StoreReader
 from .store_schema import (
-    DDL, INSERT_TASK, RESULT_COLUMNS, SCHEMA_VERSION, SpecMismatch, StoreError, connect, now, result_values,
+    DDL, INSERT_TASK, RESULT_COLUMNS, add_missing_columns, SCHEMA_VERSION, SpecMismatch, StoreError, connect, now, result_values,
 )
 
 __all__ = ["SCHEMA_VERSION", "SpecMismatch", "Store", "StoreError", "open_store", "wait_for"]
@@ -98,6 +98,7 @@ class Store(StoreReader):
             for stmt in DDL.strip().split(";"):
                 if stmt.strip():
                     con.execute(stmt)
+            add_missing_columns(con)
             meta = store.meta()
             if not meta:
                 store._init(spec)

@@ -40,6 +40,19 @@ class StoreReader:
     def spec_hash(self) -> str:
         return self.meta()["spec_hash"]
 
+    def _added(self, column: str) -> str:
+        """``column`` if ``tasks`` has it, else ``NULL AS column`` (a column of :data:`.store_schema.ADDED_COLUMNS`
+        that a store written before it lacks until it is opened for writing)."""
+        have = {r[1] for r in self.con.execute("PRAGMA table_info(tasks)")}
+        return column if column in have else f"NULL AS {column}"
+
+    def code_mix(self) -> list[tuple[dict | None, int]]:
+        """``(provenance dict or None, finished tasks)`` per code that solved this store's results, most first."""
+        rows = self.con.execute(
+            f"SELECT {self._added('code_json')} AS c, COUNT(*) FROM tasks WHERE state = 'done' GROUP BY c ORDER BY 2 DESC"
+        ).fetchall()
+        return [(from_json(c), int(n)) for c, n in rows]
+
     def pending(self) -> set[tuple[str, int]]:
         """(config, target) of tasks without a stored result."""
         return {(c, int(t)) for c, t in self.con.execute("SELECT config, target FROM tasks WHERE state = 'pending'")}
@@ -70,14 +83,15 @@ class StoreReader:
         key = (config, int(target))
         row = self.con.execute(
             "SELECT state, success, status, cost, best_start, iterations, lengths_json, metrics_json, validation_json, "
-            "problem_json, build_seconds, solve_seconds, wall_seconds, worker, error FROM tasks WHERE config = ? AND target = ?",
+            f"problem_json, build_seconds, solve_seconds, wall_seconds, worker, error, {self._added('code_json')}, "
+            f"{self._added('peak_memory_mb')} FROM tasks WHERE config = ? AND target = ?",
             key,
         ).fetchone()
         if row is None:
             configs = [c for (c,) in self.con.execute("SELECT DISTINCT config FROM tasks ORDER BY position")]
             targets = [t for (t,) in self.con.execute("SELECT DISTINCT target FROM tasks ORDER BY target")]
             raise KeyError(f"no task ({config!r}, {target}) in {self.path}; configs {configs}, targets {targets}")
-        state, success, status, cost, best, iterations, lj, mj, vj, pj, build, solve, wall, worker, error = row
+        state, success, status, cost, best, iterations, lj, mj, vj, pj, build, solve, wall, worker, error, cj, peak = row
         if state != "done":
             raise KeyError(f"task ({config!r}, {target}) in {self.path} has no result yet (pending)")
         starts = self.con.execute(
@@ -91,7 +105,7 @@ class StoreReader:
              "best_start": best, "iterations": iterations, "lengths": from_json(lj), "metrics": from_json(mj),
              "validation": from_json(vj), "starts": [dict(zip(columns, s)) for s in starts], "build_seconds": build,
              "solve_seconds": solve, "wall_seconds": wall, "worker": worker, "error": error,
-             "arrays": self.trajectory(config, target)},
+             "code": from_json(cj), "peak_memory_mb": peak, "arrays": self.trajectory(config, target)},
             Problem.from_dict(json.loads(pj)),
         )
 

@@ -16,7 +16,12 @@ Schema (``SCHEMA_VERSION`` 1)
     ``max_total_effort REAL`` ((N·m)²), ``lengths_json TEXT`` (m),
     ``metrics_json TEXT, validation_json TEXT``, ``build_seconds REAL,
     solve_seconds REAL, wall_seconds REAL`` (s), ``worker TEXT``
-    (host:pid), ``error TEXT`` (traceback), ``finished_at TEXT`` (UTC ISO).
+    (host:pid), ``error TEXT`` (traceback), ``finished_at TEXT`` (UTC ISO),
+    ``code_json TEXT`` (:func:`~tailmorph.provenance.code_provenance` of the
+    worker: version, commit, sources fingerprint), ``peak_memory_mb REAL`` (the
+    worker process's peak resident memory when it finished the task, MB).
+    The last two were added to schema 1 later (:data:`ADDED_COLUMNS`): a store
+    opened for writing gains them, NULL for results stored before.
 ``starts(config, target, idx, kind, status, success, cost, iterations, seconds, seconds_function_evals)``
     one row per start of a finished task; primary key (config, target, idx).
 ``trajectories(config, target, npz BLOB)``
@@ -62,6 +67,8 @@ CREATE TABLE IF NOT EXISTS tasks (
     worker TEXT,
     error TEXT,
     finished_at TEXT,
+    code_json TEXT,
+    peak_memory_mb REAL,
     PRIMARY KEY (config, target)
 );
 CREATE INDEX IF NOT EXISTS tasks_state ON tasks(state);
@@ -87,6 +94,19 @@ CREATE TABLE IF NOT EXISTS trajectories (
 """
 
 
+#: Columns added to ``tasks`` after schema 1 was first written: (name, SQL type). Old stores gain them when
+#: opened for writing; readers treat a missing one as NULL.
+ADDED_COLUMNS = (("code_json", "TEXT"), ("peak_memory_mb", "REAL"))
+
+
+def add_missing_columns(con: sqlite3.Connection) -> None:
+    """ALTER an older store's ``tasks`` to have every column of :data:`ADDED_COLUMNS`."""
+    have = {r[1] for r in con.execute("PRAGMA table_info(tasks)")}
+    for name, kind in ADDED_COLUMNS:
+        if name not in have:
+            con.execute(f"ALTER TABLE tasks ADD COLUMN {name} {kind}")
+
+
 class StoreError(RuntimeError):
     """A store that cannot be used (missing, another spec, another schema)."""
 
@@ -100,18 +120,18 @@ def to_json(x) -> str | None:
 
 
 def result_values(rec: dict) -> tuple:
-    """success … validation_json column values of a worker result, in the order both writers use."""
+    """success … peak_memory_mb column values of a worker result, in the order both writers use."""
     metrics = rec.get("metrics") or {}
     return (
         int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
         metrics.get("tip_speed_max"), metrics.get("max_total_effort"), to_json(rec.get("lengths")),
-        to_json(rec.get("metrics")), to_json(rec.get("validation")),
+        to_json(rec.get("metrics")), to_json(rec.get("validation")), to_json(rec.get("code")), rec.get("peak_memory_mb"),
     )
 
 
 RESULT_COLUMNS = (
     "success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, tip_speed_max = ?, max_total_effort = ?, "
-    "lengths_json = ?, metrics_json = ?, validation_json = ?"
+    "lengths_json = ?, metrics_json = ?, validation_json = ?, code_json = ?, peak_memory_mb = ?"
 )
 
 

@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import os
 import socket
+import sys
 import time
 import traceback
 
+from ..provenance import code_provenance
 from ..trajopt.record import SolutionRecord
 
 
@@ -51,6 +53,16 @@ def worker_id() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
+def peak_memory_mb() -> float | None:
+    """Peak resident memory of this process so far, MB (Linux/macOS ``getrusage``; None elsewhere)."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - Windows
+        return None
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 1024.0 if sys.platform != "darwin" else peak / 2**20  # KiB on Linux, bytes on macOS
+
+
 def _refinement(sol, factor: int) -> dict:
     """The refinement record of a kept answer; an error on the finer grid is recorded, never fatal to the answer."""
     from ..trajopt.refine import refine
@@ -75,7 +87,8 @@ def run_task(payload: dict) -> dict:
         :meth:`SolutionRecord.to_row <tailmorph.trajopt.record.SolutionRecord.to_row>`:
         ``config, target, success, status, cost, best_start, iterations,
         lengths, metrics, validation, starts (list of dicts), build_seconds,
-        solve_seconds, wall_seconds, worker, error, arrays (npz bytes)``.
+        solve_seconds, wall_seconds, worker, error, code (provenance), peak_memory_mb,
+        arrays (npz bytes)``.
     """
     t0 = time.perf_counter()
     config, target = payload["config"], int(payload["target"])
@@ -97,4 +110,5 @@ def run_task(payload: dict) -> dict:
             best_start=None, iterations=0, lengths=payload["problem"]["design"]["lengths"], worker=worker_id(),
             error=traceback.format_exc(),
         )
-    return record.with_(wall_seconds=time.perf_counter() - t0).to_row()
+    return record.with_(wall_seconds=time.perf_counter() - t0, code=code_provenance(),
+                        peak_memory_mb=peak_memory_mb()).to_row()

@@ -148,6 +148,12 @@ class SolutionRecord:
         ``host:pid`` that solved it.
     error : str or None
         Traceback of an exception in the worker.
+    code : dict or None
+        :func:`~tailmorph.provenance.code_provenance` of the worker that solved it
+        (``version``, ``commit``, ``sources``); None in stores written before it was recorded.
+    peak_memory_mb : float or None
+        Peak resident memory of the worker process so far (its lifetime peak, so it
+        includes earlier tasks of the same worker), MB.
 
     Arrays are read-only copies; records compare by identity (``eq=False``).
     """
@@ -176,6 +182,8 @@ class SolutionRecord:
     wall_seconds: float | None = None
     worker: str | None = None
     error: str | None = None
+    code: dict | None = None
+    peak_memory_mb: float | None = None
 
     def __post_init__(self) -> None:
         for name in (*GRID_ARRAYS, "lengths"):
@@ -279,6 +287,8 @@ class SolutionRecord:
             "metrics": m,
             "worker": self.worker,
             "error": self.error,
+            "code": self.code,
+            "peak_memory_mb": self.peak_memory_mb,
             "problem": None if p is None else p.to_dict(),
         }
         if include_grid:
@@ -306,6 +316,7 @@ class SolutionRecord:
             **{k: grid.get(k) for k in GRID_ARRAYS}, joint_names=tuple(d.get("joint_names") or ()),
             build_seconds=d.get("build_seconds"), solve_seconds=d.get("solve_seconds"),
             wall_seconds=d.get("wall_seconds"), worker=d.get("worker"), error=d.get("error"),
+            code=d.get("code"), peak_memory_mb=d.get("peak_memory_mb"),
         )
 
     # --------------------------------------------------------- store row
@@ -326,7 +337,8 @@ class SolutionRecord:
             "lengths": [float(x) for x in self.lengths], "metrics": self.metrics, "validation": self.validation,
             "starts": [s.to_dict() for s in self.starts], "build_seconds": _finite_or_none(self.build_seconds),
             "solve_seconds": _finite_or_none(self.solve_seconds), "wall_seconds": _finite_or_none(self.wall_seconds),
-            "worker": self.worker, "error": self.error, "arrays": arrays,
+            "worker": self.worker, "error": self.error, "code": self.code,
+            "peak_memory_mb": _finite_or_none(self.peak_memory_mb), "arrays": arrays,
         }
 
     @classmethod
@@ -349,6 +361,7 @@ class SolutionRecord:
             joint_names=() if names is None else tuple(str(x) for x in names),
             build_seconds=row.get("build_seconds"), solve_seconds=row.get("solve_seconds"),
             wall_seconds=row.get("wall_seconds"), worker=row.get("worker"), error=row.get("error"),
+            code=row.get("code"), peak_memory_mb=row.get("peak_memory_mb"),
         )
 
 
