@@ -12,7 +12,7 @@ from .campaign.cli import app as campaign_app
 from .predict.cli import predict_command
 from .specimens.cli import app as specimens_app
 from .stats.cli import findings_command, sensitivity_command
-from .trajopt.cli_options import solver_flags
+from .trajopt.cli_options import settings_flags
 
 app = typer.Typer(
     help="tailmorph: score how well a tail morphology can rotate a body in mid-air.",
@@ -118,7 +118,7 @@ def model(
 
 
 @app.command("solve")
-@solver_flags
+@settings_flags
 def solve_command(
     links: Optional[int] = typer.Option(None, "--links", "-n", help="Number of links (equal lengths unless --lengths)."),
     lengths: Optional[str] = typer.Option(None, "--lengths", help="Comma-separated link lengths, m (sum 1.5)."),
@@ -126,30 +126,20 @@ def solve_command(
     target: int = typer.Option(0, "--target", "-t", help="Default target id (0-99)."),
     targets_file: Optional[Path] = typer.Option(None, "--targets-file", help="CSV with t, roll, pitch, yaw (overrides --target)."),
     units: Optional[str] = typer.Option(None, "--units", help="Angle units of --targets-file: deg or rad."),
-    starts: str = typer.Option("all", "--starts", help="Comma-separated start kinds or 'all': zero,feasible,line,random1,random2,random3."),
-    dt: float = typer.Option(0.004, "--dt", help="Time step, s."),
-    duration: float = typer.Option(0.5, "--duration", help="Duration, s."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the random starts."),
     refine: bool = typer.Option(False, "--refine", help="Re-solve the answer on a grid twice as fine and report the relative cost change."),
     json_out: Optional[Path] = typer.Option(None, "--json", help="Write the solution as JSON here."),
-    solver_flags=None,
+    settings_flags=None,
 ) -> None:
     """Solve one trajectory optimisation (multi-start IPOPT) and print a summary."""
     import json
 
     from .targets import TargetError, default_targets, load_targets_csv
-    from .trajopt.problem import Grid, Problem, parse_starts
+    from .trajopt.problem import Problem
     from .trajopt.solve import solve
 
     design = design_from_options(links, lengths)
-    try:
-        kinds = parse_starts(starts.strip(), "--starts")
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--starts")
-    try:
-        grid = Grid(dt=dt, duration=duration)
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--dt")
+    settings = settings_flags.resolve()
+    duration = settings.grid.duration
     try:
         if targets_file is not None:
             tgt = load_targets_csv(targets_file, units=units, duration=duration)
@@ -159,10 +149,8 @@ def solve_command(
                 raise typer.BadParameter("the default targets last 0.5 s; use --targets-file for another duration", param_hint="--duration")
     except TargetError as exc:
         raise typer.BadParameter(str(exc), param_hint="--targets-file" if targets_file else "--target")
-    solver, torque_regularisation = solver_flags.resolve()
     try:
-        problem = Problem(design=design, target=tgt, variable_lengths=variable_lengths, grid=grid, solver=solver,
-                          starts=kinds, seed=seed, torque_regularisation=torque_regularisation)
+        problem = Problem(design, tgt, variable_lengths, settings)
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--links")
     check_output_path(json_out, "--json")
@@ -170,7 +158,7 @@ def solve_command(
 
     if refine and not refinable(problem.solver):
         raise typer.BadParameter(f"{NOT_REFINABLE}; drop --refine or use --dynamics momentum (the default) or implicit", param_hint="--refine")
-    solver_flags.apply_blas_threads()
+    settings_flags.apply_blas_threads()
     sol = solve(problem)
     if refine and sol.success:
         from .trajopt.refine import refine as refine_solution

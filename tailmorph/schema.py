@@ -14,6 +14,13 @@ KEY_COLUMNS = ("config", "n_links", "lengths_mode", "target")
 
 #: ``lengths_mode`` labels of campaign configurations.
 LENGTHS_MODES = ("uniform", "variable", "explicit")
+
+
+def lengths_mode(variable_lengths: bool, uniform: bool) -> str:
+    """The :data:`LENGTHS_MODES` label of a design: optimised lengths, equal fixed ones, or given fixed ones."""
+    return "variable" if variable_lengths else ("uniform" if uniform else "explicit")
+
+
 #: The two modes the study's statistics compare (``explicit`` designs are left out).
 COMPARED_MODES = ("uniform", "variable")
 

@@ -118,21 +118,22 @@ def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
 
 
 def test_predict_cli_solver_file_reaches_the_store_and_flags_override(tmp_path):
-    """--solver-file sets SolverOptions (here the monotone barrier and a raw IPOPT option); --max-seconds overrides it."""
+    """--settings-file sets SolverOptions (here the monotone barrier and a raw IPOPT option, and the wall-time limit under
+    its name before 2026-12-18, max_cpu_time); --max-wall-time overrides it."""
     import sqlite3
 
     solver_toml = tmp_path / "solver.toml"
     solver_toml.write_text('[solver]\nmu_strategy = "monotone"\nmax_cpu_time = 77.0\nvalidation_tol = 1.0\nmomentum_tol = 1.0\n[solver.extra]\nmu_init = 0.01\n')
     out = tmp_path / "pred"
     res = runner.invoke(app, ["predict", str(SYNTHETIC), "--specimen", "SYN-001", "--links", "1", "--targets", "1", "--dt", "0.05",
-                              "--starts", "zero", "--solver-file", str(solver_toml), "--max-seconds", "120", "-o", str(out),
+                              "--starts", "zero", "--settings-file", str(solver_toml), "--max-wall-time", "120", "-o", str(out),
                               "--workers", "1", "--no-report"])
     assert res.exit_code == 0, res.output
     with sqlite3.connect(out / "predict.sqlite") as con:
         (spec_json,) = con.execute("select value from meta where key = 'spec_json'").fetchone()
     solver = SolverOptions.from_dict(json.loads(spec_json)["solver"]).flat_dict()
     assert solver["mu_strategy"] == "monotone" and solver["extra"] == {"mu_init": 0.01}
-    assert solver["max_cpu_time"] == 120.0 and solver["validation_tol"] == 1.0
+    assert solver["max_wall_time"] == 120.0 and solver["validation_tol"] == 1.0
 
 
 @pytest.mark.parametrize(
@@ -145,7 +146,25 @@ def test_predict_cli_bad_solver_file_names_file_and_field(tmp_path, text, messag
     solver_toml = tmp_path / "solver.toml"
     solver_toml.write_text(text)
     res = runner.invoke(app, ["predict", str(SYNTHETIC), "--specimen", "SYN-001", "--links", "1", "--targets", "1",
-                              "--solver-file", str(solver_toml), "-o", str(tmp_path / "out"), "--no-report"])
+                              "--settings-file", str(solver_toml), "-o", str(tmp_path / "out"), "--no-report"])
     assert res.exit_code != 0
     flat = " ".join(res.output.split())
     assert message in flat and "solver" in flat
+
+
+def test_prediction_configurations_carry_their_grouping_as_labels():
+    """What a prediction configuration is (specimen, grouping, body, uniform counterpart) is data, never parsed from its
+    name; a store written before labels gets the same labels from its names (legacy_labels)."""
+    from tailmorph.campaign import Configuration
+    from tailmorph.predict.run import configurations, legacy_labels, peer_group
+    from tailmorph.specimens import lengths_of, load_specimens
+
+    sd = skeletal_design("SYN-001", lengths_of(load_specimens(SYNTHETIC), "SYN-001"), links=3)
+    measured, uniform = configurations(sd, None)
+    assert dict(measured.labels) == {"role": "specimen", "specimen": "SYN-001", "grouping": "lumped", "body": "study",
+                                     "uniform": uniform.name}
+    assert uniform.label("role") == "uniform" and peer_group(measured) == "lumped 3, study body"
+    old = Configuration(measured.name, measured.design, False, "explicit")  # as a store before labels holds it
+    assert legacy_labels(old).labels == measured.labels
+    own = configurations(sd, "SYN-001")[0]
+    assert legacy_labels(Configuration(own.name, own.design, False, "explicit")).labels == own.labels

@@ -18,19 +18,18 @@ from typer.testing import CliRunner
 from tailmorph.campaign import CampaignSpec, load, load_spec, run_campaign
 from tailmorph.campaign.spec import spec_from_toml_dict
 from tailmorph.cli import app
-from tailmorph.trajopt.cli_options import FLAG_NAMES, NO_FLAG, SolverFlags, flag_name
+from tailmorph.trajopt.blas import BLAS_THREADS_ENV, worker_blas_threads
+from tailmorph.trajopt.cli_options import NO_FLAG, SettingsFlags, flag_name
+from tailmorph.trajopt.ipopt_check import check_ipopt_extra
+from tailmorph.trajopt.option_tables import solver_from_table
 from tailmorph.trajopt.options import (
     BARRIER_STARTS,
-    BLAS_THREADS_ENV,
     FLAT_NAMES,
     AcceptanceOptions,
     IpoptOptions,
     SettingError,
     SolverOptions,
     TranscriptionOptions,
-    check_ipopt_extra,
-    solver_from_table,
-    worker_blas_threads,
 )
 from tailmorph.trajopt.problem import Problem, default_problem
 
@@ -45,16 +44,18 @@ OLD_FLAT = {"tol": 1e-06, "max_iter": 1000, "max_cpu_time": 600.0, "linear_solve
 
 
 def test_flat_names_build_the_groups():
-    s = SolverOptions.flat(dynamics="explicit", max_cpu_time=300, validation_tol=0.5, transcription="compressed",
+    s = SolverOptions.flat(dynamics="explicit", max_wall_time=300, validation_tol=0.5, transcription="compressed",
                            extra={"mu_init": 1e-3})
     assert s.transcription == TranscriptionOptions(form="compressed", dynamics="explicit")
-    assert s.ipopt == IpoptOptions(max_cpu_time=300, extra=(("mu_init", 1e-3),))
+    assert s.ipopt == IpoptOptions(max_wall_time=300, extra=(("mu_init", 1e-3),))
     assert s.acceptance == AcceptanceOptions(validation_tol=0.5)
     assert SolverOptions.from_dict(s.to_dict()) == s == SolverOptions.from_dict(s.flat_dict())
     # extra entries are merged by with_, as configuration overrides merge them over the campaign's
     assert dict(s.with_(extra={"bound_push": 1e-6}).ipopt.extra) == {"mu_init": 1e-3, "bound_push": 1e-6}
     # barrier_start and collision_constraints were added after the split
-    assert set(FLAT_NAMES) == (set(OLD_FLAT) - {"blas_threads", "torque_regularisation"}) | {"barrier_start", "collision_constraints"}
+    # max_cpu_time was renamed max_wall_time (the one name of IPOPT's wall-time limit, in TOML, Python and CLI)
+    assert set(FLAT_NAMES) == ((set(OLD_FLAT) - {"blas_threads", "torque_regularisation", "max_cpu_time"})
+                               | {"barrier_start", "collision_constraints", "max_wall_time"})
 
 
 def test_an_old_flat_table_reads_as_the_same_options_and_ipopt_dict():
@@ -136,9 +137,9 @@ def test_solve_and_predict_take_every_solver_flag():
     commands = typer.main.get_command(app).commands
     for command in ("solve", "predict"):
         flags = {o for p in commands[command].params for o in p.opts}
-        assert {flag_name(n) for n in set(FLAT_NAMES) - set(NO_FLAG)} | {"--solver-file", "--blas-threads"} <= flags, command
+        assert {flag_name(n) for n in set(FLAT_NAMES) - set(NO_FLAG)} | {"--settings-file", "--blas-threads"} <= flags, command
     assert "--blas-threads" in {o for p in commands["campaign"].commands["run"].params for o in p.opts}
-    assert FLAG_NAMES == {"max_cpu_time": "--max-seconds"}
+    assert flag_name("max_wall_time") == "--max-wall-time"
 
 
 def test_solve_flags_override_the_solver_file(tmp_path):
@@ -146,7 +147,7 @@ def test_solve_flags_override_the_solver_file(tmp_path):
     path = tmp_path / "solver.toml"
     path.write_text('[solver]\nmu_strategy = "monotone"\nmax_iter = 1\n[solver.extra]\nmu_init = 0.01\n')
     out_json = tmp_path / "sol.json"
-    result = CliRunner().invoke(app, ["solve", "-n", "1", "--dt", "0.05", "--starts", "zero", "--solver-file", str(path),
+    result = CliRunner().invoke(app, ["solve", "-n", "1", "--dt", "0.05", "--starts", "zero", "--settings-file", str(path),
                                       "--max-iter", "2", "--validation-tol", "1", "--momentum-tol", "1",
                                       "--json", str(out_json)])
     assert result.exit_code == 2, result.output  # two IPOPT iterations do not converge
@@ -157,7 +158,7 @@ def test_solve_flags_override_the_solver_file(tmp_path):
     # the compressed form with the default (momentum) dynamics: the flag given is blamed, not a solver file
     bad = CliRunner().invoke(app, ["solve", "-n", "1", "--transcription", "compressed"])
     flat = " ".join(bad.output.split())
-    assert bad.exit_code == 2 and "Invalid value for --transcription" in flat and "--solver-file" not in flat
+    assert bad.exit_code == 2 and "Invalid value for --transcription" in flat and "--settings-file" not in flat
     assert "set dynamics = 'implicit' or 'explicit'" in flat
 
 
@@ -220,11 +221,11 @@ def test_setting_errors_name_their_settings_and_the_cli_blames_the_given_one(tmp
     # the bad pair comes from the file, an unrelated flag is given: the file is blamed
     path = tmp_path / "solver.toml"
     path.write_text('[solver]\ntranscription = "compressed"\n')
-    from_file = CliRunner().invoke(app, ["solve", "-n", "1", "--solver-file", str(path), "--max-iter", "5"])
+    from_file = CliRunner().invoke(app, ["solve", "-n", "1", "--settings-file", str(path), "--max-iter", "5"])
     flat = " ".join(from_file.output.split())
-    assert from_file.exit_code == 2 and "Invalid value for --solver-file" in flat and "--max-iter" not in flat
+    assert from_file.exit_code == 2 and "Invalid value for --settings-file" in flat and "--max-iter" not in flat
     # a flag that mends the file's setting: file and flags are checked together, so it is accepted
-    mended = SolverFlags({"dynamics": "implicit"}, path).resolve()[0]
+    mended = SettingsFlags({"dynamics": "implicit"}, path).resolve().solver
     assert (mended.transcription.form, mended.transcription.dynamics) == ("compressed", "implicit")
 
 
@@ -245,6 +246,6 @@ def test_a_raw_ipopt_option_casadi_rejects_is_a_located_setting_error(tmp_path):
         solver_from_table({"extra": {"not_an_ipopt_option": 1}})
     path = tmp_path / "solver.toml"
     path.write_text("[solver.extra]\nnot_an_ipopt_option = 1\n")
-    bad = CliRunner().invoke(app, ["solve", "-n", "1", "--solver-file", str(path)])
+    bad = CliRunner().invoke(app, ["solve", "-n", "1", "--settings-file", str(path)])
     flat = " ".join(bad.output.split())
-    assert bad.exit_code == 2 and "Invalid value for --solver-file" in flat and "not_an_ipopt_option" in flat
+    assert bad.exit_code == 2 and "Invalid value for --settings-file" in flat and "not_an_ipopt_option" in flat

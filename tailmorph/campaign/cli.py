@@ -30,6 +30,7 @@ def run_command(
     Solver settings come from the spec's [solver] table (the flat names of ``tailmorph solve``'s flags).
     """
     from ..provenance import MixedCodeError
+    from ..trajopt.blas import check_blas_threads
     from .runner import run_campaign
     from .spec import SpecError, load_spec
     from .store import StoreError
@@ -40,8 +41,10 @@ def run_command(
         raise typer.BadParameter(str(exc), param_hint="SPEC")
     if workers is not None and workers < 1:
         raise typer.BadParameter(f"must be >= 1, got {workers}", param_hint="--workers")
-    if blas_threads is not None and blas_threads < 1:
-        raise typer.BadParameter(f"must be >= 1, got {blas_threads}", param_hint="--blas-threads")
+    try:
+        check_blas_threads(blas_threads)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--blas-threads")
     if scheduler is not None and workers is not None:
         typer.echo("note: --workers is ignored with --scheduler (the cluster's workers are used)", err=True)
     try:

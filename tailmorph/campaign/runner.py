@@ -43,6 +43,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from ..trajopt.blas import check_blas_threads
 from ..provenance import MixedCodeError, code_provenance, mixed_code_message
 from .spec import CampaignSpec, load_spec
 from .store import Store
@@ -275,17 +276,16 @@ def run_campaign(
     CampaignSummary
     """
     spec = load_spec(spec)
-    if blas_threads is not None and (isinstance(blas_threads, bool) or not isinstance(blas_threads, int) or blas_threads < 1):
-        raise ValueError(f"blas_threads must be an integer >= 1, got {blas_threads!r}")
+    check_blas_threads(blas_threads)
     t0 = time.perf_counter()
     store = Store.create_or_open(store_path, spec, extend=extend)
     try:
-        mixed = mixed_code_message(store.code_mix(), code_provenance())
+        pending = store.pending()
+        mixed = mixed_code_message(store.code_mix(), code_provenance()) if pending else None  # nothing to add: no mix
         if mixed and strict:
             raise MixedCodeError(f"{store_path}: {mixed}\nrefusing to resume with --strict")
         if mixed:
             warnings.warn(f"{store_path}: {mixed}", UserWarning, stacklevel=2)
-        pending = store.pending()
         todo = [_payload(spec, t, blas_threads) for t in spec.tasks() if (t.config, t.target) in pending]
         before = store.counts()
         if extend:  # the store may hold other configurations: count only this spec's tasks

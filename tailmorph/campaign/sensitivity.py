@@ -36,7 +36,6 @@ from ..dynamics.collision import CollisionGeometry
 from ..model.config import Limits
 from ..schema import DF, PVAL, STATISTIC
 from ..targets import TargetError, scaled_target, with_duration
-from ..trajopt.options import split_legacy
 from ..trajopt.problem import Grid, parse_starts
 from .spec import CampaignSpec, SpecError, spec_from_toml_dict
 
@@ -60,15 +59,12 @@ class Variant:
         """The campaign spec of this variant."""
         where = f"variant {self.name!r}"
         try:
-            solver, reg = split_legacy(dict(self.solver))  # flat names; a regulariser here is the problems'
-            spec = base.with_(
-                name=f"{base.name}-{self.name}",
+            settings = base.settings.with_solver_overrides(dict(self.solver)).with_(
                 limits=Limits.from_dict({**base.limits.to_dict(), **dict(self.limits)}),
                 collision=CollisionGeometry(**{**base.collision.to_dict(), **dict(self.collision)}),
-                solver=base.solver.with_(**solver),  # raw IPOPT options merged over the base's
-                torque_regularisation=base.torque_regularisation if reg is None else float(reg),
                 starts=self.starts or base.starts,
             )
+            spec = base.with_(name=f"{base.name}-{self.name}", settings=settings)
             targets, grid = spec.targets, spec.grid
             if self.target_scale != 1.0:
                 targets = tuple(scaled_target(t, self.target_scale) for t in targets)

@@ -60,7 +60,8 @@ module re-exports both (the public import path).
 
 from __future__ import annotations
 
-from .spec_model import SPEC_VERSION, CampaignSpec, Configuration, SpecError, Task, diff_specs, solver_from_table
+from ..trajopt.option_tables import solver_from_table  # noqa: F401 (re-exported)
+from .spec_model import SPEC_VERSION, CampaignSpec, Configuration, SpecError, Task, diff_specs
 from .spec_toml import list_presets, load_spec, preset_path, spec_from_toml_dict
 
 __all__ = [

@@ -12,12 +12,12 @@ import hashlib
 import json
 from dataclasses import dataclass, field, replace
 
-from ..dynamics.collision import CollisionGeometry
-from ..model.config import BodyPlan, Limits, TailDesign
-from ..schema import LENGTHS_MODES
-from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
-from ..trajopt.options import FLAT_NAMES, MOVED_KEYS, solver_from_table, split_legacy
-from ..trajopt.problem import START_KINDS, Grid, Problem, SolverOptions
+from ..model.config import BodyPlan, TailDesign
+from ..schema import LENGTHS_MODES, lengths_mode
+from ..targets import FourierTarget, SampledTarget, target_from_dict
+from ..trajopt.options import FLAT_NAMES, MOVED_KEYS
+from ..trajopt.problem import Problem
+from ..trajopt.settings import CarriesSettings, ProblemSettings, merge_settings, parse_starts, split_settings
 
 SPEC_VERSION = 1
 
@@ -47,6 +47,11 @@ class Configuration:
         Flat solver settings (:data:`~tailmorph.trajopt.options.FLAT_NAMES`) that differ for
         this configuration only (e.g. ``(("dynamics", "explicit"),)`` for long chains); a
         ``torque_regularisation`` here sets this configuration's problem's regulariser.
+    labels : tuple of (key, value)
+        What the configuration *is*, as data, for the tables that group configurations (e.g. a
+        prediction's ``specimen``, ``grouping`` and ``uniform`` counterpart, see
+        :mod:`tailmorph.predict.run`). Labels do not change a solve: they are stored with the
+        spec but are not part of its hash.
     """
 
     name: str
@@ -55,13 +60,13 @@ class Configuration:
     lengths_mode: str = ""
     starts: tuple[str, ...] = ()
     solver: tuple[tuple[str, object], ...] = ()
+    labels: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise SpecError("configuration name must be a non-empty string")
         if not self.lengths_mode:
-            mode = "variable" if self.variable_lengths else ("uniform" if self.design.is_uniform else "explicit")
-            object.__setattr__(self, "lengths_mode", mode)
+            object.__setattr__(self, "lengths_mode", lengths_mode(self.variable_lengths, self.design.is_uniform))
         if self.lengths_mode not in LENGTHS_MODES:
             raise SpecError(f"configuration {self.name!r}: lengths_mode {self.lengths_mode!r} is not one of {LENGTHS_MODES}")
         object.__setattr__(self, "starts", tuple(self.starts))
@@ -69,9 +74,15 @@ class Configuration:
         if isinstance(solver.get("extra"), dict):  # hashable and order-free, like SolverOptions.extra
             solver["extra"] = tuple(sorted(solver["extra"].items()))
         object.__setattr__(self, "solver", tuple(sorted(solver.items())))
-        bad = [k for k in self.starts if k not in START_KINDS]
-        if bad:
-            raise SpecError(f"configuration {self.name!r}: unknown start kind(s) {bad}; choose from {START_KINDS}")
+        labels = dict(self.labels)
+        if not all(isinstance(k, str) and isinstance(v, str) for k, v in labels.items()):
+            raise SpecError(f"configuration {self.name!r}: labels must map strings to strings, got {labels!r}")
+        object.__setattr__(self, "labels", tuple(sorted(labels.items())))
+        if self.starts:
+            try:
+                parse_starts(self.starts, f"configuration {self.name!r} starts")
+            except ValueError as exc:
+                raise SpecError(str(exc)) from None
         unknown = sorted(set(dict(self.solver)) - set(FLAT_NAMES) - set(MOVED_KEYS))
         if unknown:
             raise SpecError(f"configuration {self.name!r}: unknown solver option(s) {unknown}")
@@ -114,7 +125,12 @@ class Configuration:
         """This configuration with its own start kinds and/or solver options."""
         return replace(self, starts=tuple(starts) or self.starts, solver=tuple({**dict(self.solver), **(solver or {})}.items()))
 
-    def to_dict(self) -> dict:
+    def label(self, key: str, default: str | None = None) -> str | None:
+        """The value of label ``key`` (``default`` when the configuration has none)."""
+        return dict(self.labels).get(key, default)
+
+    def to_dict(self, labels: bool = True) -> dict:
+        """JSON-ready; ``labels=False`` leaves the labels out (the hashed part of a spec)."""
         d = {
             "name": self.name,
             "n_links": self.n_links,
@@ -126,13 +142,16 @@ class Configuration:
             d["starts"] = list(self.starts)
         if self.solver:
             d["solver"] = {k: dict(v) if k == "extra" else v for k, v in self.solver}
+        if labels and self.labels:
+            d["labels"] = dict(self.labels)
         return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "Configuration":
         design = TailDesign(lengths=tuple(d["design"]["lengths"]), body=BodyPlan.from_dict(d["design"]["body"]))
         return cls(d["name"], design, bool(d["variable_lengths"]), d.get("lengths_mode", ""),
-                   tuple(d.get("starts", ())), tuple((d.get("solver") or {}).items()))
+                   tuple(d.get("starts", ())), tuple((d.get("solver") or {}).items()),
+                   tuple((d.get("labels") or {}).items()))
 
 
 @dataclass(frozen=True)
@@ -148,41 +167,45 @@ class Task:
         return f"{self.config}|{self.target}"
 
 
-@dataclass(frozen=True)
-class CampaignSpec:
-    """A campaign: configurations × targets, with shared starts, grid, limits and solver options.
+@dataclass(frozen=True, init=False)
+class CampaignSpec(CarriesSettings):
+    """A campaign: configurations × targets under shared :class:`~tailmorph.trajopt.settings.ProblemSettings`.
 
     Build from TOML with :func:`load_spec`, or directly::
 
         CampaignSpec(name="mine", configurations=(Configuration.uniform(4),
                      Configuration.explicit("specimen-XYZ-4", lengths=(...))),
-                     targets=tuple(default_targets(range(10))))
+                     targets=tuple(default_targets(range(10))), grid=Grid(dt=0.01))
 
-    ``torque_regularisation`` is the problems' regulariser (:class:`Problem`; TOML
-    ``[objective]``); it enters the hash only when nonzero.
+    The settings' attributes (``limits``, ``grid``, ``solver``, ``collision``, ``starts``,
+    ``seed``, ``torque_regularisation``) may be given directly and read back as the
+    spec's (``spec.grid`` is ``spec.settings.grid``). ``torque_regularisation`` (TOML
+    ``[objective]``) enters the hash only when nonzero.
     """
 
     name: str
     configurations: tuple[Configuration, ...]
     targets: tuple[FourierTarget | SampledTarget, ...]
-    starts: tuple[str, ...] = START_KINDS
-    grid: Grid = field(default_factory=Grid)
-    limits: Limits = field(default_factory=Limits)
-    solver: SolverOptions = field(default_factory=SolverOptions)
-    collision: CollisionGeometry = field(default_factory=CollisionGeometry)
-    seed: int = 0
-    description: str = ""
-    refine_targets: tuple[int, ...] = ()
-    refine_factor: int = 2
-    torque_regularisation: float = 0.0
+    settings: ProblemSettings
+    description: str
+    refine_targets: tuple[int, ...]
+    refine_factor: int
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "refine_targets", tuple(int(i) for i in self.refine_targets))
+    def __init__(self, name: str, configurations, targets, settings: ProblemSettings | None = None,
+                 description: str = "", refine_targets=(), refine_factor: int = 2, **settings_attributes) -> None:
+        try:
+            settings = merge_settings(settings, settings_attributes, "CampaignSpec")
+        except ValueError as exc:
+            raise SpecError(str(exc)) from exc
+        for key, value in (("name", name), ("configurations", tuple(configurations)), ("targets", tuple(targets)),
+                           ("settings", settings), ("description", description),
+                           ("refine_targets", tuple(int(i) for i in refine_targets)), ("refine_factor", refine_factor)):
+            object.__setattr__(self, key, value)
+        self._check()
+
+    def _check(self) -> None:
         if not isinstance(self.refine_factor, int) or isinstance(self.refine_factor, bool) or self.refine_factor < 2:
             raise SpecError(f"[refine] factor must be an integer >= 2, got {self.refine_factor!r}")
-        object.__setattr__(self, "configurations", tuple(self.configurations))
-        object.__setattr__(self, "targets", tuple(self.targets))
-        object.__setattr__(self, "starts", tuple(self.starts))
         if not self.configurations:
             raise SpecError("configurations: the campaign has no configuration")
         if not self.targets:
@@ -195,22 +218,23 @@ class CampaignSpec:
         dup = sorted({i for i in ids if ids.count(i) > 1})
         if dup:
             raise SpecError(f"targets: duplicate target id(s) {dup}")
-        bad = [s for s in self.starts if s not in START_KINDS]
-        if bad or not self.starts:
-            raise SpecError(f"starts: unknown start kind(s) {bad}; choose from {START_KINDS} or 'all'")
+        try:
+            parse_starts(self.starts)  # a campaign task has no warm start: no continuation
+        except ValueError as exc:
+            raise SpecError(str(exc)) from None
         unknown = sorted(set(self.refine_targets) - set(ids))
         if unknown:
             raise SpecError(f"[refine] targets {unknown} are not targets of this campaign (it has {_short(ids)})")
-        for t in self.targets:
-            if abs(t.duration - self.grid.duration) > 1e-9:
-                raise SpecError(
-                    f"targets: target {t.target_id} lasts {t.duration} s but grid.duration is {self.grid.duration} s"
-                )
         for c in self.configurations:  # fail now, not in a worker an hour in
             try:
                 self.problem_for(c, self.targets[0])
             except ValueError as exc:
                 raise SpecError(f"configuration {c.name!r}: {exc}") from exc
+        for t in self.targets:
+            if abs(t.duration - self.grid.duration) > 1e-9:
+                raise SpecError(
+                    f"targets: target {t.target_id} lasts {t.duration} s but grid.duration is {self.grid.duration} s"
+                )
 
     # ----------------------------------------------------------------- tasks
     @property
@@ -239,20 +263,10 @@ class CampaignSpec:
         raise KeyError(f"no target {target_id}; the spec has {[int(t.target_id) for t in self.targets]}")
 
     def problem_for(self, config: Configuration, target) -> Problem:
-        over, reg = split_legacy(dict(config.solver))
-        solver = self.solver.with_(**over)  # raw IPOPT options merged over the campaign's
-        return Problem(
-            design=config.design,
-            target=target,
-            variable_lengths=config.variable_lengths,
-            limits=self.limits,
-            grid=self.grid,
-            solver=solver,
-            collision=self.collision,
-            starts=config.starts or self.starts,
-            seed=self.seed,
-            torque_regularisation=self.torque_regularisation if reg is None else reg,
-        )
+        settings = self.settings.with_solver_overrides(dict(config.solver))
+        if config.starts:
+            settings = settings.with_(starts=config.starts)
+        return Problem(config.design, target, config.variable_lengths, settings)
 
     def refines(self, task: Task) -> bool:
         """Whether ``task``'s converged answer is re-solved on a finer grid (``[refine] targets``).
@@ -274,7 +288,7 @@ class CampaignSpec:
         """Everything that determines the solves (the hashed part), JSON-ready."""
         return {
             "spec_version": SPEC_VERSION,
-            "configurations": [c.to_dict() for c in self.configurations],
+            "configurations": [c.to_dict(labels=False) for c in self.configurations],
             "targets": [t.to_dict() for t in self.targets],
             "starts": list(self.starts),
             "seed": int(self.seed),
@@ -289,6 +303,7 @@ class CampaignSpec:
     def to_dict(self) -> dict:
         d = {"name": self.name, "description": self.description}
         d.update(self.solve_dict())
+        d["configurations"] = [c.to_dict() for c in self.configurations]  # with their labels (not hashed)
         return d
 
     @property
@@ -300,26 +315,22 @@ class CampaignSpec:
     @classmethod
     def from_dict(cls, d: dict) -> "CampaignSpec":
         """Inverse of :meth:`to_dict` (e.g. the spec stored in a results store, also one written before the solver split)."""
-        solver, reg = solver_from_table(d["solver"], stored=True)
         objective = d.get("objective") or {}
+        table = {**d, **({"torque_regularisation": objective["torque_regularisation"]} if "torque_regularisation" in objective else {})}
         return cls(
             name=d.get("name", "campaign"),
             description=d.get("description", ""),
             configurations=tuple(Configuration.from_dict(c) for c in d["configurations"]),
             targets=tuple(target_from_dict(t) for t in d["targets"]),
-            starts=tuple(d["starts"]),
-            seed=int(d.get("seed", 0)),
-            grid=Grid(**d["grid"]),
-            limits=Limits.from_dict(d["limits"]),
-            solver=solver,
-            torque_regularisation=float(objective.get("torque_regularisation", reg or 0.0)),
-            collision=CollisionGeometry(**d["collision"]),
+            settings=ProblemSettings.from_dict(table, stored=True),
             refine_targets=tuple((d.get("refine") or {}).get("targets", ())),
             refine_factor=int((d.get("refine") or {}).get("factor", 2)),
         )
 
     def with_(self, **changes) -> "CampaignSpec":
-        return replace(self, **changes)
+        """This spec with attributes changed: its own and the settings' (``grid=``, ``solver=`` …)."""
+        own, attributes = split_settings(changes)
+        return replace(self, **own, settings=own.get("settings", self.settings).with_(**attributes))
 
 
 def diff_specs(a: dict, b: dict) -> list[str]:

@@ -10,12 +10,11 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from ..dynamics.collision import CollisionGeometry
-from ..model.config import BodyPlan, DesignError, Limits
+from ..model.config import BodyPlan, DesignError
 from ..targets import TargetError, default_targets, load_targets_csv, target_from_dict
-from ..trajopt.problem import Grid, check_torque_regularisation, parse_starts
+from ..trajopt.settings import parse_starts, settings_from_tables
 
-from .spec_model import CampaignSpec, Configuration, SpecError, solver_from_table
+from .spec_model import CampaignSpec, Configuration, SpecError
 
 
 def _section(doc: dict, name: str) -> dict:
@@ -97,11 +96,7 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
         raise SpecError(f"unknown top-level key(s) {sorted(unknown)}; known: {sorted(known)}")
     try:
         body = BodyPlan.from_dict(_section(doc, "body"))
-        limits = Limits.from_dict(_section(doc, "limits"))
-        solver, old_reg = solver_from_table(_section(doc, "solver"))
-        torque_regularisation = _objective_from(_section(doc, "objective"), old_reg)
-        grid = Grid(**_section(doc, "grid"))
-        collision = CollisionGeometry(**_section(doc, "collision"))
+        settings = settings_from_tables(doc)
     except (DesignError, ValueError, TypeError) as exc:
         raise SpecError(f"spec: {exc}") from exc
 
@@ -151,38 +146,14 @@ def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "
     if "targets" not in doc:
         raise SpecError("[targets] is required (ids, count, files or json)")
     targets = _targets_from(_section(doc, "targets"), base)
-    try:
-        starts = parse_starts(doc.get("starts", "all"))
-    except ValueError as exc:
-        raise SpecError(str(exc)) from exc
     return CampaignSpec(
         name=str(doc.get("name", default_name)),
         description=str(doc.get("description", "")),
         configurations=tuple(configs),
         targets=targets,
-        starts=tuple(starts),
-        grid=grid,
-        limits=limits,
-        solver=solver,
-        collision=collision,
-        seed=int(doc.get("seed", 0)),
-        torque_regularisation=torque_regularisation,
+        settings=settings,
         **_refine_from(_section(doc, "refine")),
     )
-
-
-def _objective_from(sec: dict, old: float | None) -> float:
-    """``[objective] torque_regularisation`` (or, from a spec written before the solver split, ``[solver]``'s)."""
-    unknown = set(sec) - {"torque_regularisation"}
-    if unknown:
-        raise SpecError(f"[objective]: unknown key(s) {sorted(unknown)}; use torque_regularisation")
-    if old is not None and "torque_regularisation" in sec:
-        raise SpecError("torque_regularisation is given in [objective] and in [solver]: keep the [objective] one")
-    reg = sec.get("torque_regularisation", old if old is not None else 0.0)
-    try:
-        return check_torque_regularisation(reg, "[objective] torque_regularisation")
-    except ValueError as exc:
-        raise SpecError(str(exc)) from None
 
 
 def _refine_from(sec: dict) -> dict:

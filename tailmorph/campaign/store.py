@@ -164,9 +164,9 @@ class Store(StoreReader):
         for key in new:
             if key != "configurations" and stored.get(key) != new[key]:
                 return False
-        have = {c["name"]: c for c in stored["configurations"]}
+        have = {c["name"]: {k: v for k, v in c.items() if k != "labels"} for c in stored["configurations"]}
         added = []
-        for c in new["configurations"]:
+        for c in new["configurations"]:  # solve_dict: without labels
             if c["name"] in have:
                 if have[c["name"]] != c:
                     return False

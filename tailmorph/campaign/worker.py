@@ -93,7 +93,7 @@ def run_task(payload: dict) -> dict:
     t0 = time.perf_counter()
     config, target = payload["config"], int(payload["target"])
     try:
-        from ..trajopt.options import set_worker_blas_threads
+        from ..trajopt.blas import set_worker_blas_threads
         from ..trajopt.problem import Problem
         from ..trajopt.solve import solve
 

@@ -45,8 +45,15 @@ from ..model.config import BodyPlan
 class CollisionGeometry:
     """Sphere layout parameters (see module docstring).
 
-    ``enabled = False`` drops every collision constraint (a sensitivity variant,
-    not a physical tail).
+    Attributes
+    ----------
+    torso_spheres : int
+        Spheres along the torso's long axis that over-approximate the torso box (default 5).
+    tail_radius : float or None
+        Radius of the tail-point spheres, m (default unset: half the diagonal of the tail's cross-section).
+    enabled : bool
+        Constrain tail–torso collision (default true). False drops every collision constraint
+        (a sensitivity variant, not a physical tail).
     """
 
     torso_spheres: int = 5

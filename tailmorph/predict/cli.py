@@ -8,12 +8,12 @@ from typing import Optional
 
 import typer
 
-from ..model.config import BodyPlan, DesignError, Limits
-from ..trajopt.cli_options import solver_flags
+from ..model.config import BodyPlan, DesignError
+from ..trajopt.cli_options import settings_flags
 from .design import PredictError, animal_body_plan, skeletal_design
 
 
-@solver_flags
+@settings_flags
 def predict_command(
     file: Path = typer.Argument(..., help="Specimen spreadsheet (.xlsx or .csv, long or wide layout)."),
     specimen: Optional[list[str]] = typer.Option(None, "--specimen", "-s", help="Specimen id (repeatable)."),
@@ -21,8 +21,6 @@ def predict_command(
     per_vertebra: bool = typer.Option(False, "--per-vertebra", help="One link per vertebra (the real morphology)."),
     links: Optional[int] = typer.Option(None, "--links", "-k", help="Lump the series into k contiguous links (equal vertebra counts)."),
     targets: int = typer.Option(100, "--targets", help="Use the first K default targets (1-100)."),
-    starts: str = typer.Option("all", "--starts", help="Start kinds, comma-separated, or 'all'."),
-    dt: float = typer.Option(0.004, "--dt", help="Time step, s."),
     store: Optional[Path] = typer.Option(None, "--store", help="Results store (default: OUT/predict.sqlite); shared stores rank specimens."),
     out: Path = typer.Option(Path("reports/predict"), "-o", "--out", help="Output folder: prediction.json, URDFs, report."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes."),
@@ -32,15 +30,13 @@ def predict_command(
     torso: Optional[str] = typer.Option(None, "--torso", help="Torso box X,Y,Z (width,length,height), m."),
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
     body_file: Optional[Path] = typer.Option(None, "--body-file", help="TOML with BodyPlan fields (torso_mass, torso_box, tail_mass, tail_box)."),
-    min_link_length: float = typer.Option(Limits().min_link_length, "--min-link-length", help="Shortest allowed lumped link, m."),
     report: bool = typer.Option(True, "--report/--no-report", help="Execute the predict notebook into OUT."),
-    solver_flags=None,
+    settings_flags=None,
 ) -> None:
     """Predict the inertial-manoeuvring capability of measured tails against equal-length tails."""
     import warnings
 
     from ..specimens import SpecimenError, is_synthetic, lengths_of, load_specimens
-    from ..trajopt.problem import Grid, parse_starts
     from .run import PredictionSettings, format_prediction, predict
 
     if not file.exists():
@@ -65,15 +61,8 @@ def predict_command(
         ids = list(specimen)
     else:
         raise typer.BadParameter(f"give --specimen ID or --all; available: {', '.join(available)}", param_hint="--specimen")
-    try:
-        kinds = parse_starts(starts, "--starts")
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--starts")
-    try:
-        grid = Grid(dt=dt)
-        limits = Limits(min_link_length=min_link_length)
-    except (ValueError, DesignError) as exc:
-        raise typer.BadParameter(str(exc), param_hint="--dt")
+    settings = settings_flags.resolve()
+    limits = settings.limits
 
     own_body = any(v is not None for v in (body_mass, tail_mass, torso)) or body_file is not None
     designs = []
@@ -100,11 +89,9 @@ def predict_command(
     store = store or out / "predict.sqlite"
     from ..campaign import StoreError
 
-    solver, torque_regularisation = solver_flags.resolve()
-    settings = PredictionSettings(targets=targets, starts=kinds, grid=grid, limits=limits, solver=solver,
-                                  torque_regularisation=torque_regularisation, blas_threads=solver_flags.blas_threads)
+    prediction = PredictionSettings(targets=targets, settings=settings, blas_threads=settings_flags.blas_threads)
     try:
-        doc = predict(designs, store, out, settings, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))
+        doc = predict(designs, store, out, prediction, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))
     except StoreError as exc:
         raise typer.BadParameter(str(exc), param_hint="--store")
     except PredictError as exc:

@@ -19,24 +19,31 @@ Reported per specimen (:func:`summarise`):
 * rank among the specimens predicted in the same store *with the same mode,
   link count and body plan* (by mean improvement; 1 = best; only comparable
   predictions are ranked together).
+
+Each prediction configuration carries what it is as data, in its
+:attr:`~tailmorph.campaign.spec.Configuration.labels` (stored with the spec,
+not hashed): ``role`` (``specimen`` or ``uniform``), ``specimen`` (its id),
+``grouping`` (``per-vertebra`` or ``lumped``), ``body`` (``study`` or ``own``)
+and ``uniform`` (the name of its equal-length counterpart). The tables group
+by those labels; configuration names are only ids.
 """
 
 from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from ..campaign import CampaignSpec, Configuration, load, load_effort, run_campaign
-from ..model.config import Limits
+from ..model.config import TailDesign
 from ..schema import DF, PVAL, STATISTIC, TEST
 from ..stats.paired import TTEST_REL
 from ..stats.ttest import paired_t
 from ..targets import default_targets
-from ..trajopt.problem import START_KINDS, Grid, SolverOptions
+from ..trajopt.settings import CarriesSettings, ProblemSettings, merge_settings
 from .design import PredictError, SkeletalDesign
 
 
@@ -45,7 +52,7 @@ def _slug(text: str) -> str:
 
 
 def config_names(sd: SkeletalDesign, body_tag: str | None) -> tuple[str, str]:
-    """(specimen configuration name, matching uniform configuration name)."""
+    """(specimen configuration name, matching uniform configuration name): unique ids, never parsed."""
     mode = "pv" if sd.mode == "per-vertebra" else "k"
     spec_name = f"specimen-{_slug(sd.specimen)}-{mode}{sd.n_links}"
     uni = f"uniform-{sd.n_links}" if body_tag is None else f"uniform-{sd.n_links}-body-{_slug(body_tag)}"
@@ -54,43 +61,50 @@ def config_names(sd: SkeletalDesign, body_tag: str | None) -> tuple[str, str]:
     return spec_name, uni
 
 
-@dataclass(frozen=True)
-class PredictionSettings:
-    """Shared settings of a prediction campaign.
+def configurations(sd: SkeletalDesign, body_tag: str | None) -> tuple[Configuration, Configuration]:
+    """(the measured design's configuration, its equal-length counterpart), each with its labels."""
+    name, uni = config_names(sd, body_tag)
+    body = "study" if body_tag is None else "own"
+    grouping = "per-vertebra" if sd.mode == "per-vertebra" else "lumped"
+    specimen = Configuration(name, sd.design, False, "explicit", labels=(
+        ("role", "specimen"), ("specimen", str(sd.specimen)), ("grouping", grouping), ("body", body), ("uniform", uni)))
+    uniform = Configuration(uni, TailDesign.uniform(sd.n_links, body=sd.design.body), False, "uniform",
+                            labels=(("role", "uniform"), ("body", body)))
+    return specimen, uniform
 
-    ``torque_regularisation`` is the problems' regulariser (:class:`~tailmorph.trajopt.problem.Problem`);
-    ``blas_threads`` the workers' BLAS thread count (a worker setting, outside the spec and its hash;
-    None: each worker's ``$TAILMORPH_BLAS_THREADS`` or 1).
+
+@dataclass(frozen=True, init=False)
+class PredictionSettings(CarriesSettings):
+    """Shared settings of a prediction campaign: the target count and the problems' :class:`ProblemSettings`.
+
+    ``PredictionSettings(targets=3, settings=None, blas_threads=None, **settings_attributes)``: the
+    settings' attributes (``limits``, ``grid``, ``solver``, ``starts`` …) may be given directly.
+    ``targets``: the first K default targets; ``blas_threads`` the workers' BLAS thread count (a
+    worker setting, outside the spec and its hash; None: each worker's ``$TAILMORPH_BLAS_THREADS`` or 1).
     """
 
-    targets: int = 100
-    starts: tuple[str, ...] = START_KINDS
-    grid: Grid = Grid()
-    limits: Limits = Limits()
-    solver: SolverOptions = SolverOptions()
-    torque_regularisation: float = 0.0
-    blas_threads: int | None = None
+    targets: int
+    settings: ProblemSettings
+    blas_threads: int | None
+
+    def __init__(self, targets: int = 100, settings: ProblemSettings | None = None, blas_threads: int | None = None,
+                 **settings_attributes) -> None:
+        object.__setattr__(self, "targets", int(targets))
+        object.__setattr__(self, "settings", merge_settings(settings, settings_attributes, "PredictionSettings"))
+        object.__setattr__(self, "blas_threads", blas_threads)
 
 
 def build_spec(designs: list[tuple[SkeletalDesign, str | None]], settings: PredictionSettings) -> CampaignSpec:
-    configs = []
-    seen = set()
+    configs: dict[str, Configuration] = {}
     for sd, tag in designs:
-        name, uni = config_names(sd, tag)
-        configs.append(Configuration(name, sd.design, False, "explicit"))
-        if uni not in seen:
-            configs.append(Configuration.uniform(sd.n_links, body=sd.design.body, name=uni))
-            seen.add(uni)
+        for c in configurations(sd, tag):
+            configs.setdefault(c.name, c)
     return CampaignSpec(
         name="predict",
         description="tailmorph predict: measured morphologies vs equal-length tails",
-        configurations=tuple(configs),
+        configurations=tuple(configs.values()),
         targets=tuple(default_targets(range(settings.targets))),
-        starts=tuple(settings.starts),
-        grid=settings.grid,
-        limits=settings.limits,
-        solver=settings.solver,
-        torque_regularisation=settings.torque_regularisation,
+        settings=settings.settings,
     )
 
 
@@ -124,29 +138,47 @@ def summarise(results: pd.DataFrame, effort: pd.DataFrame, config: str, uniform_
     return out
 
 
-def _peer_group(config: str) -> str:
-    """Predictions are comparable when mode, link count and body tag agree: ``specimen-<id>-<mode><n>[-body-<tag>]``."""
-    m = re.match(r"specimen-.+?-(pv|k)(\d+)(-body-.+)?$", config)
-    if not m:
+def legacy_labels(config: Configuration) -> Configuration:
+    """A configuration of a prediction store written before labels (its name was the only record of what it
+    is: ``specimen-<id>-<pv|k><n>[-body-<tag>]``) with the labels :func:`configurations` gives today."""
+    if config.labels or not config.name.startswith(("specimen-", "uniform-")):
         return config
-    return f"{m.group(1)}{m.group(2)}{'-own-body' if m.group(3) else ''}"
+    m = re.match(r"specimen-(.+?)-(pv|k)(\d+)(-body-(.+))?$", config.name)
+    if m:
+        uni = f"uniform-{m.group(3)}" + (f"-body-{m.group(5)}" if m.group(4) else "")
+        labels = (("role", "specimen"), ("specimen", m.group(1)), ("grouping", "per-vertebra" if m.group(2) == "pv" else "lumped"),
+                  ("body", "own" if m.group(4) else "study"), ("uniform", uni))
+    else:
+        labels = (("role", "uniform"), ("body", "own" if "-body-" in config.name else "study"))
+    return replace(config, labels=labels)
 
 
-def rank_in_store(results: pd.DataFrame, effort: pd.DataFrame) -> pd.DataFrame:
-    """Specimen configurations in the store with their mean improvement over their uniform tail.
+def peer_group(config: Configuration) -> str:
+    """Predictions are comparable when grouping, link count and body kind agree, e.g. ``"lumped 4, study body"``."""
+    return f"{config.label('grouping')} {config.n_links}, {config.label('body')} body"
 
-    Columns: config, n_links, peer_group (mode + n + body kind), improvement_pct_mean,
+
+def prediction_configurations(spec: CampaignSpec) -> list[Configuration]:
+    """The measured-design configurations of a prediction store's spec (labelled; legacy names read by
+    :func:`legacy_labels`)."""
+    labelled = [legacy_labels(c) for c in spec.configurations]
+    return [c for c in labelled if c.label("role") == "specimen"]
+
+
+def rank_in_store(results: pd.DataFrame, effort: pd.DataFrame, spec: CampaignSpec) -> pd.DataFrame:
+    """Specimen configurations of ``spec`` (the store's) with their mean improvement over their uniform tail.
+
+    Columns: config, n_links, peer_group (grouping + n + body kind), improvement_pct_mean,
     cost_median, rank (1 = best within its peer group; <NA> when it has no paired targets).
     """
     rows = []
-    for cfg in sorted(c for c in results.config.unique() if str(c).startswith("specimen-")):
-        n = int(results.loc[results.config == cfg, "n_links"].iloc[0])
-        m = re.search(r"-body-(.+)$", cfg)
-        uni = f"uniform-{n}" + (f"-body-{m.group(1)}" if m else "")
-        if uni not in set(results.config):
+    stored = set(results.config)
+    for c in sorted(prediction_configurations(spec), key=lambda c: c.name):
+        uni = c.label("uniform")
+        if c.name not in stored or uni not in stored:
             continue
-        s = summarise(results, effort, cfg, uni)
-        rows.append({"config": cfg, "n_links": n, "peer_group": _peer_group(cfg),
+        s = summarise(results, effort, c.name, uni)
+        rows.append({"config": c.name, "n_links": c.n_links, "peer_group": peer_group(c),
                      "improvement_pct_mean": s["improvement_pct_mean"], "cost_median": s["cost_median"]})
     df = pd.DataFrame(rows)
     if len(df):
@@ -186,13 +218,14 @@ def predict(
             )
         urdf_path = out_dir / f"{name}.urdf"
         urdf_path.write_text(sd.design.to_urdf(name=name))
-        from ..model.config import TailDesign
-
         uni_path = out_dir / f"{uni}.urdf"
         uni_path.write_text(TailDesign.uniform(sd.n_links, body=sd.design.body).to_urdf(name=uni))
         s.update(design_record(sd, urdf_path, uni_path))
         preds.append(s)
-    ranking = rank_in_store(results, effort)
+    from ..campaign.store import Store
+
+    with Store.open(store) as st:
+        ranking = rank_in_store(results, effort, st.spec())
     for p in preds:
         r = ranking[ranking.config == p["config"]]
         p["rank_in_store"] = None if not len(r) or pd.isna(r["rank"].iloc[0]) else int(r["rank"].iloc[0])

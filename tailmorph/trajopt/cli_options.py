@@ -1,14 +1,17 @@
-"""Solver flags shared by ``tailmorph solve`` and ``tailmorph predict`` (and ``--blas-threads`` of ``campaign run``).
+"""Problem-settings flags shared by ``tailmorph solve`` and ``tailmorph predict``.
 
-:func:`solver_flags` adds to a typer command one flag per flat solver setting
-(:data:`~tailmorph.trajopt.options.FLAT_NAMES`, ``extra`` aside) with its type,
-default and help read from the dataclass field and its docstring, plus
-``--solver-file`` (a TOML ``[solver]`` table of flat names, as in campaign
-specs, and optionally ``[objective] torque_regularisation``) and
-``--blas-threads`` (a worker setting). Flags override the file; the file
-overrides the defaults. A new solver option is a flag of both commands without
-touching either. Campaign specs read the same flat names from TOML
-(both through :func:`~tailmorph.trajopt.options.solver_from_table`).
+:func:`settings_flags` gives a typer command one flag per problem setting
+(:data:`~tailmorph.trajopt.settings.SETTING_NAMES`: limits, grid, collision,
+starts, seed, the objective's regulariser and every flat solver setting but
+``extra``), each with its type, default and help read from the dataclass
+field and its docstring, grouped in help panels (everyday settings first,
+solver internals in an advanced panel), plus ``--settings-file`` (a TOML
+with the settings tables of a campaign spec: ``[limits]``, ``[grid]``,
+``[solver]`` (raw IPOPT options under ``[solver.extra]``), ``[collision]``,
+``[objective]``, and top-level ``starts``/``seed``) and ``--blas-threads`` (a
+worker setting). Flags override the file; the file overrides the defaults.
+A new field of any settings section is a flag of both commands without touching
+either.
 """
 
 from __future__ import annotations
@@ -23,25 +26,33 @@ from typing import Optional
 
 import typer
 
-from .options import GROUPS, SolverOptions, set_worker_blas_threads, solver_from_table
+from .blas import check_blas_threads, set_worker_blas_threads
+from .options import GROUPS, SettingError
+from . import settings as settings_module  # read at decoration time: a new settings field is a new flag
+from .settings import RENAMED, ProblemSettings, settings_from_tables
 
-#: Flags whose name is not ``--`` + the flat name (``max_cpu_time`` is a wall-time limit).
-FLAG_NAMES = {"max_cpu_time": "--max-seconds"}
-#: Flat settings without a flag (raw IPOPT options come from ``--solver-file``'s ``[solver.extra]``).
+#: Settings without a flag (raw IPOPT options come from ``--settings-file``'s ``[solver.extra]``).
 NO_FLAG = ("extra",)
-#: Python types of the flags, by the field annotation (``obj_scaling`` is ``"auto"`` or a number).
+#: Help panel of each settings section (solver groups: their own panels, after the everyday ones).
+PANELS = {"grid": "Problem", None: "Problem", "limits": "Limits", "collision": "Collision",
+          "transcription": "Solver (advanced)", "ipopt": "Solver (advanced)", "acceptance": "Solver (advanced)"}
+#: Python types of the flags, by the field annotation.
 _TYPES = {"float": Optional[float], "int": Optional[int], "str": Optional[str], "bool": Optional[bool],
-          "bool | None": Optional[bool], "float | str": Optional[str]}
+          "bool | None": Optional[bool], "float | str": Optional[str], "float | None": Optional[float],
+          "tuple[str, ...]": Optional[str]}
 
 
 def flag_name(name: str) -> str:
-    """The command-line flag of flat setting ``name``."""
-    return FLAG_NAMES.get(name, "--" + name.replace("_", "-"))
+    """The command-line flag of setting ``name``: ``--`` + the name with dashes."""
+    return "--" + name.replace("_", "-")
 
 
 def field_help(cls) -> dict[str, str]:
     """First sentence of each attribute's description in ``cls``'s numpydoc ``Attributes`` section."""
-    lines = inspect.getdoc(cls).split("Attributes\n----------\n", 1)[1].splitlines()
+    doc = inspect.getdoc(cls) or ""
+    if "Attributes\n----------\n" not in doc:
+        return {}
+    lines = doc.split("Attributes\n----------\n", 1)[1].splitlines()
     out: dict[str, list[str]] = {}
     name = None
     for line in lines:
@@ -51,7 +62,8 @@ def field_help(cls) -> dict[str, str]:
             out[name] = []
         elif name and line.strip():
             out[name].append(line.strip())
-    return {k: re.split(r"(?<=\.)\s+(?=[A-Z`(])", " ".join(v))[0].replace("``", "") for k, v in out.items()}
+    first = {k: re.split(r"(?<=\.)\s+(?=[A-Z`(])", " ".join(v))[0] for k, v in out.items()}
+    return {k: re.sub(r":\w+:`~?(?:[\w.]+\.)?(\w+)`", r"\1", text).replace("``", "") for k, text in first.items()}
 
 
 def _escape(text: str) -> str:
@@ -59,72 +71,97 @@ def _escape(text: str) -> str:
     return text.replace("[", "\\[")
 
 
+def _where(name: str) -> tuple[type, str, str | None]:
+    """(dataclass holding setting ``name``, its field name, its help panel key)."""
+    section, key = settings_module.SETTING_NAMES[name]
+    if section == "solver":
+        from .options import FLAT_NAMES
+
+        group, fname = FLAT_NAMES[key]
+        return GROUPS[group], fname, group
+    if section is None:
+        return ProblemSettings, key, None
+    return settings_module.SECTIONS[section], key, section
+
+
 def _flag_specs() -> list[tuple[str, object, object]]:
-    """(flat name, annotation, typer.Option) of every solver flag, in the groups' field order."""
+    """(setting name, annotation, typer.Option) of every settings flag."""
     specs = []
-    for group, cls in GROUPS.items():
-        helps = field_help(cls)
-        for f in fields(cls):
-            flat = "transcription" if f.name == "form" else f.name
-            if flat in NO_FLAG:
-                continue
-            default = f.default
-            text = f"{group}: {helps.get(f.name, '')} [default: {'auto (unset)' if default is None else default}]"
-            typ = _TYPES[str(f.type)]
-            decl = [f"{flag_name(flat)}/--no-{flag_name(flat)[2:]}"] if typ is Optional[bool] else [flag_name(flat)]
-            specs.append((flat, typ, typer.Option(None, *decl, help=_escape(text), show_default=False)))
-    return specs
+    for name in settings_module.SETTING_NAMES:
+        if name in NO_FLAG:
+            continue
+        cls, fname, panel = _where(name)
+        f = next(f for f in fields(cls) if f.name == fname)
+        default = f.default
+        shown = "auto (unset)" if default is None else (",".join(default) if isinstance(default, tuple) else default)
+        text = f"{field_help(cls).get(fname, '')} [default: {shown}]"
+        typ = _TYPES[str(f.type)]
+        decl = [f"{flag_name(name)}/--no-{flag_name(name)[2:]}"] if typ is Optional[bool] else [flag_name(name)]
+        specs.append((name, typ, typer.Option(None, *decl, help=_escape(text), show_default=False,
+                                              rich_help_panel=PANELS[panel])))
+    order = list(dict.fromkeys(PANELS.values()))  # everyday panels first, the solver's last
+    return sorted(specs, key=lambda spec: order.index(spec[2].rich_help_panel))
 
 
 @dataclass(frozen=True)
-class SolverFlags:
-    """What the solver flags of one command invocation gave.
+class SettingsFlags:
+    """What the settings flags of one command invocation gave.
 
     Attributes
     ----------
     given : dict
-        Flat settings given on the command line (unset flags are absent).
-    solver_file : Path or None
-        ``--solver-file``.
+        Settings given on the command line, by name (unset flags are absent).
+    settings_file : Path or None
+        ``--settings-file``.
     blas_threads : int or None
         ``--blas-threads`` (a worker setting; None: ``$TAILMORPH_BLAS_THREADS`` or 1).
     """
 
     given: dict = field(default_factory=dict)
-    solver_file: Path | None = None
+    settings_file: Path | None = None
     blas_threads: int | None = None
 
-    def _hint(self, exc: ValueError) -> str:
+    def _hint(self, exc: Exception) -> str:
         """The flag to blame for ``exc``: the first setting it names (:class:`SettingError`) that was given
-        as a flag, else the solver file, else the first flag given."""
+        as a flag, else the settings file, else the first flag given."""
         named = [n for n in getattr(exc, "settings", ()) if n in self.given]
         if named:
             return flag_name(named[0])
-        if self.solver_file is not None or not self.given:
-            return "--solver-file"
+        if self.settings_file is not None or not self.given:
+            return "--settings-file"
         return flag_name(next(iter(self.given)))
 
-    def resolve(self) -> tuple[SolverOptions, float]:
-        """(options, torque regulariser) from defaults ← ``--solver-file`` ← flags; ``typer.BadParameter`` naming the flag."""
-        table, objective = {}, {}
-        if self.solver_file is not None:
-            try:
-                doc = tomllib.loads(self.solver_file.read_text())
-            except (OSError, tomllib.TOMLDecodeError) as exc:
-                raise typer.BadParameter(f"{self.solver_file}: {exc}", param_hint="--solver-file")
-            if not isinstance(doc.get("solver"), dict):
-                raise typer.BadParameter(f"{self.solver_file}: needs a [solver] table", param_hint="--solver-file")
-            table, objective = dict(doc["solver"]), dict(doc.get("objective") or {})
+    def _file_tables(self) -> dict:
+        if self.settings_file is None:
+            return {}
         try:
-            solver, reg = solver_from_table(table, overrides={k: _value(k, v) for k, v in self.given.items()})
-            reg = float(objective.get("torque_regularisation", reg or 0.0))
+            doc = tomllib.loads(self.settings_file.read_text(encoding="utf-8"))
+        except UnicodeDecodeError:
+            raise typer.BadParameter(f"{self.settings_file}: not a text (UTF-8) TOML file", param_hint="--settings-file")
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise typer.BadParameter(f"{self.settings_file}: {exc}", param_hint="--settings-file")
+        known = {"starts", "seed", "limits", "grid", "solver", "collision", "objective"}
+        unknown = sorted(set(doc) - known)
+        if unknown:
+            raise typer.BadParameter(f"{self.settings_file}: unknown table(s) or key(s) {unknown}; a settings file holds "
+                                     "the tables [limits], [grid], [solver], [collision], [objective] and the keys starts, "
+                                     "seed", param_hint="--settings-file")
+        return doc
+
+    def resolve(self, base: ProblemSettings | None = None) -> ProblemSettings:
+        """Settings from ``base`` (default: the defaults) ← ``--settings-file`` ← flags; ``typer.BadParameter``
+        naming the flag (or the file) to blame."""
+        doc = self._file_tables()
+        try:
+            settings = settings_from_tables(doc, overrides={k: _value(k, v) for k, v in self.given.items()}, base=base)
         except (ValueError, TypeError) as exc:
-            hint = self._hint(exc)
-            where = f" (from {self.solver_file} and the flags)" if self.solver_file is not None else ""
-            raise typer.BadParameter(f"solver options{where}: {exc}", param_hint=hint)
-        if self.blas_threads is not None and self.blas_threads < 1:
-            raise typer.BadParameter(f"must be >= 1, got {self.blas_threads}", param_hint="--blas-threads")
-        return solver, reg
+            where = f" (from {self.settings_file} and the flags)" if self.settings_file is not None else ""
+            raise typer.BadParameter(f"settings{where}: {exc}", param_hint=self._hint(exc))
+        try:
+            check_blas_threads(self.blas_threads)
+        except ValueError as exc:
+            raise typer.BadParameter(str(exc), param_hint="--blas-threads")
+        return settings
 
     def apply_blas_threads(self) -> None:
         """Make ``--blas-threads`` this process's worker setting (solves run in this process)."""
@@ -140,23 +177,27 @@ def _value(name: str, value):
     return value
 
 
-def solver_flags(func):
-    """Give typer command ``func`` every solver flag, ``--solver-file`` and ``--blas-threads``.
+def settings_flags(func):
+    """Give typer command ``func`` every settings flag, ``--settings-file`` and ``--blas-threads``.
 
-    ``func`` declares a parameter ``solver_flags`` (hidden from the command line) and
-    receives a :class:`SolverFlags` in it.
+    ``func`` declares a parameter ``settings_flags`` (hidden from the command line) and
+    receives a :class:`SettingsFlags` in it.
     """
     specs = _flag_specs()
     extra_params = [
-        ("solver_file", Optional[Path], typer.Option(None, "--solver-file", help=_escape(
-            "TOML with a [solver] table of flat solver settings as in campaign specs (raw IPOPT options under "
-            "[solver.extra]) and optionally [objective] torque_regularisation; the solver flags override it."))),
-        ("blas_threads", Optional[int], typer.Option(None, "--blas-threads", help=_escape(
-            "OpenBLAS threads of the solves (a worker setting, not a solver option) "
-            "[default: $TAILMORPH_BLAS_THREADS or 1]."), show_default=False)),
+        ("settings_file", Optional[Path], typer.Option(None, "--settings-file", rich_help_panel="Solver (advanced)",
+         help=_escape("TOML with the settings tables of a campaign spec ([limits], [grid], [solver] with raw IPOPT "
+                      "options under [solver.extra], [collision], [objective]; top-level starts, seed); the flags "
+                      "override it."))),
+        ("blas_threads", Optional[int], typer.Option(None, "--blas-threads", rich_help_panel="Solver (advanced)",
+         help=_escape("OpenBLAS threads of the solves (a worker setting, not a solver option) "
+                      "[default: $TAILMORPH_BLAS_THREADS or 1]."), show_default=False)),
     ]
     sig = inspect.signature(func, eval_str=True)
-    own = [p for p in sig.parameters.values() if p.name != "solver_flags"]
+    own = [p for p in sig.parameters.values() if p.name != "settings_flags"]
+    clash = sorted({p.name for p in own} & set(settings_module.SETTING_NAMES))
+    if clash:  # pragma: no cover - a programming error caught by the CLI tests
+        raise TypeError(f"{func.__name__} declares settings {clash} itself: they come from settings_flags")
     added = [inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=opt, annotation=typ)
              for name, typ, opt in specs + extra_params]
     names = [s[0] for s in specs]
@@ -164,12 +205,15 @@ def solver_flags(func):
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         given = {n: kwargs.pop(n) for n in names}
-        flags = SolverFlags({k: v for k, v in given.items() if v is not None}, kwargs.pop("solver_file"),
-                            kwargs.pop("blas_threads"))
-        return func(*args, solver_flags=flags, **kwargs)
+        flags = SettingsFlags({k: v for k, v in given.items() if v is not None}, kwargs.pop("settings_file"),
+                              kwargs.pop("blas_threads"))
+        return func(*args, settings_flags=flags, **kwargs)
 
     params = [p.replace(kind=inspect.Parameter.KEYWORD_ONLY) if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD else p
               for p in own] + added
     wrapper.__signature__ = sig.replace(parameters=params)
     wrapper.__annotations__ = {p.name: p.annotation for p in params}
     return wrapper
+
+
+__all__ = ["NO_FLAG", "PANELS", "RENAMED", "SettingError", "SettingsFlags", "field_help", "flag_name", "settings_flags"]

@@ -24,12 +24,12 @@ shape, and :meth:`SolverOptions.from_dict` reads both.
 
 from __future__ import annotations
 
-import os
-import warnings
 from dataclasses import dataclass, field, fields, replace
-from functools import lru_cache
 
 from ..transcription.layout import FORMS as TRANSCRIPTION_FORMS
+from .errors import SettingError, _choice, _integer, _number  # noqa: F401 (SettingError re-exported)
+from .blas import worker_blas_threads  # noqa: F401 (nlp.py's import until it takes it from .blas)
+from .legacy import ADDED_SETTINGS, MOVED_KEYS, RENAMED_SETTINGS, renamed, split_legacy  # noqa: F401 (re-exported)
 
 #: How the dynamics enter the NLP (see :class:`TranscriptionOptions`).
 DYNAMICS_FORMS = ("implicit", "explicit", "momentum")
@@ -48,67 +48,6 @@ BARRIER_STARTS = {
     "warm": {"mu_init": 1e-4, "bound_push": 1e-6, "bound_frac": 1e-6, "warm_start_init_point": "yes",
              "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6, "warm_start_mult_bound_push": 1e-6},
 }
-#: Environment variable of the worker's BLAS thread count (:func:`worker_blas_threads`).
-BLAS_THREADS_ENV = "TAILMORPH_BLAS_THREADS"
-
-
-class SettingError(ValueError):
-    """A bad solver setting; ``settings`` names the flat settings involved, the one to blame first.
-
-    A ``ValueError``, so callers that catch that keep working; the CLI uses ``settings`` to say
-    which flag (or solver file) is at fault instead of reading the message.
-    """
-
-    def __init__(self, message: str, *settings: str) -> None:
-        super().__init__(message)
-        self.settings = settings
-
-
-def _number(name: str, v, minimum: float = 0.0, strict: bool = True) -> None:
-    if isinstance(v, bool) or not isinstance(v, (float, int)) or not (v > minimum if strict else v >= minimum):
-        raise SettingError(f"solver.{name} must be a number {'>' if strict else '>='} {minimum:g}, got {v!r}", name)
-
-
-def _integer(name: str, v) -> None:
-    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-        raise SettingError(f"solver.{name} must be an integer >= 1, got {v!r}", name)
-
-
-def _choice(name: str, v, choices: tuple) -> None:
-    if v not in choices:
-        raise SettingError(f"solver.{name} must be one of {', '.join(map(repr, choices))}, got {v!r}", name)
-
-
-@lru_cache(maxsize=None)
-def _rejected_ipopt_options(extra: tuple[tuple[str, object], ...]) -> tuple[str, ...]:
-    """What CasADi's IPOPT rejects in ``extra`` when it builds a solver: an unknown name or a value of the
-    wrong type, one message per option ("name: reason"); empty when it takes them all."""
-    import casadi as ca
-
-    x = ca.SX.sym("x")
-    rejected = []
-    for name, value in extra:
-        try:
-            ca.nlpsol("option_check", "ipopt", {"x": x, "f": x * x}, {"ipopt." + name: value, "print_time": False})
-        except RuntimeError as exc:
-            reason = "no such IPOPT option" if "No such IPOPT option" in str(exc) else str(exc).strip().splitlines()[-1]
-            rejected.append(f"{name}: {reason}")
-    return tuple(rejected)
-
-
-def check_ipopt_extra(extra: tuple[tuple[str, object], ...]) -> None:
-    """Raise :class:`SettingError` (naming ``extra``) if CasADi's IPOPT rejects a raw option of ``extra``.
-
-    Called where settings come in from a user (a TOML ``[solver]`` table, the CLI's flags and solver
-    file), not in the dataclass: a stored table must stay readable whatever the CasADi of the day takes.
-    """
-    try:
-        hash(extra)
-    except TypeError:
-        raise SettingError(f"solver.extra values must be numbers or strings, got {dict(extra)!r}", "extra")
-    rejected = _rejected_ipopt_options(extra)
-    if rejected:
-        raise SettingError(f"solver.extra: IPOPT rejects {'; '.join(rejected)} (see IPOPT's options reference)", "extra")
 
 
 @dataclass(frozen=True)
@@ -183,8 +122,9 @@ class IpoptOptions:
         IPOPT ``tol`` (default 1e-6).
     max_iter : int
         IPOPT ``max_iter`` per start (default 1000).
-    max_cpu_time : float
-        Wall limit per start, s (IPOPT ``max_wall_time``; default 600).
+    max_wall_time : float
+        Wall-time limit per start, s (IPOPT ``max_wall_time``; default 600; ``max_cpu_time``
+        before 2026-12-18, still read).
     linear_solver : str
         IPOPT ``linear_solver`` (default ``"mumps"``, shipped with CasADi's IPOPT).
     mu_strategy : str
@@ -207,7 +147,7 @@ class IpoptOptions:
 
     tol: float = 1e-6
     max_iter: int = 1000
-    max_cpu_time: float = 600.0
+    max_wall_time: float = 600.0
     linear_solver: str = "mumps"
     mu_strategy: str = "adaptive"
     barrier_start: str = "warm"
@@ -216,7 +156,7 @@ class IpoptOptions:
     extra: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self) -> None:
-        for name in ("tol", "max_cpu_time", "obj_scaling_reference") + (() if self.obj_scaling == "auto" else ("obj_scaling",)):
+        for name in ("tol", "max_wall_time", "obj_scaling_reference") + (() if self.obj_scaling == "auto" else ("obj_scaling",)):
             _number(name, getattr(self, name))
         _integer("max_iter", self.max_iter)
         _choice("mu_strategy", self.mu_strategy, ("adaptive", "monotone"))
@@ -231,7 +171,7 @@ class IpoptOptions:
         opts = {
             "tol": self.tol,
             "max_iter": self.max_iter,
-            "max_wall_time": self.max_cpu_time,
+            "max_wall_time": self.max_wall_time,
             "linear_solver": self.linear_solver,
             "mu_strategy": self.mu_strategy,
             "obj_scaling_factor": 1.0 if self.obj_scaling == "auto" else self.obj_scaling,
@@ -297,36 +237,12 @@ FLAT_NAMES = {("transcription" if f.name == "form" else f.name): (group, f.name)
               for group, cls in GROUPS.items() for f in fields(cls)}
 #: (group, field) → flat name: the inverse of :data:`FLAT_NAMES`.
 FIELD_NAMES = {where: name for name, where in FLAT_NAMES.items()}
-#: Settings added after stores began to be written, by flat name, with the value every store written
-#: before them used. A *stored* table (``from_dict(..., stored=True)``) that lacks one is read with
-#: this value, not with today's default, so an old store keeps describing what it ran.
-ADDED_SETTINGS = {"dynamics": "implicit", "validation_mode": "open_loop", "barrier_start": "standard",
-                  "collision_constraints": "all"}
-#: Keys of old flat solver tables that are no longer solver options (see :func:`split_legacy`).
-MOVED_KEYS = ("torque_regularisation", "blas_threads")
-
-
-def split_legacy(table: dict) -> tuple[dict, float | None]:
-    """A flat solver table without the keys that moved out, and its ``torque_regularisation`` (None if absent).
-
-    Stores and ``[solver]`` tables written before the split hold ``torque_regularisation``
-    (now ``Problem.torque_regularisation``: the caller puts it there) and ``blas_threads``
-    (now a worker setting: dropped, with a warning when it is not the default 1).
-    """
-    table = dict(table)
-    threads = table.pop("blas_threads", 1)
-    if threads != 1:
-        warnings.warn(f"solver.blas_threads = {threads!r} is ignored: the BLAS thread count is a worker setting now "
-                      f"(--blas-threads, or the {BLAS_THREADS_ENV} environment variable)", stacklevel=2)
-    return table, table.pop("torque_regularisation", None)
-
-
 @dataclass(frozen=True)
 class SolverOptions:
     """Every solver setting: transcription, IPOPT and acceptance (see the module docstring).
 
     Build from flat names with :meth:`flat` (``SolverOptions.flat(dynamics="explicit",
-    max_cpu_time=300)``) or from the groups; change flat names with :meth:`with_`.
+    max_wall_time=300)``) or from the groups; change flat names with :meth:`with_`.
     """
 
     transcription: TranscriptionOptions = field(default_factory=TranscriptionOptions)
@@ -343,8 +259,11 @@ class SolverOptions:
         unknown = sorted(set(settings) - set(FLAT_NAMES))
         if unknown:
             moved = [k for k in unknown if k in MOVED_KEYS]
+            old = {k: RENAMED_SETTINGS[k] for k in unknown if k in RENAMED_SETTINGS}
             hint = (f"; {moved} are not solver options any more (Problem.torque_regularisation; the BLAS thread "
-                    "count is a worker setting)" if moved else "; put raw IPOPT options under 'extra'")
+                    "count is a worker setting)" if moved else
+                    f"; renamed: {', '.join(f'{k} is now {v}' for k, v in old.items())}" if old
+                    else "; put raw IPOPT options under 'extra'")
             raise SettingError(f"unknown solver option(s) {unknown}{hint}", *unknown)
         changes: dict[str, dict] = {g: {} for g in GROUPS}
         for name, value in settings.items():
@@ -394,7 +313,7 @@ class SolverOptions:
                 raise ValueError(f"nested solver options: unknown group(s) {unknown}; use {', '.join(GROUPS)}")
             flat = {}
             for g, cls_ in GROUPS.items():
-                group = dict(d.get(g) or {})
+                group = renamed(dict(d.get(g) or {}))
                 names = {f.name for f in fields(cls_)}
                 if set(group) - names:
                     raise ValueError(f"unknown solver.{g} option(s) {sorted(set(group) - names)}")
@@ -405,53 +324,3 @@ class SolverOptions:
             raise ValueError(f"solver.torque_regularisation = {reg!r} belongs to the problem now: "
                              "set Problem.torque_regularisation (TOML: [objective] torque_regularisation)")
         return cls.flat(**d)
-
-
-def solver_from_table(table: dict, stored: bool = False, overrides: dict | None = None) -> tuple[SolverOptions, float | None]:
-    """A solver table as options, and the ``torque_regularisation`` it held (None if none).
-
-    The table is flat (:data:`FLAT_NAMES`; raw IPOPT options under ``extra``) or nested
-    (:meth:`SolverOptions.to_dict`). The one place solver settings are parsed — a campaign
-    spec's TOML ``[solver]`` table, a stored spec's ``solver``, the CLI's ``--solver-file``
-    and flags. A table written before the split may hold the problem's regulariser
-    (returned, for the caller to put on the problem) and ``blas_threads`` (a worker setting
-    now: dropped). ``stored``: a store's table (:meth:`SolverOptions.from_dict`); any other
-    is user input, whose raw IPOPT options are checked (:func:`check_ipopt_extra`).
-    ``overrides``: flat settings over the table (CLI flags); a flat table and its overrides
-    are checked together, so an override may mend what the table alone gets wrong.
-    """
-    rest, reg = split_legacy(table)
-    overrides = overrides or {}
-    if any(isinstance(rest.get(g), dict) for g in GROUPS):  # nested: read in its own shape, then the overrides
-        options = SolverOptions.from_dict(rest, stored=stored).with_(**overrides)
-    else:
-        options = SolverOptions.from_dict({**rest, **overrides}, stored=stored)
-    if not stored:
-        check_ipopt_extra(options.ipopt.extra)
-    return options, reg
-
-
-def worker_blas_threads() -> int:
-    """Threads of the OpenBLAS that CasADi's MUMPS links against: ``$TAILMORPH_BLAS_THREADS``, default 1.
-
-    A worker setting, not a solver option: it changes no result, so it is in no spec hash.
-    The KKT blocks are small, so extra threads only spin against the other worker on a
-    2-core machine (measured 25–40 % slower with 2). ``--blas-threads`` and the campaign
-    runner's ``blas_threads`` set the variable in the process that solves.
-    """
-    text = os.environ.get(BLAS_THREADS_ENV, "1")
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise ValueError(f"{BLAS_THREADS_ENV} must be an integer >= 1, got {text!r}")
-    return n
-
-
-def set_worker_blas_threads(n: int | None) -> None:
-    """Make ``n`` threads this process's :func:`worker_blas_threads` (None: leave it)."""
-    if n is None:
-        return
-    _integer("blas_threads", n)
-    os.environ[BLAS_THREADS_ENV] = str(int(n))
