@@ -12,7 +12,7 @@ from .campaign.cli import app as campaign_app
 from .predict.cli import predict_command
 from .specimens.cli import app as specimens_app
 from .stats.cli import findings_command, sensitivity_command
-from .trajopt.cli_options import settings_flags
+from .trajopt.cli_options import flag_name, settings_flags
 
 app = typer.Typer(
     help="tailmorph: score how well a tail morphology can rotate a body in mid-air.",
@@ -145,14 +145,12 @@ def solve_command(
             tgt = load_targets_csv(targets_file, units=units, duration=duration)
         else:
             tgt = default_targets([target])[0]
-            if abs(duration - tgt.duration) > 1e-12:
-                raise typer.BadParameter("the default targets last 0.5 s; use --targets-file for another duration", param_hint="--duration")
     except TargetError as exc:
         raise typer.BadParameter(str(exc), param_hint="--targets-file" if targets_file else "--target")
     try:
         problem = Problem(design, tgt, variable_lengths, settings)
     except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--links")
+        raise typer.BadParameter(str(exc), param_hint=flag_name(exc.settings[0]) if getattr(exc, "settings", ()) else "--links")
     check_output_path(json_out, "--json")
     from .trajopt.refine import NOT_REFINABLE, refinable
 

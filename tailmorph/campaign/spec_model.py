@@ -17,7 +17,7 @@ from ..schema import LENGTHS_MODES, lengths_mode
 from ..targets import FourierTarget, SampledTarget, target_from_dict
 from ..trajopt.options import FLAT_NAMES, MOVED_KEYS
 from ..trajopt.problem import Problem
-from ..trajopt.settings import CarriesSettings, ProblemSettings, merge_settings, parse_starts, split_settings
+from ..trajopt.settings import CarriesSettings, check_target_duration, ProblemSettings, merge_settings, parse_starts, split_settings
 
 SPEC_VERSION = 1
 
@@ -225,16 +225,16 @@ class CampaignSpec(CarriesSettings):
         unknown = sorted(set(self.refine_targets) - set(ids))
         if unknown:
             raise SpecError(f"[refine] targets {unknown} are not targets of this campaign (it has {_short(ids)})")
+        for t in self.targets:
+            try:
+                check_target_duration(t, self.grid)
+            except ValueError as exc:
+                raise SpecError(f"targets: {exc}") from None
         for c in self.configurations:  # fail now, not in a worker an hour in
             try:
                 self.problem_for(c, self.targets[0])
             except ValueError as exc:
                 raise SpecError(f"configuration {c.name!r}: {exc}") from exc
-        for t in self.targets:
-            if abs(t.duration - self.grid.duration) > 1e-9:
-                raise SpecError(
-                    f"targets: target {t.target_id} lasts {t.duration} s but grid.duration is {self.grid.duration} s"
-                )
 
     # ----------------------------------------------------------------- tasks
     @property

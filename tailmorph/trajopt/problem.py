@@ -9,7 +9,7 @@ from ..model.config import Limits, TailDesign  # noqa: F401 (re-exported)
 from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
 from .options import DYNAMICS_FORMS, MAX_OBJECTIVE_WEIGHT, SolverOptions  # noqa: F401 (re-exported)
 from .settings import (  # noqa: F401 (re-exported: their home is .settings)
-    EXTRA_START_KINDS, START_KINDS, CarriesSettings, Grid, ProblemSettings, check_torque_regularisation, merge_settings,
+    EXTRA_START_KINDS, START_KINDS, CarriesSettings, Grid, check_target_duration, ProblemSettings, check_torque_regularisation, merge_settings,
     parse_starts, split_settings,
 )
 
@@ -52,10 +52,7 @@ class Problem(CarriesSettings):
         self._check()
 
     def _check(self) -> None:
-        if abs(self.target.duration - self.grid.duration) > 1e-9:
-            raise ValueError(
-                f"target duration {self.target.duration} s does not match grid duration {self.grid.duration} s"
-            )
+        check_target_duration(self.target, self.grid)
         if self.variable_lengths:
             n, lmin = self.design.n_links, self.limits.min_link_length
             if n * lmin > self.design.body.tail_length + 1e-12:

@@ -101,6 +101,14 @@ class Grid:
         return cls(**d)
 
 
+def check_target_duration(target, grid: Grid) -> None:
+    """The one check that a target lasts as long as the grid; :class:`SettingError` naming ``duration`` otherwise."""
+    if abs(target.duration - grid.duration) > 1e-9:
+        raise SettingError(f"target {target.target_id} lasts {target.duration} s but the grid duration (grid.duration, --duration) is "
+                           f"{grid.duration} s (the default targets last 0.5 s; give a targets file for another "
+                           "duration)", "duration")
+
+
 def check_torque_regularisation(value, name: str = "torque_regularisation") -> float:
     """``value`` as the regulariser ε ((N·m)⁻²·s⁻¹ weight, ≥ 0); ValueError naming ``name`` otherwise."""
     if isinstance(value, bool) or not isinstance(value, (float, int)) or not value >= 0:
