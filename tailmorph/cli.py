@@ -13,6 +13,7 @@ from .predict.cli import predict_command
 from .specimens.cli import app as specimens_app
 from .stats.cli import findings_command, sensitivity_command
 from .trajopt.cli_options import flag_name, settings_flags
+from .model.urdf import design_to_urdf
 
 app = typer.Typer(
     help="tailmorph: score how well a tail morphology can rotate a body in mid-air.",
@@ -90,7 +91,7 @@ def urdf(
 ) -> None:
     """Write the URDF of a tail design."""
     design = design_from_options(links, lengths)
-    text = design.to_urdf()
+    text = design_to_urdf(design)
     check_output_path(output, "--output")
     if output is None:
         typer.echo(text, nl=False)
@@ -289,7 +290,7 @@ def demo(
     typer.echo(design.summary())
     typer.echo("  joints: " + ", ".join(joint_names(3)))
     out.mkdir(parents=True, exist_ok=True)
-    (out / "tail_3links.urdf").write_text(design.to_urdf())
+    (out / "tail_3links.urdf").write_text(design_to_urdf(design))
     # A small prediction on a REAL series (the river dolphin of Gillet et al. 2022, whose Ca1 is documented):
     # the same as 'tailmorph predict <real example> --specimen "SMNS 45653" --links 4 --targets 3 --starts zero
     # --min-link-length 0.15' (its distal link is 0.179 m; for measured lengths that bound only guards the lumping).

@@ -19,6 +19,7 @@ import pytest
 
 from tailmorph.dynamics import CollisionGeometry, collision_function, tail_points
 from tailmorph.model import BodyPlan, TailDesign
+from tailmorph.model.urdf import design_to_urdf
 
 TORSO_CENTRES = np.array([[0.0, y, 0.0] for y in (-0.4, -0.2, 0.0, 0.2, 0.4)])
 R_TORSO = math.sqrt(0.15**2 + 0.15**2 + 0.1**2)
@@ -28,7 +29,7 @@ HALF_BOX = np.array([0.15, 0.5, 0.15])
 
 def pin_tail_points(design: TailDesign, q_tail: np.ndarray) -> np.ndarray:
     """(n+1, 3) torso-frame positions of tail joints 1…n and the tip, from Pinocchio on the URDF."""
-    model = pin.buildModelFromXML(design.to_urdf())
+    model = pin.buildModelFromXML(design_to_urdf(design))
     data = model.createData()
     q = np.concatenate([np.zeros(3), q_tail])
     pin.forwardKinematics(model, data, q)

@@ -32,6 +32,7 @@ from tailmorph.dynamics import (
 )
 from tailmorph.dynamics.reference import PinocchioModel
 from tailmorph.model import BodyPlan, TailDesign
+from tailmorph.model.urdf import design_to_urdf
 
 N_STATES = 50
 ATOL = 1e-9
@@ -90,7 +91,7 @@ class Case:
         self.n, self.kind = n, kind
         self.design = _design(n, kind)
         self.lengths = np.asarray(self.design.lengths)
-        self.model = pin.buildModelFromXML(self.design.to_urdf())
+        self.model = pin.buildModelFromXML(design_to_urdf(self.design))
         self.model.gravity.setZero()
         self.data = self.model.createData()
         body = self.design.body
@@ -289,7 +290,7 @@ def test_symbolic_lengths_input_changes_the_model():
     # One function serves every design with n links: evaluating the n = 3 function at
     # non-uniform lengths must equal Pinocchio on that design's URDF, not on the uniform one.
     design = TailDesign(lengths=(0.3, 0.9, 0.3))
-    model = pin.buildModelFromXML(design.to_urdf())
+    model = pin.buildModelFromXML(design_to_urdf(design))
     model.gravity.setZero()
     data = model.createData()
     q, v, a, _ = _states(model.nq, 6, seed=7)

@@ -12,18 +12,18 @@ from tailmorph.campaign import load_spec
 from tailmorph.campaign.spec import SpecError
 from tailmorph.cli import app
 from tailmorph.model.config import BodyPlan, DesignError, TailDesign
-from tailmorph.model.urdf import design_from_urdf
+from tailmorph.model.urdf import design_from_urdf, design_to_urdf
 
 runner = CliRunner()
 
 
 def test_urdf_round_trip_recovers_the_design():
     design = TailDesign.from_proportions([3, 2, 1], body=BodyPlan(torso_mass=3.0, tail_mass=0.7))
-    assert design_from_urdf(design.to_urdf()) == design
+    assert design_from_urdf(design_to_urdf(design)) == design
 
 
 def test_urdf_with_non_uniform_density_is_refused():
-    text = TailDesign.uniform(2).to_urdf().replace('<mass value="0.75"/>', '<mass value="0.5"/>', 1)
+    text = design_to_urdf(TailDesign.uniform(2)).replace('<mass value="0.75"/>', '<mass value="0.5"/>', 1)
     with pytest.raises(DesignError, match="not proportional"):
         design_from_urdf(text, source="t.urdf")
     with pytest.raises(DesignError, match="not valid XML"):
@@ -32,7 +32,7 @@ def test_urdf_with_non_uniform_density_is_refused():
 
 def test_campaign_spec_takes_urdf_designs(tmp_path):
     design = TailDesign.from_proportions([1, 2, 1])
-    (tmp_path / "tail.urdf").write_text(design.to_urdf())
+    (tmp_path / "tail.urdf").write_text(design_to_urdf(design))
     spec = tmp_path / "s.toml"
     spec.write_text('[configurations]\n[[configurations.designs]]\nname = "from-urdf"\nurdf = "tail.urdf"\n[targets]\nids = [0]\n')
     loaded = load_spec(spec)

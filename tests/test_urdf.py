@@ -35,12 +35,12 @@ IDS = [f"n{d.n_links}-{'uniform' if d.is_uniform else 'nonuniform'}" for d in DE
 
 
 def _pin_model(design: TailDesign) -> pin.Model:
-    return pin.buildModelFromXML(design.to_urdf())
+    return pin.buildModelFromXML(design_to_urdf(design))
 
 
 def _yourdfpy(design: TailDesign, tmp_path) -> yourdfpy.URDF:
     path = tmp_path / "tail.urdf"
-    path.write_text(design.to_urdf())
+    path.write_text(design_to_urdf(design))
     return yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False)
 
 
@@ -128,7 +128,7 @@ def test_custom_limits_are_written():
 def test_custom_body_plan_masses_and_attachment():
     body = BodyPlan(torso_mass=3.0, tail_mass=0.9, tail_box=(0.05, 0.9, 0.07), tail_attachment=(0.01, -0.45, 0.02))
     design = TailDesign(lengths=(0.2, 0.3, 0.4), body=body)
-    model = pin.buildModelFromXML(design.to_urdf())
+    model = pin.buildModelFromXML(design_to_urdf(design))
     assert pin.computeTotalMass(model) == pytest.approx(3.9, abs=1e-12)
     np.testing.assert_allclose(model.jointPlacements[model.getJointId("tail_1_pitch")].translation, [0.01, -0.45, 0.02])
     link2 = model.inertias[model.getJointId("tail_2_yaw")]
@@ -164,8 +164,8 @@ def test_yourdfpy_reads_same_model(design, tmp_path):
 def test_urdf_is_well_formed_and_lossless():
     # Floats are written with 17 significant digits, so lengths round-trip exactly.
     design = TailDesign.from_proportions([0.1234567, 0.7654321, 0.333])
-    root = ET.fromstring(design.to_urdf())
+    root = ET.fromstring(design_to_urdf(design))
     assert root.tag == "robot" and root.get("name") == "tailmorph_3link"
     boxes = [tuple(map(float, b.get("size").split())) for b in root.iter("box")]
     assert [b[1] for b in boxes[1:]] == list(design.lengths)
-    assert TailDesign.uniform(2).to_urdf(name="a<b").count('name="a&lt;b"') == 1
+    assert design_to_urdf(TailDesign.uniform(2), name="a<b").count('name="a&lt;b"') == 1

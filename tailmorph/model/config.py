@@ -266,11 +266,6 @@ class TailDesign:
     def is_uniform(self) -> bool:
         return bool(np.allclose(self.lengths, self.lengths[0], rtol=1e-9, atol=0))
 
-    def to_urdf(self, name: str | None = None) -> str:
-        """URDF text of this design (see :mod:`tailmorph.model.urdf`)."""
-        from .urdf import design_to_urdf
-
-        return design_to_urdf(self, name=name)
 
     def to_dict(self) -> dict:
         return {"lengths": list(self.lengths), "body": self.body.to_dict()}

@@ -45,6 +45,7 @@ from ..stats.ttest import paired_t
 from ..targets import default_targets
 from ..trajopt.settings import CarriesSettings, ProblemSettings, merge_settings
 from .design import PredictError, SkeletalDesign
+from ..model.urdf import design_to_urdf
 
 
 def _slug(text: str) -> str:
@@ -217,9 +218,9 @@ def predict(
                 "infeasible: check --body-mass, --tail-mass, the torso dimensions and --tail-width, or use --links with fewer links"
             )
         urdf_path = out_dir / f"{name}.urdf"
-        urdf_path.write_text(sd.design.to_urdf(name=name))
+        urdf_path.write_text(design_to_urdf(sd.design, name=name))
         uni_path = out_dir / f"{uni}.urdf"
-        uni_path.write_text(TailDesign.uniform(sd.n_links, body=sd.design.body).to_urdf(name=uni))
+        uni_path.write_text(design_to_urdf(TailDesign.uniform(sd.n_links, body=sd.design.body), name=uni))
         s.update(design_record(sd, urdf_path, uni_path))
         preds.append(s)
     from ..campaign.store import Store
