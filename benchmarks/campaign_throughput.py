@@ -6,6 +6,11 @@ includes the pool start-up and every NLP build (cold caches), i.e. what a user
 sees for a whole campaign.
 
     python benchmarks/campaign_throughput.py [--preset quick] [--workers 1,2]
+
+Table columns: workers, tasks run, solves, wall s, tasks/min, solves/min, summed worker CPU s,
+converged tasks, speed-up against the first worker count. How long: ``--preset tiny --workers 1``
+took 76 s on 2026-12-18 (the other core busy); the default (``quick``, 1 and 2 workers) was not
+timed in this repository, and no table of it is kept.
 """
 
 from __future__ import annotations

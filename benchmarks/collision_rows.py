@@ -1,6 +1,12 @@
 """Collision rows "lazy" against "all", one line per (target, mode): status, cost, iterations, seconds.
 
 Zero start, 300 s wall limit, validation off; ``BARRIER`` is ``IpoptOptions.barrier_start``.
+
+Arguments (positional, no flags): ``N`` link count, ``TARGETS`` comma-separated target ids,
+``BARRIER`` (warm, standard), optionally ``v`` (variable lengths; any other word: uniform) and
+``DT`` (grid step, s; default 0.004). How long: two solves per target — uniform 4 took 10–49 s
+per solve after a 26–38 s build per mode (``benchmarks/runs/2026-12-17/lazy_u4.txt``);
+``1 0 warm u 0.02`` takes a few seconds.
 Usage::
 
     python benchmarks/collision_rows.py N TARGETS BARRIER          # e.g. 4 0,1,2,3,4 warm

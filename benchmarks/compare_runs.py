@@ -16,9 +16,13 @@ Columns (A = first file, B = second; one start per target is assumed, as in the 
 Either file may also be the progress log ``solve_times.py`` writes to stderr (a run stopped
 before it wrote its CSV): its per-start lines carry the status, cost, iterations and seconds.
 
-Usage::
+Flags: ``A B`` (two CSV files or progress logs; positional), ``--rtol`` (same-optimum tolerance,
+default 1e-6), ``--markdown`` (a Markdown table). No solves: a second or two. Its kept outputs:
+``benchmarks/runs/2026-12-17/session7/compare_*.txt``. Usage::
 
     python benchmarks/compare_runs.py /tmp/default.csv /tmp/warmB.csv
+    python benchmarks/compare_runs.py benchmarks/runs/2026-12-17/warm.csv \
+        benchmarks/runs/2026-12-17/session7/momentum_uniform.csv --rtol 1e-4
 """
 
 from __future__ import annotations

@@ -2,7 +2,14 @@
 
 Prints status, the answer's status after validation, cost, iterations, seconds and the
 validation figures (local re-simulation gap, rad; momentum residual relative to the largest
-body's; implied torso drift, rad). Zero start, 300 s wall limit. Usage::
+body's; implied torso drift, rad). Zero start, default grid, 300 s wall limit.
+
+Arguments (positional, no flags): ``N`` uniform link count, ``TARGETS`` comma-separated target
+ids, ``DYNAMICS`` (``TranscriptionOptions.dynamics``: momentum, implicit, explicit), ``BARRIER``
+(``IpoptOptions.barrier_start``: warm, standard). How long: one build plus one solve and its
+validation per target — uniform 6 with momentum + warm took 27–63 s per target after a 44 s
+build (``benchmarks/runs/2026-12-17/momentum_u6.txt``); ``1 0 momentum warm`` takes about 20 s.
+Usage::
 
     python benchmarks/dynamics_validation.py N TARGETS DYNAMICS BARRIER    # e.g. 6 0,1,2,3,4 momentum warm
 """

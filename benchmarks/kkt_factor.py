@@ -20,6 +20,12 @@ A block-banded KKT matrix whose blocks are w wide costs ≈ N·w³ per
 factorisation; the dense inverse-dynamics rows make w grow with n, so the
 cost per factorisation grows roughly like n³. The machine is shared and noisy.
 
+Flags: ``--links`` (1–6), ``--iterations`` (4), ``--dt`` (0.004 s), ``--dynamics`` (implicit or
+explicit; the default is implicit, the form of the kept table, not the package default). How
+long: one NLP build per link count plus that many IPOPT iterations; the 20-iteration table in
+``benchmarks/README.md`` (third session) did not record its wall time;
+``--links 1 --iterations 2 --dt 0.02`` takes a few seconds.
+
 Example::
 
     python benchmarks/kkt_factor.py --links 1,2,3,4,5,6 --iterations 4

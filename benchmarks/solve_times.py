@@ -33,6 +33,20 @@ measured are extrapolated from a log-linear fit of s/start against n over the
 measured ones of the same mode (marked ``*``). The machine is shared and noisy:
 quote medians, not means.
 
+Flags (``--help`` lists them with defaults): ``--targets K`` (10), ``--uniform`` / ``--variable``
+link counts (1–6 each; ``none`` skips a mode), ``--starts`` (zero), ``--dt`` (0.004 s),
+``--duration`` (0.5 s), ``--max-seconds`` (IPOPT wall limit per start, 600 s), ``--dynamics``
+(the package default), ``--extra``, ``--validate``, ``--csv``, ``--continuation``, ``--rtol``
+(1e-4). The projection line reads ``nan h`` unless both modes are in the run.
+
+How long: the default run (10 targets, uniform and variable 1–6) is about 65–70 min on this
+shared 2-core machine — the sixth session's run of all 12 configurations in one process took
+3997 s; the seventh session's uniform and variable halves (today's defaults, ``--validate
+--max-seconds 300``) took 1928 s and 2286 s, one core each (their tables:
+``benchmarks/runs/2026-12-17/session7/momentum_uniform.txt``, ``momentum_variable.txt``).
+``--targets 2 --uniform 1,2,3,4 --variable 1,2,3`` took 171 s (first session);
+``--targets 1 --uniform 1 --variable none --dt 0.02`` takes a few seconds.
+
 Examples::
 
     python benchmarks/solve_times.py --targets 3 --uniform 1,2,3,4 --variable 1,2,3,4

@@ -1,15 +1,34 @@
-"""Starts and monotonicity of the study re-run (README Findings, "Starts" and "Each added link").
+"""Starts and monotonicity of a `study` store: the README's Findings, "Starts" and "Each added link".
 
-Usage: python study_starts.py STORE.sqlite
-A start "misses" when it did not converge or its cost is above the best converged
-start of its (configuration, target) by more than 1e-4 relative.
+Prints two tables for a store of the ``study`` preset (uniform n = 1–6, variable n = 1–4):
+
+* per start kind (zero, feasible, line; uniform and variable 1–4, where each target has all
+  three): ``missed`` — the fraction of (configuration, target) pairs where the start did not
+  converge or its cost is above the best converged start of the pair by more than 1e-4
+  relative; ``gave_kept`` — the fraction where it gave the kept answer; ``converged``;
+* per added link: the targets where uniform n + 1 is worse than uniform n (beyond 1e-6
+  relative), and where variable n is above uniform n by more than 1e-4 relative.
+
+Flags: ``STORE`` (the campaign's SQLite store; positional). No solves: it only reads the store,
+in a few seconds. The 2026-12-17 study re-run printed
+``benchmarks/runs/2026-12-17/session8/study_starts.txt``. Usage::
+
+    python benchmarks/study_starts.py reports/study.sqlite
 """
+import argparse
 import sys
 
 from tailmorph.campaign.load import load_starts
 
-store = sys.argv[1]
+ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap.add_argument("store", help="SQLite store of a `study` campaign")
+store = ap.parse_args().store
 df = load_starts(store)
+needed = [f"uniform-{n}" for n in range(1, 7)] + [f"variable-{n}" for n in range(1, 5)]
+missing = [c for c in needed if c not in set(df.config)]
+if missing:
+    sys.exit(f"{store}: no results for configuration(s) {', '.join(missing)}; "
+             "this script reads a store of the `study` preset (uniform 1-6, variable 1-4)")
 three = [f"uniform-{n}" for n in range(1, 5)] + [f"variable-{n}" for n in range(1, 5)]
 d = df[df.config.isin(three) & df.kind.isin(["zero", "feasible", "line"])]
 best = d[d.success].groupby(["config", "target"]).cost.min().rename("best")

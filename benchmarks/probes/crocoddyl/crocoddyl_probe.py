@@ -1,14 +1,14 @@
 """Probe (issue 14, lever 3): Crocoddyl + mim-solvers as a warm start for IPOPT and as a long-chain backend.
 
 Not a product feature: Crocoddyl and mim-solvers are *not* dependencies of
-tailmorph. Run in a separate virtualenv (see ``benchmarks/crocoddyl.md``)::
+tailmorph. Run in a separate virtualenv (see ``benchmarks/probes/crocoddyl/crocoddyl.md``)::
 
     python3 -m venv /tmp/croc
     /tmp/croc/bin/pip install crocoddyl mim-solvers casadi pin scipy pandas
     /tmp/croc/bin/pip install -e . --no-deps
-    OMP_NUM_THREADS=1 /tmp/croc/bin/python benchmarks/crocoddyl_probe.py --links 4 --targets 0,1,2,3,4 \
+    OMP_NUM_THREADS=1 /tmp/croc/bin/python benchmarks/probes/crocoddyl/crocoddyl_probe.py --links 4 --targets 0,1,2,3,4 \
         --warm warmB --warm-from boxfddp@0.02,boxfddp@0.004
-    /tmp/croc/bin/python benchmarks/crocoddyl_probe.py --table /tmp/crocoddyl_probe.jsonl   # table only
+    /tmp/croc/bin/python benchmarks/probes/crocoddyl/crocoddyl_probe.py --table /tmp/crocoddyl_probe.jsonl   # table only
 
 The optimal-control problem in Crocoddyl (same mechanics as tailmorph's NLP):
 

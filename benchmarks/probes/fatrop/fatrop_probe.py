@@ -43,8 +43,8 @@ is the unweighted tracking error (same number as ``Solution.cost``).
 
 Usage (each solve in its own process, sequentially, 300 s wall cap each):
 
-    .venv/bin/python benchmarks/fatrop_probe.py --n 2,4 --targets 0,1,2
-    .venv/bin/python benchmarks/fatrop_probe.py --one fatrop 2 0 [--form reduced]   # one solve, JSON line
+    .venv/bin/python benchmarks/probes/fatrop/fatrop_probe.py --n 2,4 --targets 0,1,2
+    .venv/bin/python benchmarks/probes/fatrop/fatrop_probe.py --one fatrop 2 0 [--form reduced]   # one solve, JSON line
 
 ``--fatrop-opts JSON`` passes FATROP options (an unsupported name stops the solve with
 "Fatrop option not supported"); ``--barrier-start warm|standard`` sets the IPOPT reference's
@@ -72,7 +72,7 @@ import time
 import casadi as ca
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", ".."))  # the repository root
 
 from tailmorph.dynamics.symbolic import inverse_dynamics  # noqa: E402
 from tailmorph.model.config import BodyPlan, Limits  # noqa: E402

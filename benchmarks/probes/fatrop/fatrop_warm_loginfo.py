@@ -1,3 +1,9 @@
+"""Probe helper (eighth session, 2026-12-17): summarise FATROP iteration logs (barrier phases, regularised steps).
+
+``python benchmarks/probes/fatrop/fatrop_warm_loginfo.py LOGDIR`` reads ``LOGDIR/*.log`` (FATROP's
+iteration output written by ``fatrop_probe.py``); its output is
+``benchmarks/runs/2026-12-17/session8/fatrop_warm_logsummary.txt`` (the logs themselves were not kept).
+"""
 import re, sys, glob, os
 for f in sorted(glob.glob(sys.argv[1] + "/*.log")):
     its = [ln.split() for ln in open(f) if re.match(r"^\s*\d+\s+[-0-9.e+]+\s", ln)]

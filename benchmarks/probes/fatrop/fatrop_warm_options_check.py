@@ -1,3 +1,9 @@
+"""Probe helper (eighth session, 2026-12-17): which option names CasADi's bundled FATROP accepts.
+
+Solves a 3-stage toy OCP once per candidate option; prints ok / REJECT ("Fatrop option not
+supported"). Output: ``benchmarks/runs/2026-12-17/session8/fatrop_warm_options.txt`` (CasADi 3.8.2,
+Fatrop 1.1.8). Usage: ``python benchmarks/probes/fatrop/fatrop_warm_options_check.py``.
+"""
 import casadi as ca, sys, json
 def tryopt(name, val):
     opti = ca.Opti()

@@ -1,3 +1,12 @@
+"""Probe (seventh session, 2026-12-17): one solve with raw IPOPT options, e.g. ``linear_solver spral``.
+
+Measured and dropped: SPRAL at uniform 2, target 0 took 76.7 s against MUMPS' 5.3 s (same 30
+iterations and cost); raw output ``benchmarks/runs/2026-12-17/session7/spral.txt``. Zero start,
+default grid, today's defaults, 300 s wall limit, no validation. Usage::
+
+    OMP_NUM_THREADS=1 OMP_CANCELLATION=TRUE OMP_PROC_BIND=TRUE \
+        python benchmarks/probes/spral/spral_probe.py N TARGET '{"linear_solver": "spral", "spral_use_gpu": "no"}'
+"""
 import sys, time, json
 from tailmorph.trajopt.problem import SolverOptions, default_problem
 from tailmorph.trajopt.solve import solve

@@ -1,10 +1,19 @@
-"""Today's IPOPT options against the "warmB" set, both from the zero start: one line per (target, options).
+"""Probe (fourth session, 2026-12-16): the default IPOPT options against the "warmB" set, zero start.
 
-warmB = mu_init 1e-4, bound_push/bound_frac 1e-6, warm_start_init_point yes and the warm-start
-bound pushes at 1e-6 (found by the Crocoddyl probe's control run, ``crocoddyl.md``). Validation
-off, 300 s wall limit per start. Usage::
+One line per (target, options). warmB = mu_init 1e-4, bound_push/bound_frac 1e-6,
+warm_start_init_point yes and the warm-start bound pushes at 1e-6 (found by the Crocoddyl probe's
+control run, ``benchmarks/probes/crocoddyl/crocoddyl.md``). Validation off, 300 s wall limit per
+start. Usage::
 
-    python benchmarks/warm_options.py 6 5,6,7,8,9      # uniform 6, targets 5–9
+    python benchmarks/probes/warm_barrier/warm_options.py 6 5,6,7,8,9      # uniform 6, targets 5–9
+
+Archived: the lever was adopted. Since the sixth session (2026-12-17) the default
+``IpoptOptions.barrier_start`` is ``"warm"`` (this set), so run today both rows solve with the
+same options; the table it printed (``benchmarks/probes/sessions.md``, "warmB from the zero
+start") was measured when the default was IPOPT's own barrier (today ``barrier_start =
+"standard"``). To compare the two today: ``benchmarks/dynamics_validation.py N TARGETS DYNAMICS
+standard`` against ``... warm``, or ``benchmarks/solve_times.py`` runs compared with
+``benchmarks/compare_runs.py``.
 """
 import sys
 from tailmorph.trajopt.problem import default_problem
