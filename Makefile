@@ -31,5 +31,7 @@ TEST_WORKERS ?= 2
 test: package-data
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile --no-loadscope-reorder tests || { rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected: failing"; fi; exit $$rc; }
 
+# The solve-time table of today's defaults (benchmarks/README.md, "Today's tables"): 10 targets,
+# uniform and variable n = 1-6, about 65-70 min on 2 shared cores. The other scripts: benchmarks/README.md.
 bench: $(STAMP)
 	$(BIN)/python benchmarks/solve_times.py
