@@ -24,7 +24,7 @@ dt = float(sys.argv[5]) if len(sys.argv) > 5 else 0.004
 for tid in tids:
     for mode in ("lazy", "all"):
         p = default_problem(n, tid, variable_lengths=variable, starts=("zero",), grid=Grid(dt=dt, duration=0.5),
-                            solver=SolverOptions.flat(max_cpu_time=300, barrier_start=barrier, collision_constraints=mode))
+                            solver=SolverOptions.flat(max_wall_time=300, barrier_start=barrier, collision_constraints=mode))
         s = solve(p, validate_solution=False)
         r = s.starts[0]
         print(f"{'v' if variable else 'u'}{n} t{tid} {mode:4s} {barrier} {r.status} cost={r.cost:.9g} it={r.iterations} "

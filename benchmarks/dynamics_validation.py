@@ -22,7 +22,7 @@ from tailmorph.trajopt.solve import solve
 n = int(sys.argv[1]); tids = [int(x) for x in sys.argv[2].split(",")]; dynamics = sys.argv[3]; barrier = sys.argv[4]
 for tid in tids:
     p = default_problem(n, tid, starts=("zero",),
-                        solver=SolverOptions.flat(max_cpu_time=300, barrier_start=barrier, dynamics=dynamics))
+                        solver=SolverOptions.flat(max_wall_time=300, barrier_start=barrier, dynamics=dynamics))
     s = solve(p)
     r = s.starts[0]
     v = s.validation

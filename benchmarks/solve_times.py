@@ -137,7 +137,7 @@ def parse_args(argv=None):
 
 def run_config(n, variable, args, warm_starts):
     """Solve the first K targets for one configuration; returns (records, best per target, solutions)."""
-    solver = SolverOptions.flat(max_cpu_time=args.max_seconds, dynamics=args.dynamics, extra=args.extra)
+    solver = SolverOptions.flat(max_wall_time=args.max_seconds, dynamics=args.dynamics, extra=args.extra)
     grid = Grid(dt=args.dt, duration=args.duration)
     rows, best, sols, build = [], {}, {}, 0.0
     for tid in range(args.targets):

@@ -12,7 +12,7 @@ def solver_from_table(table: dict, stored: bool = False, overrides: dict | None 
 
     The table is flat (:data:`FLAT_NAMES`; raw IPOPT options under ``extra``) or nested
     (:meth:`SolverOptions.to_dict`). The one place solver settings are parsed — a campaign
-    spec's TOML ``[solver]`` table, a stored spec's ``solver``, the CLI's ``--solver-file``
+    spec's TOML ``[solver]`` table, a stored spec's ``solver``, the CLI's ``--settings-file``
     and flags. A table written before the split may hold the problem's regulariser
     (returned, for the caller to put on the problem) and ``blas_threads`` (a worker setting
     now: dropped). ``stored``: a store's table (:meth:`SolverOptions.from_dict`); any other
