@@ -12,6 +12,7 @@ import hashlib
 import json
 from dataclasses import dataclass, field, replace
 
+from ..model.basis import ChainModel
 from ..model.config import BodyPlan, TailDesign
 from ..schema import LENGTHS_MODES, lengths_mode
 from ..targets import FourierTarget, SampledTarget, target_from_dict
@@ -297,6 +298,7 @@ class CampaignSpec(CarriesSettings):
             "solver": self.solver.to_dict(),
             "collision": self.collision.to_dict(),
             **({"objective": {"torque_regularisation": self.torque_regularisation}} if self.torque_regularisation else {}),
+            **({"chain": self.chain.to_dict()} if self.chain != ChainModel() else {}),  # hashes of specs before it
             **({"refine": {"targets": list(self.refine_targets), "factor": self.refine_factor}} if self.refine_targets else {}),
         }
 

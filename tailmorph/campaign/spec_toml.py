@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ..model.config import BodyPlan, DesignError
 from ..targets import TargetError, default_targets, load_targets_csv, target_from_dict
-from ..trajopt.settings import parse_starts, settings_from_tables
+from ..trajopt.settings import TOML_KEYS, parse_starts, settings_from_tables
 
 from .spec_model import CampaignSpec, Configuration, SpecError
 
@@ -89,8 +89,7 @@ def _with_overrides(configs: list[Configuration], overrides: dict) -> list[Confi
 def spec_from_toml_dict(doc: dict, base: Path | str = ".", default_name: str = "campaign") -> CampaignSpec:
     """Build a :class:`CampaignSpec` from a parsed TOML document (see the module docstring)."""
     base = Path(base)
-    known = {"name", "description", "seed", "starts", "configurations", "targets", "grid", "limits", "body", "solver", "collision",
-             "refine", "objective"}
+    known = {"name", "description", "configurations", "targets", "body", "refine", *TOML_KEYS}
     unknown = set(doc) - known
     if unknown:
         raise SpecError(f"unknown top-level key(s) {sorted(unknown)}; known: {sorted(known)}")

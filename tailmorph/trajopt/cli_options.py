@@ -34,12 +34,12 @@ from .settings import RENAMED, ProblemSettings, settings_from_tables
 #: Settings without a flag (raw IPOPT options come from ``--settings-file``'s ``[solver.extra]``).
 NO_FLAG = ("extra",)
 #: Help panel of each settings section (solver groups: their own panels, after the everyday ones).
-PANELS = {"grid": "Problem", None: "Problem", "limits": "Limits", "collision": "Collision",
+PANELS = {"grid": "Problem", None: "Problem", "limits": "Limits", "chain": "Long tails (joint-space basis)", "collision": "Collision",
           "transcription": "Solver (advanced)", "ipopt": "Solver (advanced)", "acceptance": "Solver (advanced)"}
 #: Python types of the flags, by the field annotation.
 _TYPES = {"float": Optional[float], "int": Optional[int], "str": Optional[str], "bool": Optional[bool],
           "bool | None": Optional[bool], "float | str": Optional[str], "float | None": Optional[float],
-          "tuple[str, ...]": Optional[str]}
+          "tuple[str, ...]": Optional[str], "int | None": Optional[int]}
 
 
 def flag_name(name: str) -> str:
@@ -140,12 +140,11 @@ class SettingsFlags:
             raise typer.BadParameter(f"{self.settings_file}: not a text (UTF-8) TOML file", param_hint="--settings-file")
         except (OSError, tomllib.TOMLDecodeError) as exc:
             raise typer.BadParameter(f"{self.settings_file}: {exc}", param_hint="--settings-file")
-        known = {"starts", "seed", "limits", "grid", "solver", "collision", "objective"}
-        unknown = sorted(set(doc) - known)
+        unknown = sorted(set(doc) - set(settings_module.TOML_KEYS))
         if unknown:
+            tables = ", ".join(f"[{t}]" for t in settings_module.TABLES)
             raise typer.BadParameter(f"{self.settings_file}: unknown table(s) or key(s) {unknown}; a settings file holds "
-                                     "the tables [limits], [grid], [solver], [collision], [objective] and the keys starts, "
-                                     "seed", param_hint="--settings-file")
+                                     f"the tables {tables} and the keys starts, seed", param_hint="--settings-file")
         return doc
 
     def resolve(self, base: ProblemSettings | None = None) -> ProblemSettings:

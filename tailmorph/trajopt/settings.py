@@ -32,6 +32,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field, fields, replace
 
 from ..dynamics.collision import CollisionGeometry
+from ..model.basis import ChainModel
 from ..model.config import Limits
 from .options import FLAT_NAMES, SettingError, SolverOptions, split_legacy
 
@@ -123,7 +124,7 @@ def _check_seed(value) -> int:
 
 
 #: The dataclass sections of :class:`ProblemSettings` (attribute → class; their defaults are the settings').
-SECTIONS = {"limits": Limits, "grid": Grid, "solver": SolverOptions, "collision": CollisionGeometry}
+SECTIONS = {"limits": Limits, "grid": Grid, "solver": SolverOptions, "collision": CollisionGeometry, "chain": ChainModel}
 
 
 def _default(section: str):
@@ -144,6 +145,9 @@ class ProblemSettings:
         Transcription, IPOPT and acceptance settings.
     collision : CollisionGeometry
         Collision sphere layout (``enabled = False`` drops the collision rows).
+    chain : ChainModel
+        How the tail's joints move and are driven: the joint-space basis, its modes per plane and the
+        actuation (default: every joint free and its own motor, the study's model).
     starts : tuple of str
         Initial-guess kinds, comma-separated: zero, feasible, line, random1, random2, random3, or all
         (``continuation`` too when the solve is given a warm start).
@@ -160,6 +164,7 @@ class ProblemSettings:
     grid: Grid = _default("grid")
     solver: SolverOptions = _default("solver")
     collision: CollisionGeometry = _default("collision")
+    chain: ChainModel = _default("chain")
     starts: tuple[str, ...] = START_KINDS
     seed: int = 0
     torque_regularisation: float = 0.0
@@ -223,8 +228,9 @@ class ProblemSettings:
         return getattr(getattr(self, section), fname)
 
     def to_dict(self) -> dict:
-        """The problem-record shape: ``limits, grid, solver, collision, starts, seed, torque_regularisation``."""
-        return {
+        """The problem-record shape: ``limits, grid, solver, collision, starts, seed, torque_regularisation``,
+        and ``chain`` when it is not the full model (records written before it existed read as the full model)."""
+        d = {
             "limits": self.limits.to_dict(),
             "grid": self.grid.to_dict(),
             "solver": self.solver.to_dict(),
@@ -233,6 +239,9 @@ class ProblemSettings:
             "seed": self.seed,
             "torque_regularisation": self.torque_regularisation,
         }
+        if self.chain != ChainModel():
+            d["chain"] = self.chain.to_dict()
+        return d
 
     @classmethod
     def from_dict(cls, d: dict, stored: bool = True) -> "ProblemSettings":
@@ -249,6 +258,7 @@ class ProblemSettings:
             grid=Grid.from_dict(d.get("grid", {})),
             solver=SolverOptions.from_dict(solver, stored=stored),
             collision=CollisionGeometry(**d.get("collision", {})),
+            chain=ChainModel(**d.get("chain", {})),
             starts=tuple(d.get("starts", START_KINDS)),
             seed=int(d.get("seed", 0)),
             torque_regularisation=float(d.get("torque_regularisation", reg or 0.0)),
@@ -323,6 +333,8 @@ def _setting_names() -> dict[str, tuple[str | None, str]]:
 
 #: Top-level TOML tables of the settings (``[objective]`` holds ``torque_regularisation``).
 TABLES = (*SECTIONS, "objective")
+#: Every top-level key of a TOML document that the settings own (the tables, ``starts`` and ``seed``).
+TOML_KEYS = (*TABLES, "starts", "seed")
 
 
 def settings_from_tables(doc: dict, overrides: dict | None = None, base: "ProblemSettings | None" = None) -> "ProblemSettings":
@@ -349,7 +361,7 @@ def settings_from_tables(doc: dict, overrides: dict | None = None, base: "Proble
     solver_over = {k: overrides.pop(k) for k in list(overrides) if SETTING_NAMES.get(k, (None,))[0] == "solver"}
     solver, old_reg = solver_from_table(tables["solver"], overrides=solver_over)
     changes: dict = {"solver": solver}
-    for section in ("limits", "grid", "collision"):
+    for section in ("limits", "grid", "collision", "chain"):
         cls = SECTIONS[section]
         table = tables[section]
         known = {f.name for f in fields(cls)}
