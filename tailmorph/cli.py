@@ -261,7 +261,7 @@ def report(
     if has_study_design(store):  # the findings table needs several link counts and both modes
         notebooks.append("study")
     if sensitivity is not None:
-        from .campaign.sensitivity import load_sensitivity, run_sensitivity
+        from .stats.sensitivity import load_sensitivity, run_sensitivity
 
         run_sensitivity(load_sensitivity("sensitivity"), sensitivity, workers=workers, scheduler=scheduler)
         notebooks.append("sensitivity")

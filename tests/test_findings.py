@@ -92,7 +92,7 @@ def test_percent_change_uses_the_targets_kept_at_both_n():
 
 
 def test_robustness_names_the_variants_where_a_finding_fails():
-    from tailmorph.campaign.sensitivity import robustness
+    from tailmorph.stats.sensitivity import robustness
 
     table = pd.DataFrame({"variant": ["base", "E25", "gentle"], "gain_links_pct": [-40.0, -35.0, -50.0],
                           "gain_variable_pct": [-5.0, -4.0, 2.0], "pval": [0.01, 0.2, 0.5],
@@ -147,7 +147,7 @@ collision = { enabled = false }
 
 @pytest.fixture(scope="module")
 def tiny_sensitivity(tmp_path_factory):
-    from tailmorph.campaign.sensitivity import load_sensitivity, run_sensitivity
+    from tailmorph.stats.sensitivity import load_sensitivity, run_sensitivity
 
     tmp_path = tmp_path_factory.mktemp("sensitivity")
     path = tmp_path / "s.toml"
@@ -158,7 +158,7 @@ def tiny_sensitivity(tmp_path_factory):
 
 def test_sensitivity_runs_each_variant_into_its_own_store_and_compares(tiny_sensitivity):
     from tailmorph.campaign import load
-    from tailmorph.campaign.sensitivity import compare_variants, robustness
+    from tailmorph.stats.sensitivity import compare_variants, robustness
 
     path, study, stores = tiny_sensitivity
     specs = study.specs()
@@ -176,7 +176,7 @@ def test_sensitivity_runs_each_variant_into_its_own_store_and_compares(tiny_sens
 
 
 def test_bad_sensitivity_files_name_the_variant(tmp_path):
-    from tailmorph.campaign.sensitivity import load_sensitivity
+    from tailmorph.stats.sensitivity import load_sensitivity
     from tailmorph.campaign.spec import SpecError
 
     path = tmp_path / "bad.toml"
@@ -195,7 +195,7 @@ def test_bad_sensitivity_files_name_the_variant(tmp_path):
 
 
 def test_shipped_sensitivity_study_builds():
-    from tailmorph.campaign.sensitivity import load_sensitivity
+    from tailmorph.stats.sensitivity import load_sensitivity
 
     s = load_sensitivity("sensitivity")
     specs = s.specs()

@@ -355,7 +355,7 @@ study = "sensitivity"                    # the sensitivity study (TOML path or s
 out_dir = "reports"
 '''),
     ("code", SETUP),
-    ("code", '''from tailmorph.campaign.sensitivity import compare_variants, load_sensitivity, robustness
+    ("code", '''from tailmorph.stats.sensitivity import compare_variants, load_sensitivity, robustness
 s = load_sensitivity(study)
 stores = {v.name: s.store_path(sens_dir, v.name) for v in s.variants}
 table = compare_variants(stores, s)

@@ -48,7 +48,7 @@ def sensitivity_command(
     run: bool = typer.Option(True, "--run/--no-run", help="Run (or resume) the variants first; --no-run only compares what is stored."),
 ) -> None:
     """Re-run a small subset under each variant of the unstated parameters and say which findings are robust."""
-    from ..campaign.sensitivity import compare_variants, load_sensitivity, robustness, run_sensitivity
+    from .sensitivity import compare_variants, load_sensitivity, robustness, run_sensitivity
     from ..campaign.spec import SpecError
 
     try:

@@ -37,7 +37,7 @@ from ..model.config import Limits
 from ..schema import DF, PVAL, STATISTIC
 from ..targets import TargetError, scaled_target, with_duration
 from ..trajopt.problem import Grid, parse_starts
-from .spec import CampaignSpec, SpecError, spec_from_toml_dict
+from ..campaign.spec import CampaignSpec, SpecError, spec_from_toml_dict
 
 VARIANT_KEYS = {"name", "factor", "limits", "collision", "solver", "target_scale", "duration", "starts"}
 
@@ -153,7 +153,7 @@ def load_sensitivity(source: "str | Path" = "sensitivity") -> SensitivityStudy:
 def run_sensitivity(study: SensitivityStudy, folder: "str | Path", workers: int | None = None, scheduler=None,
                     progress: bool = True) -> dict[str, Path]:
     """Run (or resume) every variant's campaign into ``folder``; returns ``{variant: store path}``."""
-    from .runner import run_campaign
+    from ..campaign.runner import run_campaign
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -176,7 +176,7 @@ def headline(results: pd.DataFrame, lengths: pd.DataFrame) -> dict:
     the fraction of targets; ``lengths`` — mean optimised lengths, m; ``effort_active`` — mean
     fraction of points where the total-effort limit is active (largest uniform chain).
     """
-    from ..stats.findings import compute_findings
+    from .findings import compute_findings
 
     f = compute_findings(results, lengths=lengths)
     by = f.by_links
@@ -209,7 +209,7 @@ def compare_variants(stores: dict[str, Path], study: SensitivityStudy | None = N
     Variants with no store yet are skipped; a store still running is listed with ``complete = False``
     (and left out of :func:`robustness`).
     """
-    from .load import load, load_lengths
+    from ..campaign.load import load, load_lengths
 
     factors = {v.name: v.factor for v in study.variants} if study else {}
     expected = {name: spec.n_tasks for name, spec in study.specs().items()} if study else {}
