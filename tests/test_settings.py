@@ -151,3 +151,12 @@ def test_configuration_labels_are_stored_but_not_hashed():
     assert CampaignSpec.from_dict(b.to_dict()).configurations[0].label("body") == "study"
     with pytest.raises(ValueError, match="labels must map strings to strings"):
         dataclasses.replace(plain, labels=(("n", 2),))
+
+
+def test_with_takes_a_whole_settings_object_and_attributes_together():
+    p = default_problem(1, 0)
+    other = ProblemSettings(seed=5)
+    q = p.with_(settings=other, starts=("zero",))
+    assert q.settings == other.with_(starts=("zero",))
+    spec = load_spec("tiny")
+    assert spec.with_(settings=other, name="x").settings is other

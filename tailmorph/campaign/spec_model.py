@@ -332,7 +332,8 @@ class CampaignSpec(CarriesSettings):
     def with_(self, **changes) -> "CampaignSpec":
         """This spec with attributes changed: its own and the settings' (``grid=``, ``solver=`` …)."""
         own, attributes = split_settings(changes)
-        return replace(self, **own, settings=own.get("settings", self.settings).with_(**attributes))
+        settings = own.pop("settings", self.settings)
+        return replace(self, **own, settings=settings.with_(**attributes))
 
 
 def diff_specs(a: dict, b: dict) -> list[str]:

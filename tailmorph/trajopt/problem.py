@@ -80,7 +80,8 @@ class Problem(CarriesSettings):
         """This problem with attributes changed: its own (``design``, ``target``, ``variable_lengths``,
         ``settings``) and the settings' (``grid=``, ``solver=``, ``starts=`` …)."""
         own, attributes = split_settings(changes)
-        return replace(self, **own, settings=own.get("settings", self.settings).with_(**attributes))
+        settings = own.pop("settings", self.settings)
+        return replace(self, **own, settings=settings.with_(**attributes))
 
     def collision_pairs(self) -> tuple[tuple[int, int], ...]:
         """The (tail point, torso sphere) pairs this problem constrains (see :mod:`tailmorph.dynamics.collision`)."""
