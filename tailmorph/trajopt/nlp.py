@@ -1,7 +1,10 @@
 """The collocation NLP of docs/model.md §4: the choice of dynamics and the assembly, built once per structure.
 
-The decision vector's layout (which value sits where in ``w``, in every form)
-is :class:`~tailmorph.transcription.layout.Layout`'s; which values are
+Where every value sits — in ``w`` (every form; each point's q, v, a, u, the
+start and the bounds alike) and in ``p`` — is
+:class:`~tailmorph.transcription.layout.Layout`'s and
+:class:`~tailmorph.transcription.layout.ParameterLayout`'s: this module indexes
+neither by hand (tests/test_nlp_layout.py checks the source). Which values are
 constrained and their bounds are :class:`~tailmorph.trajopt.constraints.ConstraintTable`'s.
 This module chooses how the dynamics enter (``TranscriptionOptions.dynamics``):
 
@@ -27,7 +30,8 @@ q_0 = v_0 = 0 (rest), the box families of the constraint table, lengths in
 [l_min, Γ − (n−1) l_min].
 
 Parameters ``p = [target (3·(2N+1), point-major roll, pitch, yaw), lengths (n),
-objective weight]``; for variable lengths the length parameter is ignored.
+objective weight]`` (:class:`~tailmorph.transcription.layout.ParameterLayout`);
+for variable lengths the length parameter is ignored.
 Cost: the objective weight × Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖²
 (rad²·s), plus the optional torque regulariser; ``tracking_cost`` is the
 unweighted tracking error. Speed of each form: ``benchmarks/README.md``.
@@ -45,9 +49,9 @@ import numpy as np
 from ..dynamics.collision import CollisionGeometry
 from ..dynamics.symbolic import angular_momentum, forward_dynamics, inverse_dynamics
 from ..model.config import BodyPlan, Limits
-from ..model.urdf import TORSO_SELECT
+from ..model.urdf import TORSO_SELECT, joint_names, tail_joint_names
 from ..transcription import hermite_simpson as hs
-from ..transcription.layout import Layout
+from ..transcription.layout import Layout, ParameterLayout
 from .constraints import ConstraintTable
 from .options import worker_blas_threads
 from .problem import Grid, Problem
@@ -71,10 +75,16 @@ class NLPKey:
 
     @cached_property
     def layout(self) -> Layout:
-        nq = 3 + 2 * self.n_links
-        return Layout(nq, 2 * self.n_links, self.grid.intervals, self.grid.dt, self.form,
+        """w's layout: every joint (torso, then tail) a coordinate, one torque per tail joint."""
+        n = self.n_links
+        return Layout(len(joint_names(n)), len(tail_joint_names(n)), self.grid.intervals, self.grid.dt, self.form,
                       has_accelerations=self.dynamics != "explicit", acceleration_scale=self.acceleration_scale,
                       n_lengths=self.n_links if self.variable_lengths else 0)
+
+    @cached_property
+    def parameters(self) -> ParameterLayout:
+        """p's layout: the tracked (roll, pitch, yaw) per point, the lengths, the objective weight."""
+        return ParameterLayout(self.layout.n_points, self.n_links, len(TORSO_SELECT))
 
     @cached_property
     def constraints(self) -> ConstraintTable:
@@ -132,8 +142,8 @@ class TranscribedNLP:
 
     def _accelerations(self, Z: np.ndarray, lengths) -> np.ndarray:
         """Explicit form: (m, nz) points → (m, nq) accelerations from the articulated-body algorithm."""
-        L = np.asarray(lengths, float)
-        return np.asarray(self.accelerations.map(Z.shape[0])(Z.T, np.repeat(L[:, None], Z.shape[0], axis=1))).T
+        L, m = np.asarray(lengths, float), len(Z)
+        return np.asarray(self.accelerations.map(m)(Z.T, np.tile(L, (m, 1)).T)).T
 
     def unpack(self, w, lengths=None) -> dict:
         """w → dict of q, v, a, u arrays (2N+1, ·) and lengths (n,) or None.
@@ -141,18 +151,20 @@ class TranscribedNLP:
         In the explicit form the accelerations are evaluated from the states and
         torques; fixed designs must pass their ``lengths`` (m) for that.
         """
+        lay = self.layout
         w = np.asarray(w, float).ravel()
-        L = w[self.layout.n_grid :] if self.key.variable_lengths else lengths
+        L = lay.lengths(w) if self.key.variable_lengths else lengths
         if self.explicit and L is None:
             raise ValueError("unpack of an explicit-dynamics NLP needs the design's lengths")
-        out = self.layout.unpack(w, knot_accelerations=(lambda K: self._accelerations(K, L)) if self.explicit else None)
+        out = lay.unpack(w, knot_accelerations=(lambda K: self._accelerations(K, L)) if self.explicit else None)
         if self.explicit:
-            out["a"] = self._accelerations(np.hstack([out["q"], out["v"], out["u"]]), L)
+            points = lay.stored.place({name: out[name] for name in lay.stored.names}, lay.n_points)
+            out["a"] = self._accelerations(points, L)
         return out
 
     def params(self, target_angles: np.ndarray, lengths, objective_weight: float) -> np.ndarray:
-        """(2N+1, 3) target roll/pitch/yaw, (n,) lengths and the objective's scale factor → p."""
-        return np.concatenate([np.asarray(target_angles, float).ravel(), np.asarray(lengths, float), [float(objective_weight)]])
+        """(2N+1, 3) target roll/pitch/yaw, (n,) lengths and the objective's scale factor → p (see :class:`ParameterLayout`)."""
+        return self.key.parameters.pack(target_angles, lengths, objective_weight)
 
 
 def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | None = None) -> NLPKey:
@@ -168,7 +180,7 @@ def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | Non
         problem.collision,
         problem.collision_pairs() if collision_pairs is None else tuple(collision_pairs),
         tr.expands(n),
-        tuple(sorted(problem.solver.ipopt.options().items(), key=lambda kv: kv[0])),
+        tuple(sorted(problem.solver.ipopt.options().items())),  # by name (names are unique)
         tr.form,
         tr.dynamics,
         float(tr.acceleration_scale),
@@ -196,7 +208,7 @@ def set_blas_threads(n_threads: int) -> bool:
 
     try:
         with open("/proc/self/maps") as fh:
-            paths = {line.split()[-1] for line in fh if "libcasadi-tp-openblas" in line}
+            paths = {line.split().pop() for line in fh if "libcasadi-tp-openblas" in line}  # the mapped file
     except OSError:
         return False
     for path in paths:
@@ -215,43 +227,36 @@ def _point_function(key: NLPKey) -> ca.Function:
     (implicit, momentum) or the accelerations aba(q, v, u) (explicit).
     """
     lay, table, n, body = key.layout, key.constraints, key.n_links, key.body
-    nq = lay.nq
     z, L = ca.SX.sym("z", lay.nz), ca.SX.sym("L", n)
-    q, v, u = z[:nq], z[nq : 2 * nq], z[lay.nz - lay.nu :]
+    x = lay.joint(z)
     if key.dynamics == "explicit":
-        outputs = {"accelerations": forward_dynamics(n, body)(q, v, u, L)}
+        outputs = {"accelerations": forward_dynamics(n, body)(x["q"], x["v"], x["u"], L)}
     else:
-        outputs = {"dynamics": inverse_dynamics(n, body)(q, v, z[2 * nq : 3 * nq], L) - ca.vertcat(ca.SX.zeros(3), u)}
-    outputs.update(table.point_values(q, u, L))
+        outputs = {"dynamics": inverse_dynamics(n, body)(x["q"], x["v"], x["a"], L) - lay.generalised_forces(x["u"])}
+    outputs.update(table.point_values(x["q"], x["u"], L))
     if key.dynamics == "momentum":
-        outputs["momentum"] = angular_momentum(n, body)(q, v, L)
+        outputs["momentum"] = angular_momentum(n, body)(x["q"], x["v"], L)
     return ca.Function("point", [z, L], list(outputs.values()), ["z", "lengths"], list(outputs))
 
 
-def _defect_rows(key: NLPKey) -> list[int]:
-    """Rows of the state [q, v] that carry Hermite–Simpson defects (momentum: not the torso rates)."""
-    nq = key.layout.nq
-    if key.dynamics == "momentum":
-        return list(range(nq)) + list(range(nq + 3, 2 * nq))
-    return list(range(2 * nq))
-
-
 def _interval_function(key: NLPKey) -> ca.Function:
-    """Per interval, on full points [q, v, a, u]: (Hermite–Simpson defects, torque rates at both ends)."""
+    """Per interval, on full points [q, v, a, u]: (midpoint defects, Simpson defects, torque rates at both ends).
+
+    The defects are of the state rows :meth:`Layout.defect_rows` names (momentum: not the torso rates).
+    """
     lay = key.layout
-    nq = lay.nq
-    nzf = 3 * nq + lay.nu
-    zk, zm, zk1 = ca.SX.sym("zk", nzf), ca.SX.sym("zm", nzf), ca.SX.sym("zk1", nzf)
-    rows = _defect_rows(key)
+    zk, zm, zk1 = (ca.SX.sym(name, lay.full.size) for name in ("zk", "zm", "zk1"))
+    rows = lay.defect_rows(skip_torso_rates=key.dynamics == "momentum")
 
     def state_and_rate(zz):
-        return zz[: 2 * nq][rows], zz[nq : 3 * nq][rows]
+        x, f = lay.state_and_rate(zz)
+        return x[rows], f[rows]
 
     (xk, fk), (xm, fm), (xk1, fk1) = state_and_rate(zk), state_and_rate(zm), state_and_rate(zk1)
     d_mid, d_simp = hs.defects(xk, xm, xk1, fk, fm, fk1, lay.dt)
-    r0, r1 = key.constraints.interval_values(zk[3 * nq :], zm[3 * nq :], zk1[3 * nq :])
-    return ca.Function("interval", [zk, zm, zk1], [ca.vertcat(d_mid, d_simp), ca.vertcat(r0, r1)],
-                       ["zk", "zm", "zk1"], ["defects", "rates"])
+    r0, r1 = key.constraints.interval_values(*[lay.joint(zz, full=True)["u"] for zz in (zk, zm, zk1)])
+    return ca.Function("interval", [zk, zm, zk1], [d_mid, d_simp, ca.vertcat(r0, r1)],
+                       ["zk", "zm", "zk1"], ["midpoint_defects", "simpson_defects", "rates"])
 
 
 def _points(key: NLPKey, point: ca.Function, w, lengths):
@@ -260,69 +265,78 @@ def _points(key: NLPKey, point: ca.Function, w, lengths):
     Midpoint states are returned (compressed form only, else None) because their bounds become constraints.
     """
     lay = key.layout
-    nq, n_int, n_pts = lay.nq, lay.n_intervals, lay.n_points
     explicit = key.dynamics == "explicit"
     names = point.name_out()
 
-    def evaluate(Z, count):
-        return dict(zip(names, point.map(count)(Z, ca.repmat(lengths, 1, count))))
+    def evaluate(Z):  # columns of points → outputs by name, one column per point
+        return dict(zip(names, point.map(Z.size2())(Z, ca.repmat(lengths, 1, Z.size2()))))
 
     K, M = lay.symbolic_blocks(w)
     Xm = None
     if not lay.compressed:
-        Zs, out = K, evaluate(K, n_pts)
+        Zs, out = K, evaluate(K)
     else:
-        if explicit:  # knot accelerations first: the midpoint states need them
-            out_k = evaluate(K, n_int + 1)
-            Fk = ca.vertcat(K[nq : 2 * nq, :], out_k["accelerations"])
-        else:
-            Fk = K[nq : 3 * nq, :]
-        Xm = lay.midpoint_states(K[: 2 * nq, :], Fk)
-        Zm = ca.vertcat(Xm, M)
+        out_k = evaluate(K) if explicit else None  # the midpoint states need the knot accelerations
+        Xm = lay.midpoint_states(*lay.state_and_rate(lay.full_points(K, None if out_k is None else out_k["accelerations"])))
+        Zm = lay.midpoint_points(Xm, M)
         Zs = lay.interleave(K, Zm)
         if explicit:
-            out_m = evaluate(Zm, n_int)
+            out_m = evaluate(Zm)
             out = {name: lay.interleave(out_k[name], out_m[name]) for name in names}
         else:
-            out = evaluate(Zs, n_pts)
-    if explicit:  # insert the accelerations: the interval function sees [q, v, a, u]
-        Zs = ca.vertcat(Zs[: 2 * nq, :], out["accelerations"], Zs[2 * nq :, :])
-    return Zs, out, Xm
+            out = evaluate(Zs)
+    return lay.full_points(Zs, out.get("accelerations")), out, Xm  # explicit: the interval function sees a too
 
 
 # ---------------------------------------------------------------- assembly
+def _variable_bounds(key: NLPKey) -> tuple[np.ndarray, np.ndarray]:
+    """(lbx, ubx): the table's boxes on every point's q, v, u (a free), q_0 = v_0 = 0 (rest),
+    lengths in [l_min, Γ − (n−1) l_min].
+
+    Packed by :meth:`Layout.pack`, as the start is. The boxes are the joint-space ones: the
+    coordinates are the joint space (no basis).
+    """
+    lay, table, n = key.layout, key.constraints, key.n_links
+    state = lay.state.split(table.state_bound())
+
+    def from_rest(bound):  # zero at t = 0, the bound at every later point
+        return lay.point_rows(np.zeros_like(bound), bound)
+
+    lmin = key.limits.min_link_length
+    lbx = lay.pack(from_rest(-state["q"]), from_rest(-state["v"]), -np.inf, -table.torque_bound(), np.full(n, lmin))
+    ubx = lay.pack(from_rest(state["q"]), from_rest(state["v"]), np.inf, table.torque_bound(),
+                   np.full(n, key.body.tail_length - (n - 1) * lmin))
+    return lbx, ubx
+
+
 @lru_cache(maxsize=32)
 def _build(key: NLPKey) -> TranscribedNLP:
     t0 = time.perf_counter()
     n, body = key.n_links, key.body
-    lay, table = key.layout, key.constraints
-    nq, n_int, n_pts = lay.nq, lay.n_intervals, lay.n_points
+    lay, table, par = key.layout, key.constraints, key.parameters
     point, interval = _point_function(key), _interval_function(key)
 
     Sym = ca.SX if key.expand else ca.MX
     w = Sym.sym("w", lay.size)
-    p = Sym.sym("p", 3 * n_pts + n + 1)
-    Lvar = lay.symbolic_lengths(w) if key.variable_lengths else p[3 * n_pts : 3 * n_pts + n]
-    objective_weight = p[3 * n_pts + n]
-    target = ca.reshape(p[: 3 * n_pts], 3, n_pts)
+    p = Sym.sym("p", par.size)
+    Lvar = lay.lengths(w) if key.variable_lengths else par.lengths(p)
 
     Zf, out, Xm = _points(key, point, w, Lvar)
-    defects, rates = interval.map(n_int)(Zf[:, 0:-1:2], Zf[:, 1::2], Zf[:, 2::2])
+    d_mid, d_simp, rates = interval.map(lay.n_intervals)(*lay.intervals(Zf))
 
     # --- objective: Simpson quadrature of the tracking error (and the optional torque regulariser)
-    weights = ca.DM(hs.quadrature_weights(n_int, lay.dt)).T
-    torso = ca.vertcat(*[Zf[i, :] for i in TORSO_SELECT])
-    err = torso - target
+    weights = ca.DM(hs.quadrature_weights(lay.n_intervals, lay.dt)).T
+    x = lay.joint(Zf, full=True)
+    torso = ca.vertcat(*[x["q"][i, :] for i in TORSO_SELECT])
+    err = torso - par.target(p)
     tracking = ca.sum2(ca.sum1(err * err) * weights)
     cost = tracking
     if key.torque_regularisation > 0:
-        U = Zf[3 * nq :, :]
-        cost = tracking + key.torque_regularisation * ca.sum2(ca.sum1(U * U) * weights)
-    cost = objective_weight * cost  # the problem's objective scaling (a parameter: no rebuild per target)
+        cost = tracking + key.torque_regularisation * ca.sum2(ca.sum1(x["u"] * x["u"]) * weights)
+    cost = par.objective_weight(p) * cost  # the problem's objective scaling (a parameter: no rebuild per target)
 
     # --- constraints: (expression, lbg, ubg) per group, in this order
-    if lay.compressed:  # the midpoint defect holds by construction; keep Simpson's
-        defects = defects[len(_defect_rows(key)) :, :]
+    defects = d_simp if lay.compressed else ca.vertcat(d_mid, d_simp)  # compressed: the midpoint defect holds by construction
     groups = []
     if "dynamics" in out:
         groups.append((out["dynamics"], 0.0, 0.0))
@@ -334,22 +348,15 @@ def _build(key: NLPKey) -> TranscribedNLP:
     groups.append((rates, rate.lower, rate.upper))
     if "momentum" in out:
         groups.append((out["momentum"], 0.0, 0.0))
-    state_bound = table.state_bound()
     if Xm is not None:  # midpoint states are expressions now: their bounds become constraints
-        groups.append((Xm, np.tile(-state_bound, n_int), np.tile(state_bound, n_int)))
+        state_bound = table.state_bound()
+        groups.append((Xm, np.tile(-state_bound, lay.n_intervals), np.tile(state_bound, lay.n_intervals)))
     if key.variable_lengths:
         groups.append((ca.sum1(Lvar), body.tail_length, body.tail_length))
     g = ca.vertcat(*[ca.vec(expr) for expr, _, _ in groups])
     lbg = np.concatenate([np.broadcast_to(lo, (expr.numel(),)) for expr, lo, _ in groups])
     ubg = np.concatenate([np.broadcast_to(hi, (expr.numel(),)) for expr, _, hi in groups])
-
-    # --- bounds on w
-    z_bound = np.concatenate([state_bound, [np.inf] * (nq if lay.has_accelerations else 0), table.torque_bound()])
-    lmin = key.limits.min_link_length
-    lbx = lay.tile(-z_bound, np.full(n, lmin))
-    ubx = lay.tile(z_bound, np.full(n, body.tail_length - (n - 1) * lmin))
-    lbx[lay.initial_state()] = 0.0  # rest at t = 0: q_0 = v_0 = 0
-    ubx[lay.initial_state()] = 0.0
+    lbx, ubx = _variable_bounds(key)
 
     opts = {"ipopt": dict(key.ipopt), "print_time": False, "error_on_fail": False}
     if not key.expand:
@@ -359,7 +366,7 @@ def _build(key: NLPKey) -> TranscribedNLP:
     accelerations = None
     if key.dynamics == "explicit":
         z, L = ca.SX.sym("z", lay.nz), ca.SX.sym("L", n)
-        accelerations = ca.Function("accelerations", [z, L], [point(z, L)[0]], ["z", "lengths"], ["a"])
+        accelerations = ca.Function("accelerations", [z, L], [point(z=z, lengths=L)["accelerations"]], ["z", "lengths"], ["a"])
     return TranscribedNLP(
         key=key,
         layout=lay,

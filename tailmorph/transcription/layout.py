@@ -1,31 +1,51 @@
-"""Where every value sits in the decision vector of a Hermite–Simpson NLP.
+"""Where every value sits in a Hermite–Simpson NLP's vectors: the decision vector w and the parameters p.
 
-Per collocation point j = 0 … 2N (knots even, midpoints odd) the variables are
+Shapes are for N intervals and 2N+1 collocation points j = 0 … 2N (knots even,
+midpoints odd). Two vocabularies, kept apart:
 
-    z_j = [q_j, v_j, a_j, u_j]      (q, v, a ∈ R^nq, u ∈ R^nu)
+* **coordinates** — what w stores per point (``n_coords`` each of q, v, a);
+* **joint space** — the q, v, a (nq = 3 + 2n each: torso, then tail) and the
+  torques u (nu) that the dynamics, the constraint families and the objective
+  see. :meth:`Layout.joint` maps the one to the other. Today the coordinates
+  are the joint-space q itself and the map is the identity; a basis for the
+  tail (q = [torso; Φ c]) would change ``n_coords`` and that map, not the NLP.
 
-where ``a`` is present only when the accelerations are decision variables
-(implicit and momentum dynamics, not explicit) and is stored divided by ``acceleration_scale``. Two forms:
+Per point, named blocks (:class:`~tailmorph.transcription.blocks.Blocks`):
+
+* ``stored`` — z_j = [q_j, v_j, a_j, u_j] (nz,), in coordinates; ``a`` only
+  when the accelerations are decision variables (implicit and momentum
+  dynamics, not explicit). w holds a / ``acceleration_scale``; everything the
+  layout hands out (:meth:`~Layout.unpack`, :meth:`~Layout.symbolic_blocks`) is physical;
+* ``full`` — [q, v, a, u] (3·n_coords + nu,), always with accelerations: the
+  point the interval function (defects, torque rates) sees
+  (:meth:`~Layout.full_points` fills in the explicit form's a);
+* ``state`` — [q, v] (2·n_coords,), the Hermite state, z's leading block;
+* ``midpoint`` — what a compressed midpoint stores: z without the state.
+
+Two forms:
 
 * ``separated``:  w = [z_0, z_1, …, z_2N, (lengths)]
 * ``compressed``: the midpoint q, v are not variables (they are the Hermite
   interpolant of the neighbouring knots, :func:`hermite_midpoint`), so
-  w = [z_0, m_1, z_2, m_3, …, z_2N, (lengths)] with m = z without [q, v].
+  w = [z_0, m_1, z_2, m_3, …, z_2N, (lengths)] with m the ``midpoint`` blocks.
 
 Time-major, so the KKT matrix is banded; variable lengths form a dense border
-at the end. The same :class:`Layout` packs NumPy arrays, unpacks them, and
-slices CasADi symbols, so the NLP and its solution reader cannot disagree.
-Arrays handed to :meth:`Layout.pack` and returned by :meth:`Layout.unpack` are
-point-major, (2N+1, ·); symbolic blocks are column-per-point, (·, 2N+1).
+at the end. The same :class:`Layout` packs NumPy arrays (the start and the
+bounds alike), unpacks them, and slices CasADi symbols, so the NLP and its
+solution reader cannot disagree. Arrays handed to :meth:`Layout.pack` and
+returned by :meth:`Layout.unpack` are point-major, (2N+1, ·); symbolic blocks
+are column-per-point, (·, 2N+1). :class:`ParameterLayout` is p's layout.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
 
+from .blocks import Blocks
 from .hermite_simpson import hermite_midpoint
 
 #: Hermite–Simpson forms.
@@ -36,10 +56,11 @@ FORMS = ("separated", "compressed")
 class Layout:
     """Sizes and (un)packing of ``w``.
 
-    ``nq``: coordinates per point; ``nu``: torques per point; ``n_intervals``: N;
-    ``dt``: interval width, s; ``form``: one of :data:`FORMS`;
-    ``has_accelerations``: ``a`` is a block of z; ``acceleration_scale``: w holds
-    a / scale; ``n_lengths``: trailing length variables (0 for a fixed design).
+    ``nq``: joint-space coordinates (torso first); ``nu``: torques per point (one per
+    tail joint, so the first nq − nu coordinates are the torso's); ``n_intervals``: N;
+    ``dt``: interval width, s; ``form``: one of :data:`FORMS`; ``has_accelerations``:
+    ``a`` is a block of z; ``acceleration_scale``: w holds a / scale; ``n_lengths``:
+    trailing length variables (0 for a fixed design).
     """
 
     nq: int
@@ -55,7 +76,7 @@ class Layout:
         if self.form not in FORMS:
             raise ValueError(f"transcription must be one of {FORMS}, got {self.form!r}")
 
-    # ------------------------------------------------------------ sizes
+    # ------------------------------------------------------------ sizes and blocks
     @property
     def compressed(self) -> bool:
         return self.form == "compressed"
@@ -65,62 +86,108 @@ class Layout:
         return 2 * self.n_intervals + 1
 
     @property
+    def n_coords(self) -> int:
+        """Coordinates stored per point (each of q, v, a): the joint-space nq (no basis)."""
+        return self.nq
+
+    @property
+    def n_torso(self) -> int:
+        """Leading unactuated coordinates (the torso's), in joint space and in w alike."""
+        return self.nq - self.nu
+
+    @cached_property
+    def stored(self) -> Blocks:
+        """z per point as w holds it (with physical a): [q, v, a, u] or [q, v, u]."""
+        c = self.n_coords
+        if self.has_accelerations:
+            return Blocks.of(q=c, v=c, a=c, u=self.nu)
+        return Blocks.of(q=c, v=c, u=self.nu)
+
+    @cached_property
+    def full(self) -> Blocks:
+        """[q, v, a, u] per point, accelerations always present: what the interval function sees."""
+        c = self.n_coords
+        return Blocks.of(q=c, v=c, a=c, u=self.nu)
+
+    @cached_property
+    def state(self) -> Blocks:
+        """[q, v]: the Hermite state (its derivative is [v, a])."""
+        return self.stored.sub("q", "v")
+
+    @cached_property
+    def midpoint(self) -> Blocks:
+        """What a compressed midpoint stores: z without the state ([a, u] or [u])."""
+        return self.stored.sub(*[name for name in self.stored.names if name not in self.state])
+
+    @cached_property
+    def _interval(self) -> Blocks:
+        """Compressed form: one interval's record in w, a knot's z then the midpoint's blocks."""
+        return Blocks.of(knot=self.nz, midpoint=self.n_mid)
+
+    @property
+    def _kept(self) -> slice:
+        """Where a compressed midpoint's blocks sit in z."""
+        names = self.midpoint.names
+        return self.stored.slice(names[0], names[-1])
+
+    @property
     def nz(self) -> int:
         """Variables per point: [q, v, a, u] or [q, v, u]."""
-        return (3 if self.has_accelerations else 2) * self.nq + self.nu
+        return self.stored.size
 
     @property
     def n_mid(self) -> int:
         """Compressed form: variables per midpoint (z without q, v)."""
-        return self.nz - 2 * self.nq
+        return self.midpoint.size
 
     @property
     def n_grid(self) -> int:
         """Length of w without the lengths."""
         if self.compressed:
-            return self.n_intervals * (self.nz + self.n_mid) + self.nz
+            return self.n_intervals * self._interval.size + self.nz
         return self.nz * self.n_points
 
     @property
     def size(self) -> int:
         return self.n_grid + self.n_lengths
 
-    # ------------------------------------------------------------ bounds
-    def tile(self, z_values: np.ndarray, length_values: np.ndarray | None = None) -> np.ndarray:
-        """(nz,) per-point values (a bound, say) → (size,) over w, in the form's layout."""
-        z_values = np.asarray(z_values, float)
-        if self.compressed:
-            out = np.concatenate([np.tile(np.concatenate([z_values, z_values[2 * self.nq :]]), self.n_intervals), z_values])
-        else:
-            out = np.tile(z_values, self.n_points)
-        if self.n_lengths:
-            out = np.concatenate([out, np.asarray(length_values, float)])
-        return out
-
-    def initial_state(self) -> slice:
-        """Where [q_0, v_0] sit in w (the same in both forms)."""
-        return slice(0, 2 * self.nq)
-
     # ------------------------------------------------------------ numeric
-    def _scaled(self, Z: np.ndarray, factor: float) -> np.ndarray:
-        if not self.has_accelerations or self.acceleration_scale == 1.0:
+    def _scaled(self, Z: np.ndarray, factor: float, blocks: Blocks | None = None) -> np.ndarray:
+        """Point-major rows laid out as ``blocks`` (default ``stored``) with their ``a`` columns × factor."""
+        blocks = blocks or self.stored
+        if "a" not in blocks or self.acceleration_scale == 1.0:
             return Z
         Z = np.array(Z, float)
-        Z[:, 2 * self.nq : 3 * self.nq] *= factor
+        Z[:, blocks.slice("a")] *= factor
         return Z
 
     def pack(self, q, v, a, u, lengths=None) -> np.ndarray:
-        """Point-major arrays (2N+1, nq | nu) and (n,) lengths → w (``a`` ignored without acceleration variables)."""
-        blocks = [q, v, np.asarray(a, float), u] if self.has_accelerations else [q, v, u]
-        Z = self._scaled(np.hstack(blocks), 1.0 / self.acceleration_scale)
+        """Point-major values → w (the start, or a bound on every variable).
+
+        ``q, v, a``: (2N+1, n_coords), ``u``: (2N+1, nu), physical; each may also be
+        one row (or a scalar) for every point. ``a`` is ignored without acceleration
+        variables, ``lengths`` (n,) for a fixed design.
+        """
+        values = {"q": q, "v": v, "u": u}
+        if self.has_accelerations:
+            values["a"] = a
+        Z = self._scaled(self.stored.place(values, self.n_points), 1.0 / self.acceleration_scale)
         if self.compressed:
-            knots, mids = Z[0:-1:2], Z[1::2, 2 * self.nq :]
+            knots, mids = Z[0:-1:2], Z[1::2, self._kept]
             w = np.concatenate([np.hstack([knots, mids]).ravel(), Z[-1]])
         else:
             w = Z.ravel()
         if self.n_lengths:
-            w = np.concatenate([w, np.asarray(lengths, float)])
+            lengths = np.asarray(lengths, float)
+            if lengths.shape != (self.n_lengths,):
+                raise ValueError(f"lengths: shape {lengths.shape}; this layout has {self.n_lengths} length variables")
+            w = np.concatenate([w, lengths])
         return w
+
+    def point_rows(self, first, later) -> np.ndarray:
+        """(2N+1, k) point-major rows: ``first`` (k,) at the first point (t = 0), ``later`` (k,) at every other point."""
+        later = np.asarray(later, float)
+        return np.vstack([np.broadcast_to(np.asarray(first, float), later.shape), np.tile(later, (self.n_points - 1, 1))])
 
     def unpack(self, w, knot_accelerations=None) -> dict:
         """w → dict of point-major ``q, v, u`` and ``a`` (None without acceleration variables), ``lengths``.
@@ -132,55 +199,145 @@ class Layout:
         w = np.asarray(w, float).ravel()
         if w.size != self.size:
             raise ValueError(f"w has {w.size} entries; this layout has {self.size}")
-        nq, nz, n_grid = self.nq, self.nz, self.n_grid
+        nz, n_grid, P = self.nz, self.n_grid, self.stored
         if self.compressed:
-            B = w[: n_grid - nz].reshape(self.n_intervals, nz + self.n_mid)
-            K = self._scaled(np.vstack([B[:, :nz], w[n_grid - nz : n_grid][None, :]]), self.acceleration_scale)
+            B = w[: n_grid - nz].reshape(self.n_intervals, self._interval.size)
+            knots = np.vstack([B[:, self._interval.slice("knot")], w[n_grid - nz : n_grid][None, :]])
+            K = self._scaled(knots, self.acceleration_scale)
             Z = np.empty((self.n_points, nz))
             Z[0::2] = K
-            Z[1::2, 2 * nq :] = B[:, nz:]
-            if self.has_accelerations:
-                Z[1::2, 2 * nq : 3 * nq] *= self.acceleration_scale
-            a_knots = K[:, 2 * nq : 3 * nq] if self.has_accelerations else np.asarray(knot_accelerations(K))
-            Z[1::2, : 2 * nq] = self.midpoint_states(K[:, : 2 * nq].T, np.hstack([K[:, nq : 2 * nq], a_knots]).T).T
+            Z[1::2, self._kept] = self._scaled(B[:, self._interval.slice("midpoint")], self.acceleration_scale, self.midpoint)
+            a_knots = K[:, P.slice("a")] if self.has_accelerations else np.asarray(knot_accelerations(K))
+            rates = np.hstack([K[:, P.slice("v")], a_knots])
+            Z[1::2, self.state.slice("q", "v")] = self.midpoint_states(K[:, P.slice("q", "v")].T, rates.T).T
         else:
             Z = self._scaled(w[:n_grid].reshape(self.n_points, nz), self.acceleration_scale)
-        out = {"q": Z[:, :nq], "v": Z[:, nq : 2 * nq], "u": Z[:, nz - self.nu :],
-               "a": Z[:, 2 * nq : 3 * nq] if self.has_accelerations else None}
-        out["lengths"] = w[n_grid:] if self.n_lengths else None
+        out = {name: Z[:, P.slice(name)] for name in ("q", "v", "u")}
+        out["a"] = Z[:, P.slice("a")] if self.has_accelerations else None
+        out["lengths"] = self.lengths(w)
         return out
+
+    def lengths(self, w):
+        """The length variables of w (NumPy or CasADi), None for a fixed design."""
+        return w[self.n_grid :] if self.n_lengths else None
 
     # ------------------------------------------------------------ symbolic / shared
     def midpoint_states(self, X_knots, F_knots):
-        """(2nq, N+1) knot states [q; v] and derivatives [v; a] → (2nq, N) midpoint states (CasADi or NumPy)."""
+        """(2·n_coords, N+1) knot states [q; v] and derivatives [v; a] → (2·n_coords, N) midpoint states (CasADi or NumPy)."""
         return hermite_midpoint(X_knots[:, :-1], X_knots[:, 1:], F_knots[:, :-1], F_knots[:, 1:], self.dt)
 
-    def _physical(self, Zs, a_row: int):
-        """Rows a_row … a_row + nq of ``Zs`` hold a / scale: → a."""
-        if not self.has_accelerations or self.acceleration_scale == 1.0:
-            return Zs
-        nq = self.nq
-        return ca.vertcat(Zs[:a_row, :], self.acceleration_scale * Zs[a_row : a_row + nq, :], Zs[a_row + nq :, :])
+    def _physical(self, Z, blocks: Blocks):
+        """Symbolic columns laid out as ``blocks`` whose ``a`` rows hold a / scale → physical a."""
+        if "a" not in blocks or self.acceleration_scale == 1.0:
+            return Z
+        parts = blocks.split(Z)
+        parts["a"] = self.acceleration_scale * parts["a"]
+        return blocks.column(parts)
 
     def symbolic_blocks(self, w):
         """Slice a symbolic w (physical accelerations).
 
-        Separated: ``(Z, None)`` with Z (nz, 2N+1). Compressed: ``(K, M)`` with knot
-        columns K (nz, N+1) and midpoint columns M (n_mid, N).
+        Separated: ``(Z, None)`` with Z the ``stored`` points (nz, 2N+1). Compressed:
+        ``(K, M)`` with knot columns K (nz, N+1) and ``midpoint`` columns M (n_mid, N).
         """
         nz, n_grid = self.nz, self.n_grid
         if not self.compressed:
-            return self._physical(ca.reshape(w[:n_grid], nz, self.n_points), 2 * self.nq), None
-        B = ca.reshape(w[: n_grid - nz], nz + self.n_mid, self.n_intervals)
-        K = self._physical(ca.horzcat(B[:nz, :], w[n_grid - nz : n_grid]), 2 * self.nq)
-        M = self._physical(B[nz:, :], 0)
+            return self._physical(ca.reshape(w[:n_grid], nz, self.n_points), self.stored), None
+        B = ca.reshape(w[: n_grid - nz], self._interval.size, self.n_intervals)
+        K = self._physical(ca.horzcat(B[self._interval.slice("knot"), :], w[n_grid - nz : n_grid]), self.stored)
+        M = self._physical(B[self._interval.slice("midpoint"), :], self.midpoint)
         return K, M
 
-    def symbolic_lengths(self, w):
-        return w[self.n_grid :] if self.n_lengths else None
+    def midpoint_points(self, X_mid, M):
+        """Compressed form: midpoint states (2·n_coords, N) and ``midpoint`` columns (n_mid, N) → ``stored`` columns (nz, N)."""
+        return self.stored.column({**self.state.split(X_mid), **self.midpoint.split(M)})
+
+    def full_points(self, Z, accelerations=None):
+        """``stored`` columns (nz, m) → ``full`` columns (3·n_coords + nu, m).
+
+        Without acceleration variables ``accelerations`` (n_coords, m) fill in a.
+        """
+        if self.has_accelerations:
+            return Z
+        parts = self.stored.split(Z)
+        parts["a"] = accelerations
+        return self.full.column(parts)
+
+    def state_and_rate(self, Zf):
+        """``full`` columns (·, m) → (states [q; v], their derivatives [v; a]), each (2·n_coords, m)."""
+        return Zf[self.full.slice("q", "v"), :], Zf[self.full.slice("v", "a"), :]
+
+    def defect_rows(self, skip_torso_rates: bool = False) -> list[int]:
+        """Rows of the state [q; v] that carry Hermite–Simpson defects: all, or all but the torso's rates."""
+        v = self.state.slice("v")
+        torso_rates = range(v.start, v.start + self.n_torso) if skip_torso_rates else range(0)
+        return [r for r in range(self.state.size) if r not in torso_rates]
+
+    def joint(self, Z, full: bool = False) -> dict:
+        """Points (columns; ``stored`` or, with ``full``, ``full`` layout) → joint-space ``q, v, a, u`` by name.
+
+        q, v, a: (nq, m), u: (nu, m); ``a`` is None for stored points without
+        accelerations. The identity on the coordinates today (no basis).
+        """
+        parts = (self.full if full else self.stored).split(Z)
+        return {"q": parts["q"], "v": parts["v"], "a": parts.get("a"), "u": parts["u"]}
+
+    def generalised_forces(self, u):
+        """Joint-space generalised forces of the tail torques ``u`` (nu,): [0 (torso); u] (CasADi SX)."""
+        return ca.vertcat(ca.SX.zeros(self.n_torso), u)
+
+    @staticmethod
+    def intervals(Z):
+        """Columns per point (·, 2N+1) → each interval's (start knots, midpoints, end knots), (·, N) each."""
+        return Z[:, 0:-1:2], Z[:, 1::2], Z[:, 2::2]
 
     @staticmethod
     def interleave(knots, mids):
         """(r, N+1) knot and (r, N) midpoint columns → (r, 2N+1) in time order (CasADi)."""
         r = knots.size1()
         return ca.horzcat(ca.reshape(ca.vertcat(knots[:, :-1], mids), r, 2 * mids.size2()), knots[:, -1])
+
+
+@dataclass(frozen=True)
+class ParameterLayout:
+    """p = [target angles, lengths, objective weight].
+
+    ``target``: (n_angles, 2N+1) per point roll, pitch, yaw (rad; p holds them
+    point-major); ``lengths``: (n,) m, those of a fixed design (variable lengths
+    are in w, and these are ignored); ``objective_weight``: (1,), the objective's
+    scale factor.
+    """
+
+    n_points: int
+    n_lengths: int
+    n_angles: int = 3
+
+    @cached_property
+    def blocks(self) -> Blocks:
+        return Blocks.of(target=self.n_angles * self.n_points, lengths=self.n_lengths, objective_weight=1)
+
+    @property
+    def size(self) -> int:
+        return self.blocks.size
+
+    def pack(self, target_angles, lengths, objective_weight: float) -> np.ndarray:
+        """(2N+1, n_angles) target angles rad, (n,) lengths m and the objective weight → p (size,)."""
+        target = np.asarray(target_angles, float)
+        lengths = np.asarray(lengths, float)
+        if target.shape != (self.n_points, self.n_angles):
+            raise ValueError(f"target angles: shape {target.shape}, expected (points, angles) = "
+                             f"({self.n_points}, {self.n_angles})")
+        if lengths.shape != (self.n_lengths,):
+            raise ValueError(f"lengths: shape {lengths.shape}, expected ({self.n_lengths},)")
+        values = {"target": target.ravel(), "lengths": lengths, "objective_weight": float(objective_weight)}
+        return self.blocks.place(values, 1)[0]
+
+    def target(self, p):
+        """Symbolic p → (n_angles, 2N+1) target angles, column per point."""
+        return ca.reshape(p[self.blocks.slice("target")], self.n_angles, self.n_points)
+
+    def lengths(self, p):
+        return p[self.blocks.slice("lengths")]
+
+    def objective_weight(self, p):
+        return p[self.blocks.slice("objective_weight")]
