@@ -63,7 +63,10 @@ class ConstraintTable:
 
     ``pairs`` are the (tail point, torso sphere) pairs checked for collision
     (:meth:`tailmorph.trajopt.problem.Problem.collision_pairs`); ``dt`` (s) is
-    the interval width the torque rate is measured over.
+    the interval width the torque rate is measured over. ``synergy_basis``: Φ
+    (2n × 2m, rows as tuples) when one actuator drives each basis column
+    (:mod:`tailmorph.model.basis`): the torque bound, the rate limit and the effort
+    limit then hold for the actuator forces f = Φᵀ τ, not for the joint torques τ.
     """
 
     n_links: int
@@ -72,11 +75,25 @@ class ConstraintTable:
     collision: CollisionGeometry
     pairs: tuple[tuple[int, int], ...]
     dt: float
+    synergy_basis: tuple[tuple[float, ...], ...] | None = None
 
     @classmethod
     def for_problem(cls, problem) -> "ConstraintTable":
+        chain = problem.chain
+        synergy = None
+        if not chain.is_full and chain.actuation == "synergy":
+            synergy = tuple(map(tuple, chain.tail_matrix(problem.design.lengths).tolist()))
         return cls(problem.n_links, problem.design.body, problem.limits, problem.collision,
-                   problem.collision_pairs(), problem.grid.dt)
+                   problem.collision_pairs(), problem.grid.dt, synergy)
+
+    @property
+    def n_actuators(self) -> int:
+        """Actuators per point: one per tail joint (2n), or one per basis column (synergy)."""
+        return 2 * self.n_links if self.synergy_basis is None else len(self.synergy_basis[0])
+
+    def actuator_forces(self, tau: np.ndarray) -> np.ndarray:
+        """Point-major joint torques (m, 2n) → the bounded actuator values (m, n_actuators): τ, or τ Φ (synergy)."""
+        return tau if self.synergy_basis is None else np.asarray(tau, float) @ np.array(self.synergy_basis, float)
 
     # ------------------------------------------------------------ the table
     @cached_property
@@ -116,13 +133,18 @@ class ConstraintTable:
     # ------------------------------------------------------------ box bounds
     def state_bound(self) -> np.ndarray:
         """(2·nq,) |[q, v]| ≤ bound: torso angles, tail angles, torso rates, tail rates."""
+        bounds = self.joint_bounds()
+        return np.concatenate([bounds["q"], bounds["v"]])
+
+    def joint_bounds(self) -> dict[str, np.ndarray]:
+        """Joint-space |q| and |v| bounds by name, (nq,) each: torso then tail (the halves of :meth:`state_bound`)."""
         f, n2 = self.families, 2 * self.n_links
-        return np.concatenate([[f["torso_angle"].bound] * 3, [f["joint_angle"].bound] * n2,
-                               [f["torso_velocity"].bound] * 3, [f["joint_velocity"].bound] * n2])
+        return {"q": np.array([f["torso_angle"].bound] * 3 + [f["joint_angle"].bound] * n2),
+                "v": np.array([f["torso_velocity"].bound] * 3 + [f["joint_velocity"].bound] * n2)}
 
     def torque_bound(self) -> np.ndarray:
-        """(2n,) |u| ≤ bound, N·m."""
-        return np.full(2 * self.n_links, self.families["torque"].bound)
+        """(n_actuators,) |u| ≤ bound, N·m."""
+        return np.full(self.n_actuators, self.families["torque"].bound)
 
     # ------------------------------------------------------------ values (CasADi or NumPy)
     def point_values(self, q, u, lengths) -> dict:
@@ -137,12 +159,14 @@ class ConstraintTable:
     def usage(self, q: np.ndarray, v: np.ndarray, u: np.ndarray, lengths) -> dict[str, np.ndarray]:
         """Largest usage per family at every collocation point: name → (2N+1,).
 
-        ``q, v`` (2N+1, nq), ``u`` (2N+1, 2n), ``lengths`` (n,) m. Torque rates are
+        ``q, v`` (2N+1, nq), ``u`` (2N+1, 2n) joint torques, ``lengths`` (n,) m. Torque rates are
         evaluated at both ends of each interval and reported at the knots (NaN at
-        midpoints); collision is NaN everywhere when no pair is checked.
+        midpoints); collision is NaN everywhere when no pair is checked. With synergy
+        actuation the torque, effort and rate families are those of the actuator forces.
         """
         f = self.families
         m = q.shape[0]
+        u = self.actuator_forces(u)
         out = {
             "torso_angle": f["torso_angle"].usage(q[:, :3]).max(axis=1),
             "joint_angle": f["joint_angle"].usage(q[:, 3:]).max(axis=1),

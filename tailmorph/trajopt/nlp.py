@@ -53,7 +53,7 @@ from ..model.urdf import TORSO_SELECT, joint_names, tail_joint_names
 from ..transcription import hermite_simpson as hs
 from ..transcription.layout import Layout, ParameterLayout
 from .constraints import ConstraintTable
-from .options import worker_blas_threads
+from .blas import worker_blas_threads
 from .problem import Grid, Problem
 
 
@@ -72,14 +72,18 @@ class NLPKey:
     dynamics: str
     acceleration_scale: float
     torque_regularisation: float
+    basis: tuple[tuple[float, ...], ...] | None = None
+    synergy: bool = False
 
     @cached_property
     def layout(self) -> Layout:
-        """w's layout: every joint (torso, then tail) a coordinate, one torque per tail joint."""
+        """w's layout: every joint (torso, then tail) a coordinate, one torque per tail joint — or, with a
+        joint-space basis, the torso's angles and the basis coordinates (and, with synergy, one force per column)."""
         n = self.n_links
-        return Layout(len(joint_names(n)), len(tail_joint_names(n)), self.grid.intervals, self.grid.dt, self.form,
+        nu = len(self.basis[0]) if self.synergy else len(tail_joint_names(n))
+        return Layout(len(joint_names(n)), nu, self.grid.intervals, self.grid.dt, self.form,
                       has_accelerations=self.dynamics != "explicit", acceleration_scale=self.acceleration_scale,
-                      n_lengths=self.n_links if self.variable_lengths else 0)
+                      n_lengths=self.n_links if self.variable_lengths else 0, basis=self.basis, synergy=self.synergy)
 
     @cached_property
     def parameters(self) -> ParameterLayout:
@@ -88,7 +92,8 @@ class NLPKey:
 
     @cached_property
     def constraints(self) -> ConstraintTable:
-        return ConstraintTable(self.n_links, self.body, self.limits, self.collision, self.collision_pairs, self.grid.dt)
+        return ConstraintTable(self.n_links, self.body, self.limits, self.collision, self.collision_pairs, self.grid.dt,
+                               self.basis if self.synergy else None)
 
 
 @dataclass
@@ -105,6 +110,7 @@ class TranscribedNLP:
     build_seconds: float
     accelerations: ca.Function | None = None
     tracking_cost: ca.Function | None = None
+    joint_torques: ca.Function | None = None
 
     @property
     def explicit(self) -> bool:
@@ -137,8 +143,12 @@ class TranscribedNLP:
         return self.layout.n_grid
 
     def pack(self, q, v, a, u, lengths) -> np.ndarray:
-        """Arrays (2N+1, nq|nu) and (n,) → w (see :class:`~tailmorph.transcription.layout.Layout`)."""
-        return self.layout.pack(q, v, a, u, lengths)
+        """Joint-space arrays q, v, a (2N+1, nq), tail torques u (2N+1, 2n) and lengths (n,) → w (see
+        :class:`~tailmorph.transcription.layout.Layout`); with a basis, their least-squares coordinates (starts)."""
+        lay = self.layout
+        if lay.basis is None:
+            return lay.pack(q, v, a, u, lengths)
+        return lay.pack(lay.from_joint(q), lay.from_joint(v), lay.from_joint(a), lay.forces_from_joint(u), lengths)
 
     def _accelerations(self, Z: np.ndarray, lengths) -> np.ndarray:
         """Explicit form: (m, nz) points → (m, nq) accelerations from the articulated-body algorithm."""
@@ -160,6 +170,14 @@ class TranscribedNLP:
         if self.explicit:
             points = lay.stored.place({name: out[name] for name in lay.stored.names}, lay.n_points)
             out["a"] = self._accelerations(points, L)
+        if lay.basis is not None:  # joint space for every reader; u: the joint torques along the motion
+            out.update({k: lay.to_joint(out[k]) for k in ("q", "v", "a")})
+            if lay.synergy:
+                out["actuator_forces"] = out["u"]
+                L = out["lengths"] if out["lengths"] is not None else lengths
+                m = lay.n_points
+                out["u"] = np.asarray(self.joint_torques.map(m)(out["q"].T, out["v"].T, out["a"].T,
+                                                                np.tile(np.asarray(L, float), (m, 1)).T)).T
         return out
 
     def params(self, target_angles: np.ndarray, lengths, objective_weight: float) -> np.ndarray:
@@ -171,6 +189,8 @@ def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | Non
     """The structure of ``problem``'s NLP; ``collision_pairs`` (default: all the problem checks) are its collision rows."""
     n = problem.n_links
     tr = problem.solver.transcription
+    chain = problem.chain
+    basis = None if chain.is_full else tuple(map(tuple, chain.tail_matrix(problem.design.lengths).tolist()))
     return NLPKey(
         n,
         problem.variable_lengths,
@@ -185,6 +205,8 @@ def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | Non
         tr.dynamics,
         float(tr.acceleration_scale),
         float(problem.torque_regularisation),
+        basis,
+        basis is not None and chain.actuation == "synergy",
     )
 
 
@@ -232,8 +254,11 @@ def _point_function(key: NLPKey) -> ca.Function:
     if key.dynamics == "explicit":
         outputs = {"accelerations": forward_dynamics(n, body)(x["q"], x["v"], x["u"], L)}
     else:
-        outputs = {"dynamics": inverse_dynamics(n, body)(x["q"], x["v"], x["a"], L) - lay.generalised_forces(x["u"])}
+        rnea = inverse_dynamics(n, body)(x["q"], x["v"], x["a"], L)
+        outputs = {"dynamics": lay.dynamics_rows(rnea) - lay.generalised_forces(x["u"])}
     outputs.update(table.point_values(x["q"], x["u"], L))
+    if lay.basis is not None:  # the tail's joint-space angles and rates: rows, as they are not variables
+        outputs["joint_box"] = ca.vertcat(lay.tail(x["q"]), lay.tail(x["v"]))
     if key.dynamics == "momentum":
         outputs["momentum"] = angular_momentum(n, body)(x["q"], x["v"], L)
     return ca.Function("point", [z, L], list(outputs.values()), ["z", "lengths"], list(outputs))
@@ -293,18 +318,19 @@ def _variable_bounds(key: NLPKey) -> tuple[np.ndarray, np.ndarray]:
     """(lbx, ubx): the table's boxes on every point's q, v, u (a free), q_0 = v_0 = 0 (rest),
     lengths in [l_min, Γ − (n−1) l_min].
 
-    Packed by :meth:`Layout.pack`, as the start is. The boxes are the joint-space ones: the
-    coordinates are the joint space (no basis).
+    Packed by :meth:`Layout.pack`, as the start is. Without a basis the boxes are the joint-space ones;
+    with one, only the torso's coordinates are boxed (the tail's joint-space angles and rates are rows).
     """
     lay, table, n = key.layout, key.constraints, key.n_links
-    state = lay.state.split(table.state_bound())
+    joint = table.joint_bounds()
 
     def from_rest(bound):  # zero at t = 0, the bound at every later point
         return lay.point_rows(np.zeros_like(bound), bound)
 
     lmin = key.limits.min_link_length
-    lbx = lay.pack(from_rest(-state["q"]), from_rest(-state["v"]), -np.inf, -table.torque_bound(), np.full(n, lmin))
-    ubx = lay.pack(from_rest(state["q"]), from_rest(state["v"]), np.inf, table.torque_bound(),
+    q_bound, v_bound = lay.coordinate_bound(joint["q"]), lay.coordinate_bound(joint["v"])
+    lbx = lay.pack(from_rest(-q_bound), from_rest(-v_bound), -np.inf, -table.torque_bound(), np.full(n, lmin))
+    ubx = lay.pack(from_rest(q_bound), from_rest(v_bound), np.inf, table.torque_bound(),
                    np.full(n, key.body.tail_length - (n - 1) * lmin))
     return lbx, ubx
 
@@ -348,6 +374,10 @@ def _build(key: NLPKey) -> TranscribedNLP:
     groups.append((rates, rate.lower, rate.upper))
     if "momentum" in out:
         groups.append((out["momentum"], 0.0, 0.0))
+    if "joint_box" in out:  # with a basis: the tail's joint angles and rates at every point
+        joint = table.joint_bounds()
+        box = np.concatenate([lay.tail(joint["q"]), lay.tail(joint["v"])])
+        groups.append((out["joint_box"], np.tile(-box, lay.n_points), np.tile(box, lay.n_points)))
     if Xm is not None:  # midpoint states are expressions now: their bounds become constraints
         state_bound = table.state_bound()
         groups.append((Xm, np.tile(-state_bound, lay.n_intervals), np.tile(state_bound, lay.n_intervals)))
@@ -367,6 +397,11 @@ def _build(key: NLPKey) -> TranscribedNLP:
     if key.dynamics == "explicit":
         z, L = ca.SX.sym("z", lay.nz), ca.SX.sym("L", n)
         accelerations = ca.Function("accelerations", [z, L], [point(z=z, lengths=L)["accelerations"]], ["z", "lengths"], ["a"])
+    joint_torques = None
+    if lay.synergy:
+        q, v, a, L = (ca.SX.sym(name, size) for name, size in (("q", lay.nq), ("v", lay.nq), ("a", lay.nq), ("L", n)))
+        tau = lay.tail(inverse_dynamics(n, body)(q, v, a, L))
+        joint_torques = ca.Function("joint_torques", [q, v, a, L], [tau], ["q", "v", "a", "lengths"], ["tau"])
     return TranscribedNLP(
         key=key,
         layout=lay,
@@ -378,6 +413,7 @@ def _build(key: NLPKey) -> TranscribedNLP:
         build_seconds=time.perf_counter() - t0,
         accelerations=accelerations,
         tracking_cost=ca.Function("tracking_cost", [w, p], [tracking], ["w", "p"], ["cost"]),
+        joint_torques=joint_torques,
     )
 
 

@@ -28,7 +28,6 @@ from dataclasses import dataclass, field, fields, replace
 
 from ..transcription.layout import FORMS as TRANSCRIPTION_FORMS
 from .errors import SettingError, _choice, _integer, _number  # noqa: F401 (SettingError re-exported)
-from .blas import worker_blas_threads  # noqa: F401 (nlp.py's import until it takes it from .blas)
 from .legacy import ADDED_SETTINGS, MOVED_KEYS, RENAMED_SETTINGS, renamed, split_legacy  # noqa: F401 (re-exported)
 
 #: How the dynamics enter the NLP (see :class:`TranscriptionOptions`).

@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 from ..dynamics.collision import CollisionGeometry, min_arc_lengths  # noqa: F401 (re-exported)
 from ..model.config import Limits, TailDesign  # noqa: F401 (re-exported)
 from ..targets import FourierTarget, SampledTarget, default_targets, target_from_dict
+from .errors import SettingError
 from .options import DYNAMICS_FORMS, MAX_OBJECTIVE_WEIGHT, SolverOptions  # noqa: F401 (re-exported)
 from .settings import (  # noqa: F401 (re-exported: their home is .settings)
     EXTRA_START_KINDS, START_KINDS, CarriesSettings, Grid, check_target_duration, ProblemSettings, check_torque_regularisation, merge_settings,
@@ -53,6 +54,11 @@ class Problem(CarriesSettings):
 
     def _check(self) -> None:
         check_target_duration(self.target, self.grid)
+        if not self.chain.is_full:
+            try:
+                self.chain.n_modes(self.n_links)
+            except ValueError as exc:
+                raise SettingError(str(exc), "modes") from None
         if self.variable_lengths:
             n, lmin = self.design.n_links, self.limits.min_link_length
             if n * lmin > self.design.body.tail_length + 1e-12:

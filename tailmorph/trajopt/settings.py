@@ -173,6 +173,11 @@ class ProblemSettings:
         for name, cls in SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
                 raise TypeError(f"{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}")
+        if not self.chain.is_full:
+            tr = self.solver.transcription
+            if tr.dynamics == "explicit" or tr.form != "separated":
+                raise SettingError(f"basis = {self.chain.basis!r} needs the separated transcription with implicit or "
+                                   f"momentum dynamics (got {tr.form}, {tr.dynamics})", "basis", "dynamics", "transcription")
         object.__setattr__(self, "starts", parse_starts(tuple(self.starts), allow_extra=True))
         object.__setattr__(self, "seed", _check_seed(self.seed))
         object.__setattr__(self, "torque_regularisation", check_torque_regularisation(self.torque_regularisation))

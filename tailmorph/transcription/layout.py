@@ -5,10 +5,16 @@ midpoints odd). Two vocabularies, kept apart:
 
 * **coordinates** — what w stores per point (``n_coords`` each of q, v, a);
 * **joint space** — the q, v, a (nq = 3 + 2n each: torso, then tail) and the
-  torques u (nu) that the dynamics, the constraint families and the objective
-  see. :meth:`Layout.joint` maps the one to the other. Today the coordinates
-  are the joint-space q itself and the map is the identity; a basis for the
-  tail (q = [torso; Φ c]) would change ``n_coords`` and that map, not the NLP.
+  actuator forces u (nu) that the dynamics, the constraint families and the
+  objective see. :meth:`Layout.joint` maps the one to the other. Without a
+  basis the coordinates are the joint-space q itself; with a joint-space basis
+  for the tail (``basis`` = Φ, 2n × 2m: q = [torso; Φ c], see
+  :mod:`tailmorph.model.basis`) w stores the torso's three angles and the
+  basis coordinates c, and :meth:`Layout.joint` maps them to joint space
+  linearly (T = blockdiag(I₃, Φ)). With ``synergy`` actuation u holds one force
+  per basis column (nu = 2m) and :meth:`Layout.dynamics_rows` projects the
+  joint-space inverse dynamics onto the basis (Tᵀ); otherwise u holds one
+  torque per tail joint (nu = 2n).
 
 Per point, named blocks (:class:`~tailmorph.transcription.blocks.Blocks`):
 
@@ -56,11 +62,14 @@ FORMS = ("separated", "compressed")
 class Layout:
     """Sizes and (un)packing of ``w``.
 
-    ``nq``: joint-space coordinates (torso first); ``nu``: torques per point (one per
-    tail joint, so the first nq − nu coordinates are the torso's); ``n_intervals``: N;
-    ``dt``: interval width, s; ``form``: one of :data:`FORMS`; ``has_accelerations``:
-    ``a`` is a block of z; ``acceleration_scale``: w holds a / scale; ``n_lengths``:
-    trailing length variables (0 for a fixed design).
+    ``nq``: joint-space coordinates (torso first); ``nu``: actuator forces per point (one
+    per tail joint, so the first nq − nu coordinates are the torso's, or one per basis
+    column with ``synergy``); ``n_intervals``: N; ``dt``: interval width, s; ``form``:
+    one of :data:`FORMS`; ``has_accelerations``: ``a`` is a block of z;
+    ``acceleration_scale``: w holds a / scale; ``n_lengths``: trailing length variables
+    (0 for a fixed design); ``basis``: Φ (2n × 2m, rows as tuples) of a joint-space
+    basis of the tail, or None (every joint a coordinate); ``synergy``: u are the
+    basis columns' generalised forces (needs ``basis``).
     """
 
     nq: int
@@ -71,10 +80,17 @@ class Layout:
     has_accelerations: bool = True
     acceleration_scale: float = 1.0
     n_lengths: int = 0
+    basis: tuple[tuple[float, ...], ...] | None = None
+    synergy: bool = False
 
     def __post_init__(self) -> None:
         if self.form not in FORMS:
             raise ValueError(f"transcription must be one of {FORMS}, got {self.form!r}")
+        if self.basis is not None and (self.compressed or not self.has_accelerations):
+            raise ValueError("a joint-space basis needs the separated form with acceleration variables "
+                             "(implicit or momentum dynamics)")
+        if self.synergy and self.basis is None:
+            raise ValueError("synergy actuation needs a joint-space basis")
 
     # ------------------------------------------------------------ sizes and blocks
     @property
@@ -87,13 +103,24 @@ class Layout:
 
     @property
     def n_coords(self) -> int:
-        """Coordinates stored per point (each of q, v, a): the joint-space nq (no basis)."""
-        return self.nq
+        """Coordinates stored per point (each of q, v, a): the joint-space nq, or 3 + 2m with a basis."""
+        return self.nq if self.basis is None else self.n_torso + len(self.basis[0])
 
     @property
     def n_torso(self) -> int:
         """Leading unactuated coordinates (the torso's), in joint space and in w alike."""
-        return self.nq - self.nu
+        return self.nq - (self.nu if self.basis is None else len(self.basis))
+
+    @cached_property
+    def coordinate_map(self) -> np.ndarray | None:
+        """T (nq, n_coords): joint-space q = T · coordinates (None without a basis: the identity)."""
+        if self.basis is None:
+            return None
+        phi = np.array(self.basis, float)
+        T = np.zeros((self.nq, self.n_coords))
+        T[: self.n_torso, : self.n_torso] = np.eye(self.n_torso)
+        T[self.n_torso :, self.n_torso :] = phi
+        return T
 
     @cached_property
     def stored(self) -> Blocks:
@@ -277,14 +304,53 @@ class Layout:
         """Points (columns; ``stored`` or, with ``full``, ``full`` layout) → joint-space ``q, v, a, u`` by name.
 
         q, v, a: (nq, m), u: (nu, m); ``a`` is None for stored points without
-        accelerations. The identity on the coordinates today (no basis).
+        accelerations. Without a basis the coordinates are the joint space; with one,
+        q = T c (and v, a likewise), CasADi.
         """
         parts = (self.full if full else self.stored).split(Z)
-        return {"q": parts["q"], "v": parts["v"], "a": parts.get("a"), "u": parts["u"]}
+        out = {"q": parts["q"], "v": parts["v"], "a": parts.get("a"), "u": parts["u"]}
+        if self.basis is not None:
+            T = ca.DM(self.coordinate_map)
+            out.update({k: ca.mtimes(T, out[k]) for k in ("q", "v", "a") if out[k] is not None})
+        return out
 
     def generalised_forces(self, u):
-        """Joint-space generalised forces of the tail torques ``u`` (nu,): [0 (torso); u] (CasADi SX)."""
+        """The actuators' generalised forces ``u`` (nu,) in the rows of :meth:`dynamics_rows`: [0 (torso); u] (CasADi SX)."""
         return ca.vertcat(ca.SX.zeros(self.n_torso), u)
+
+    def dynamics_rows(self, tau):
+        """Joint-space inverse dynamics ``tau`` (nq,) → the rows that equal :meth:`generalised_forces`: tau itself
+        (one motor per joint), or Tᵀ tau (synergy: the basis columns' generalised forces; the constraint torques
+        that keep the joints on the basis do no work along it)."""
+        return ca.mtimes(ca.DM(self.coordinate_map).T, tau) if self.synergy else tau
+
+    # ------------------------------------------------------------ joint space ↔ coordinates (NumPy)
+    def to_joint(self, values: np.ndarray) -> np.ndarray:
+        """Point-major coordinates (m, n_coords) → joint space (m, nq)."""
+        return values if self.basis is None else np.asarray(values, float) @ self.coordinate_map.T
+
+    def from_joint(self, values: np.ndarray) -> np.ndarray:
+        """Point-major joint-space values (m, nq) → the least-squares coordinates (m, n_coords) (starts)."""
+        if self.basis is None:
+            return values
+        return np.linalg.lstsq(self.coordinate_map, np.asarray(values, float).T, rcond=None)[0].T
+
+    def forces_from_joint(self, tau_tail: np.ndarray) -> np.ndarray:
+        """Point-major tail torques (m, 2n) → the actuator forces u (m, nu): themselves, or Φᵀ τ (synergy)."""
+        if not self.synergy:
+            return tau_tail
+        return np.asarray(tau_tail, float) @ np.array(self.basis, float)
+
+    def tail(self, joint_values):
+        """The tail's part of joint-space values: rows ``n_torso:`` of a (nq,) vector or (nq, m) columns (CasADi or NumPy)."""
+        return joint_values[self.n_torso :]
+
+    def coordinate_bound(self, joint_bound: np.ndarray) -> np.ndarray:
+        """A per-coordinate bound from a joint-space one (nq,): the same without a basis; with one, the torso's
+        bound on the torso coordinates and none on c (the tail's joint-space bounds become rows)."""
+        if self.basis is None:
+            return joint_bound
+        return np.concatenate([joint_bound[: self.n_torso], np.full(self.n_coords - self.n_torso, np.inf)])
 
     @staticmethod
     def intervals(Z):
