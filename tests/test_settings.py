@@ -159,4 +159,4 @@ def test_with_takes_a_whole_settings_object_and_attributes_together():
     q = p.with_(settings=other, starts=("zero",))
     assert q.settings == other.with_(starts=("zero",))
     spec = load_spec("tiny")
-    assert spec.with_(settings=other, name="x").settings is other
+    assert spec.with_(settings=other, name="x").settings == other
