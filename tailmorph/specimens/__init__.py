@@ -28,15 +28,15 @@ GROUPS, OTHER_GROUPS, ALL_GROUPS
     (``"aquatic"``); both.
 """
 
-from .assemble import suspicious_values
+from .read import suspicious_values
 from .compare import compare_groups, left_out_groups, welch_test
 from .examples import EXAMPLES, example_path
-from .load import check_specimens, file_is_synthetic, is_synthetic, load_specimens, synthetic_sources
+from .read import check_specimens, file_is_synthetic, is_synthetic, load_specimens, synthetic_sources
 from .metrics import lengths_of, normalised_profiles, profile_metrics, species_summary, specimen_metrics
 from .plots import plot_metric_by_group, plot_profiles
 from .schema import ALL_GROUPS, AQUATIC, GROUPS, INERTIAL, NON_SPECIALIST, OTHER_GROUPS, TIDY_COLUMNS
 from .template import write_template
-from .validate import Issue, Report, SpecimenError, SpecimenWarning
+from .read import Issue, Report, SpecimenError, SpecimenWarning
 
 __all__ = [
     "ALL_GROUPS",

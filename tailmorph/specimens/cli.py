@@ -20,7 +20,7 @@ SHOWN_METRICS = (
 
 
 def _synthetic_banner(df: pd.DataFrame) -> str:
-    from .load import synthetic_sources
+    from .read import synthetic_sources
 
     sources = synthetic_sources(df)
     return "\n".join([
@@ -34,7 +34,7 @@ def _synthetic_banner(df: pd.DataFrame) -> str:
 @app.command()
 def check(file: Path = typer.Argument(..., help="Spreadsheet (.xlsx or .csv) to check.")) -> None:
     """Check a specimen spreadsheet; print every error and warning (exit code 1 if there are errors)."""
-    from .load import check_specimens
+    from .read import check_specimens
 
     report = check_specimens(file)
     typer.echo(report.format())
@@ -51,7 +51,7 @@ def summarize(
 ) -> None:
     """Per-specimen metrics and the group comparison (Welch's t-test) of a specimen spreadsheet."""
     from .compare import compare_groups
-    from .load import is_synthetic, read_with_report
+    from .read import is_synthetic, read_with_report
     from .metrics import specimen_metrics
 
     if level not in ("species", "specimen"):

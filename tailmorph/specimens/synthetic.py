@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .assemble import coerce_tidy
+from .read.assemble import coerce_tidy
 from .schema import INERTIAL, NON_SPECIALIST, TIDY_COLUMNS
 from .template import save_workbook
 

@@ -22,7 +22,7 @@ import numbers
 import re
 from typing import Any
 
-from .schema import unit_factor
+from ..schema import unit_factor
 
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _LENGTH_TEXT = re.compile(rf"^(?P<num>{_NUMBER})\s*(?P<unit>[A-Za-z]+)?$")

@@ -8,10 +8,10 @@ from pathlib import Path
 import pandas as pd
 
 from .assemble import assemble
-from .layouts import read_observations
-from .readers import read_sheets
-from .schema import TIDY_COLUMNS
-from .validate import Collector, Report, SpecimenError, SpecimenWarning
+from .tables import read_observations
+from .sheets import read_sheets
+from ..schema import TIDY_COLUMNS
+from .issues import Collector, Report, SpecimenError, SpecimenWarning
 
 
 def read_with_report(path: str | Path) -> tuple[pd.DataFrame, Report]:
@@ -56,7 +56,7 @@ def load_specimens(path: str | Path) -> pd.DataFrame:
     ----------
     path : str or Path
         ``.xlsx``/``.xlsm`` workbook (any number of sheets; long, wide and
-        metadata tables; see :mod:`tailmorph.specimens.layouts`) or ``.csv``.
+        metadata tables; see :mod:`tailmorph.specimens.read.tables`) or ``.csv``.
 
     Returns
     -------
@@ -87,7 +87,7 @@ def load_specimens(path: str | Path) -> pd.DataFrame:
     -----
     SpecimenWarning
         For each suspicious-but-possible value or assumption (see
-        :func:`tailmorph.specimens.assemble.suspicious_values`); values are
+        :func:`tailmorph.specimens.read.assemble.suspicious_values`); values are
         never edited.
     """
     df, report = read_with_report(path)

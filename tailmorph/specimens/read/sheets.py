@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .validate import Collector
+from .issues import Collector
 
 #: Signature of OLE2 compound files: legacy ``.xls``, and password-protected (encrypted) ``.xlsx``.
 OLE_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .validate import Collector
+from .issues import Collector
 
 #: Per-specimen attributes a long or metadata table may give.
 ATTRS = ("species", "group", "family", "source")

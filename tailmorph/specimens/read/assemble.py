@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .layouts import AttrObs, LengthObs, Observations, Where
-from .schema import ALL_GROUPS, TIDY_COLUMNS, UNSPECIFIED_SOURCE, canonical_group
-from .validate import Collector
+from .tables import AttrObs, LengthObs, Observations, Where
+from ..schema import ALL_GROUPS, TIDY_COLUMNS, UNSPECIFIED_SOURCE, canonical_group
+from .issues import Collector
 
 #: An interior vertebra more than this factor longer than both neighbours (or shorter
 #: than both by this factor) is flagged.

@@ -7,8 +7,8 @@ from typing import Any
 
 from openpyxl.utils import get_column_letter
 
-from .readers import RawSheet
-from .schema import match_header, unit_factor
+from .sheets import RawSheet
+from ..schema import match_header, unit_factor
 
 #: Canonical columns of a long table; a long header names at least two of them.
 LONG_KEYS = {"specimen", "species", "group", "vertebra", "length"}

@@ -38,16 +38,16 @@ from typing import Any
 from .cells import parse_length, parse_text, parse_vertebra
 from .headers import Header, classify_header, column_letter, is_blank, is_unit_word
 from .observations import ATTRS, AttrObs, LengthObs, Observations, Where
-from .readers import RawSheet
-from .schema import HEADER_ALIASES, header_key, split_unit, unit_factor
-from .validate import Collector
+from .sheets import RawSheet
+from ..schema import HEADER_ALIASES, header_key, split_unit, unit_factor
+from .issues import Collector
 
 __all__ = ["read_observations", "classify_header", "Header", "Where", "LengthObs", "AttrObs", "Observations"]
 
 
 def read_observations(sheets: list[RawSheet], log: Collector) -> Observations:
     """Find the tables of every sheet and collect their observations; problems go to ``log``."""
-    from .schema import is_documentation_sheet
+    from ..schema import is_documentation_sheet
 
     obs = Observations()
     for sheet in sheets:
