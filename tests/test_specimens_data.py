@@ -28,7 +28,7 @@ from tailmorph.specimens import (  # noqa: E402
     write_synthetic_workbook,
     write_template,
 )
-from tailmorph.specimens.schema import HEADER_ALIASES  # noqa: E402
+from tailmorph.specimens.read.columns import HEADER_ALIASES  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "data" / "specimens" / "synthetic_example_specimens.xlsx"

@@ -60,7 +60,8 @@ NUMERIC_METRICS = (
     "decrescendo_slope",
 )
 
-_REQUIRED = ("specimen", "species", "group", "vertebra", "length_mm")
+#: Columns a specimen frame must have (``group`` is optional: NaN when absent).
+_REQUIRED = ("specimen", "species", "vertebra", "length_mm")
 
 
 def _check_frame(df: pd.DataFrame) -> None:
@@ -142,6 +143,7 @@ def specimen_metrics(df: pd.DataFrame) -> pd.DataFrame:
         One row per specimen (order of first appearance), columns:
 
         - ``specimen``, ``species``, ``group``, ``family``, ``source``: as in ``df``
+          (``group`` NaN when the file gives none)
         - ``n_vertebrae`` (int): vertebral count (Ca1..Cn)
         - ``ca1_length_mm`` (float): length of Ca1, mm (the normaliser)
         - ``total_length_mm`` (float): sum of centrum lengths, mm (intervertebral
@@ -203,7 +205,7 @@ def normalised_profiles(df: pd.DataFrame) -> pd.DataFrame:
         parts.append(pd.DataFrame({
             "specimen": spec,
             "species": first["species"],
-            "group": first["group"],
+            "group": first.get("group", np.nan),
             "vertebra": np.arange(1, n + 1),
             "relative_position": np.arange(n) / (n - 1) if n > 1 else np.full(n, np.nan),
             "length_mm": L,
@@ -234,14 +236,17 @@ def species_summary(metrics: pd.DataFrame) -> pd.DataFrame:
     ValueError
         If one species is assigned to both groups.
     """
+    if "group" not in metrics.columns:
+        metrics = metrics.assign(group=np.nan)
     groups = metrics.groupby("species", sort=False)["group"].nunique()
     mixed = groups[groups > 1]
     if len(mixed):
-        raise ValueError(f"species assigned to both groups: {list(mixed.index)}")
+        raise ValueError(f"species assigned to more than one group: {list(mixed.index)}")
     rows = []
     for sp, g in metrics.groupby("species", sort=False):
         fam = g["family"].dropna()
-        row = {"species": sp, "group": g["group"].iloc[0], "family": fam.iloc[0] if len(fam) else np.nan,
+        grp = g["group"].dropna()
+        row = {"species": sp, "group": grp.iloc[0] if len(grp) else np.nan, "family": fam.iloc[0] if len(fam) else np.nan,
                "n_specimens": len(g)}
         for m in NUMERIC_METRICS:
             x = pd.to_numeric(g[m], errors="coerce").astype(float)

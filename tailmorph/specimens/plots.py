@@ -1,14 +1,24 @@
-"""Figures: normalised length profiles and metrics by group (seaborn). Each takes ``ax=None`` and returns the axes."""
+"""Figures: normalised length profiles and metrics by group (seaborn). Each takes ``ax=None`` and returns the axes.
+
+Groups are optional: specimens without one are drawn as ``"no group"`` (grey); a
+file without any group gives one colour and no legend. Built-in groups keep their
+colours (:data:`GROUP_PALETTE`); user labels get :data:`USER_COLOURS` in order.
+"""
 
 from __future__ import annotations
 
 import pandas as pd
 
+from .compare import group_labels
 from .metrics import normalised_profiles
-from .schema import ALL_GROUPS, AQUATIC, INERTIAL, NON_SPECIALIST
+from .schema import AQUATIC, INERTIAL, NON_SPECIALIST
 
-#: Colours of the groups, used by every specimen figure.
+#: Colours of the built-in groups, used by every specimen figure.
 GROUP_PALETTE = {INERTIAL: "#c0392b", NON_SPECIALIST: "#2471a3", AQUATIC: "#148f77"}
+#: Colours of user-defined labels, in order of appearance (then repeated).
+USER_COLOURS = ("#7d3c98", "#d68910", "#2e4053", "#a04000", "#1e8449", "#c71585", "#5d6d7e", "#b7950b")
+#: How specimens without a group are labelled in figures, and their colour.
+NO_GROUP_LABEL, NO_GROUP_COLOUR = "no group", "#7f7f7f"
 
 #: Axis labels (with units) of the metrics.
 METRIC_LABELS = {
@@ -34,9 +44,16 @@ def _ax(ax):
     return ax
 
 
-def _hue_order(frame: pd.DataFrame) -> list[str]:
-    present = set(frame["group"])
-    return [g for g in ALL_GROUPS if g in present]
+def _grouped(frame: pd.DataFrame) -> tuple[pd.DataFrame, list[str], dict[str, str]]:
+    """``frame`` with missing groups labelled :data:`NO_GROUP_LABEL`, the label order and their colours."""
+    labels = group_labels(frame)
+    users = [g for g in labels if g not in GROUP_PALETTE]
+    palette = {g: GROUP_PALETTE.get(g) or USER_COLOURS[users.index(g) % len(USER_COLOURS)] for g in labels}
+    group = frame["group"] if "group" in frame.columns else pd.Series(pd.NA, index=frame.index, dtype=object)
+    if group.isna().any():
+        labels = labels + [NO_GROUP_LABEL]
+        palette[NO_GROUP_LABEL] = NO_GROUP_COLOUR
+    return frame.assign(group=group.astype(object).where(group.notna(), NO_GROUP_LABEL)), labels, palette
 
 
 def _synthetic(frame: pd.DataFrame) -> bool:
@@ -72,8 +89,11 @@ def plot_profiles(df: pd.DataFrame, ax=None, x: str = "relative_position", **kwa
     prof = df if {"length_norm", "relative_position"} <= set(df.columns) else normalised_profiles(df)
     kw = dict(units="specimen", estimator=None, alpha=0.8, linewidth=1.2)
     kw.update(kwargs)
-    sns.lineplot(data=prof, x=x, y="length_norm", hue="group", hue_order=_hue_order(prof),
-                 palette=GROUP_PALETTE, ax=ax, **kw)
+    prof, order, palette = _grouped(prof)
+    if order == [NO_GROUP_LABEL]:  # no groups at all: one colour, no legend
+        sns.lineplot(data=prof, x=x, y="length_norm", color=NO_GROUP_COLOUR, ax=ax, **kw)
+    else:
+        sns.lineplot(data=prof, x=x, y="length_norm", hue="group", hue_order=order, palette=palette, ax=ax, **kw)
     ax.set_xlabel("relative position along the tail (0 = Ca1)" if x == "relative_position" else "caudal vertebra")
     ax.set_ylabel("centrum length / Ca1 length")
     ax.set_title("Normalised caudal profiles" + (" — SYNTHETIC data" if synthetic else ""))
@@ -81,7 +101,7 @@ def plot_profiles(df: pd.DataFrame, ax=None, x: str = "relative_position", **kwa
 
 
 def plot_metric_by_group(metrics: pd.DataFrame, metric: str, ax=None):
-    """Box plot with the individual values (strip plot) of one metric per group.
+    """Box plot with the individual values (strip plot) of one metric per group (one box without groups).
 
     Parameters
     ----------
@@ -101,9 +121,9 @@ def plot_metric_by_group(metrics: pd.DataFrame, metric: str, ax=None):
         raise ValueError(f"no column {metric!r}; available: {list(metrics.columns)}")
     ax = _ax(ax)
     data = metrics.assign(**{metric: pd.to_numeric(metrics[metric], errors="coerce").astype(float)})
-    order = _hue_order(data)
+    data, order, palette = _grouped(data)
     sns.boxplot(data=data, x="group", y=metric, hue="group", order=order, hue_order=order,
-                palette=GROUP_PALETTE, showfliers=False, legend=False, ax=ax, boxprops={"alpha": 0.5})
+                palette=palette, showfliers=False, legend=False, ax=ax, boxprops={"alpha": 0.5})
     sns.stripplot(data=data, x="group", y=metric, order=order, color="black", size=4, jitter=0.15, ax=ax)
     ax.set_xlabel("")
     ax.set_ylabel(METRIC_LABELS.get(metric, metric))

@@ -10,42 +10,67 @@ from __future__ import annotations
 import datetime as _dt
 from pathlib import Path
 
-from .schema import ALL_GROUPS, GROUP_ALIASES, GROUP_DESCRIPTIONS, GROUPS, HEADER_ALIASES, OTHER_GROUPS
+from .read.columns import HEADER_ALIASES
+from .read.plausibility import BOUNDS
+from .read.units import ACCEPTED
+from .schema import ALL_GROUPS, GROUP_ALIASES, GROUP_DESCRIPTIONS, GROUPS, OTHER_GROUPS
 
 #: Sheet names of the template.
-LONG_SHEET, WIDE_SHEET, META_SHEET, GROUPS_SHEET = "long", "wide", "wide_metadata", "allowed_groups"
+LONG_SHEET, PER_SPECIMEN_SHEET, WIDE_SHEET, META_SHEET, GROUPS_SHEET = (
+    "long", "per_specimen", "wide", "wide_metadata", "allowed_groups")
 LONG_HEADER = ("specimen", "species", "group", "family", "vertebra", "length_mm", "source", "notes")
 META_HEADER = ("specimen", "species", "group", "family", "source", "notes")
 #: Number of vertebra rows prefilled in the wide sheet.
 WIDE_ROWS = 50
+#: Number of vertebra columns (Ca1..) prefilled in the one-row-per-specimen sheet.
+PER_SPECIMEN_COLUMNS = 40
+PER_SPECIMEN_HEADER = ("specimen", "species", "group", "family", "unit", "source", "notes") + tuple(
+    f"Ca{i}" for i in range(1, PER_SPECIMEN_COLUMNS + 1))
 
 #: (column, required?, meaning) for the README sheet.
 COLUMN_DOCS = (
     ("specimen", "required", "Specimen id: the museum catalogue number (e.g. 'MVZ 123456'). The same id on every "
      "row of that specimen; merged cells are fine."),
     ("species", "required", "Species name. Must be the same on every row of a specimen."),
-    ("group", "required", "Functional group; one of the allowed labels (sheet 'allowed_groups')."),
+    ("group", "optional", "Group label: any label (e.g. 'arboreal'); the built-in labels and their aliases (sheet "
+     "'allowed_groups') are recognised. Without groups everything works except the group tests: two groups are "
+     "compared by Welch's t-test, more by one-way ANOVA and Kruskal-Wallis."),
     ("family", "optional", "Family (e.g. Muridae)."),
     ("vertebra", "required", "Caudal vertebra number: Ca1, Ca2, ... or 1, 2, ... Ca1 is the first free vertebra "
      "distal to the sacrum. Each number once per specimen, no gaps, rows in any order."),
     ("length_mm", "required", "Centrum length: most proximal to most distal point of the centrum near the "
      "mid-sagittal plane, epiphyses included (digital calipers). A number > 0. The unit goes in the header "
-     "('length_mm', 'length (cm)') or in a 'unit' column (mm or cm); cm are converted to mm. Without any "
-     "unit, mm is assumed (with a warning)."),
+     f"('length_mm', 'length (cm)', 'length_m') or in a 'unit' column ({ACCEPTED}); cm and m are converted to mm. "
+     "Without any unit the file's unit is inferred from the magnitudes (mm when plausible), with a warning."),
     ("source", "optional", "Where the measurements come from (collection, person, publication)."),
     ("notes", "optional", "Free text (e.g. 'epiphysis damaged')."),
-    ("unit", "optional", "Instead of a unit in the length header: mm or cm on each row."),
+    ("unit", "optional", f"Instead of a unit in the length header: {ACCEPTED} on each row."),
 )
+
+
+def _plausibility_text() -> str:
+    b = BOUNDS
+    return (f"Plausibility (errors): every specimen must look like a mammal's caudal series: each centrum "
+            f"{b.min_centrum_mm:g}-{b.max_centrum_mm:g} mm, the longest at least {b.min_longest_mm:g} mm, the centra "
+            f"adding up to {b.min_total_mm:g} mm-{b.max_total_mm / 1000:g} m. A specimen in metres or cm under an mm "
+            "header is refused with the fix ('values look like metres: use unit m or multiply them by 1000'). For real "
+            "outliers or partial series: tailmorph specimens check --allow-implausible (Python: "
+            "allow_implausible=True).")
+
 
 
 def _readme_rows() -> list[list[str]]:
     rows = [
         ["tailmorph specimen template"],
-        ["Fill in ONE of the two layouts (or both, for different specimens), then run:  "
+        ["Fill in ONE of the three layouts (or several, for different specimens), then run:  "
          "tailmorph specimens check <file>.xlsx"],
         [""],
         ["Layout 1 — sheet 'long': one row per vertebra."],
-        ["Layout 2 — sheets 'wide' + 'wide_metadata': vertebrae as rows, one column per specimen (header = "
+        ["Layout 2 — sheet 'per_specimen': one row per specimen; columns specimen, species, group (optional), "
+         "unit (optional) and one column per vertebra, Ca1, Ca2, ... (the header gives the vertebra number; also "
+         "accepted: 'Ca 1', 'Ca_01', 'Cd1', 'caudal 1', and C1, C2, ... when no header names another region). "
+         "Leave the cells after a specimen's last vertebra empty."],
+        ["Layout 3 — sheets 'wide' + 'wide_metadata': vertebrae as rows, one column per specimen (header = "
          "specimen id, optionally with a unit: 'MVZ 1234 (cm)'); row 2 ('unit') gives each column's unit; "
          "leave cells below the last vertebra empty. 'wide_metadata' gives each specimen's species, group, "
          "family and source."],
@@ -64,19 +89,28 @@ def _readme_rows() -> list[list[str]]:
     for g in ALL_GROUPS:
         rows.append([g, "", GROUP_DESCRIPTIONS[g], ", ".join(GROUP_ALIASES[g])])
     rows += [
-        [f"The group comparison (Welch's t-test) compares {GROUPS[0]} with {GROUPS[1]}; specimens in "
-         f"{', '.join(OTHER_GROUPS)} are loaded, measured and plotted, and the comparison says how many it left out."],
+        ["Any other label is accepted as written (labels differing only in case or spaces are one group)."],
+        [f"By default the group comparison (Welch's t-test) compares {GROUPS[0]} with {GROUPS[1]}; specimens in "
+         f"{', '.join(OTHER_GROUPS)} are loaded, measured and plotted, and the comparison says how many it left out. "
+         "Choose any two labels with --groups A,B (Python: compare_groups(metrics, groups=(A, B))); more than two "
+         "labels get one-way ANOVA and Kruskal-Wallis (compare_many_groups)."],
+        [""],
+        [_plausibility_text()],
         [""],
         ["Errors (fix them; nothing is loaded until they are fixed): missing required column; empty or non-numeric "
-         "length; length <= 0; vertebra number given twice or skipped; no Ca1; unknown group label; species or "
-         "group that disagrees between rows; empty sheet; unreadable, legacy .xls or password-protected file. "
-         "Every error names file, sheet, row and column."],
+         "length; length <= 0; vertebra number given twice or skipped; no Ca1; implausible magnitudes (above); "
+         "species or group that disagrees between rows; empty sheet; an empty, unreadable, non-spreadsheet, legacy "
+         ".xls or password-protected file. Every error names file, sheet, row and column."],
         ["Warnings (values are kept as written): a vertebra more than 1.5x longer, or shorter, than both neighbours; "
-         "Ca1 more than 2x longer or shorter than Ca2; no unit declared; hidden sheets."],
+         "Ca1 more than 2x longer or shorter than Ca2; no unit declared (the unit read is said); a specimen without "
+         "a group while others have one; a CSV file that is not UTF-8; hidden sheets."],
         [""],
         ["Example (long layout; made-up numbers, for format only):"],
         ["MVZ 123456 | Genus species | non_specialist | Muridae | Ca1 | 2.31 | my measurements 2025 |"],
         ["MVZ 123456 | Genus species | non_specialist | Muridae | Ca2 | 2.80 | my measurements 2025 |"],
+        ["Example (one row per specimen; made-up numbers): specimen | species | group | family | unit | source | "
+         "notes | Ca1 | Ca2 | Ca3 | ..."],
+        ["MVZ 123457 | Genus species | arboreal | Sciuridae | mm | my measurements 2025 | | 3.10 | 3.42 | 4.05 | ..."],
     ]
     return rows
 
@@ -99,13 +133,26 @@ def save_workbook(wb, path: str | Path, creator: str, title: str | None = None) 
     return path
 
 
+def _group_dropdown(groups_list: str, cells: str):
+    """A drop-down offering the built-in group labels that accepts any other label (no error on free text)."""
+    from openpyxl.worksheet.datavalidation import DataValidation
+
+    dv = DataValidation(type="list", formula1=groups_list, allow_blank=True, showErrorMessage=False)
+    dv.prompt, dv.promptTitle = "Built-in labels, or type any label", "Group (optional)"
+    dv.showInputMessage = True
+    dv.add(cells)
+    return dv
+
+
 def write_template(path: str | Path) -> Path:
     """Write the blank template workbook.
 
-    Sheets: ``README`` (every column, units, rules), ``long`` (long layout
-    header, a drop-down on ``group``), ``wide`` (vertebra column Ca1..Ca50,
-    placeholder specimen columns and a ``unit`` row), ``wide_metadata`` and
-    ``allowed_groups`` (the group labels and their aliases).
+    Sheets: ``README`` (every column, units, plausibility bounds, rules), ``long``
+    (long layout header, a drop-down of the built-in labels on ``group`` that
+    accepts any label), ``per_specimen`` (one row per specimen, columns Ca1..Ca40),
+    ``wide`` (vertebra column Ca1..Ca50, placeholder specimen columns and a ``unit``
+    row), ``wide_metadata`` and ``allowed_groups`` (the built-in group labels and
+    their aliases).
 
     Parameters
     ----------
@@ -119,16 +166,16 @@ def write_template(path: str | Path) -> Path:
     """
     import openpyxl
     from openpyxl.styles import Font
-    from openpyxl.worksheet.datavalidation import DataValidation
 
     bold = Font(bold=True)
     wb = openpyxl.Workbook()
     ws = wb.active
     ws.title = "README"
-    for row in _readme_rows():
+    readme = _readme_rows()
+    for row in readme:
         ws.append(row)
     ws["A1"].font = Font(bold=True, size=14)
-    for cell in ws[8]:
+    for cell in ws[next(i for i, row in enumerate(readme, start=1) if row[:1] == ["Column"])]:
         cell.font = bold
     ws.column_dimensions["A"].width = 22
     ws.column_dimensions["C"].width = 100
@@ -141,10 +188,14 @@ def write_template(path: str | Path) -> Path:
     for cell in long[1]:
         cell.font = bold
     long.freeze_panes = "A2"
-    dv = DataValidation(type="list", formula1=groups_list, allow_blank=True)
-    dv.error, dv.errorTitle = f"Use one of: {', '.join(ALL_GROUPS)}", "Unknown group"
-    long.add_data_validation(dv)
-    dv.add("C2:C5000")
+    long.add_data_validation(_group_dropdown(groups_list, "C2:C5000"))
+
+    per = wb.create_sheet(PER_SPECIMEN_SHEET)
+    per.append(list(PER_SPECIMEN_HEADER))
+    for cell in per[1]:
+        cell.font = bold
+    per.freeze_panes = "C2"
+    per.add_data_validation(_group_dropdown(groups_list, "C2:C1000"))
 
     wide = wb.create_sheet(WIDE_SHEET)
     wide.append(["vertebra", "SPECIMEN_ID_1", "SPECIMEN_ID_2", "SPECIMEN_ID_3"])
@@ -159,9 +210,7 @@ def write_template(path: str | Path) -> Path:
     meta.append(list(META_HEADER))
     for cell in meta[1]:
         cell.font = bold
-    dv2 = DataValidation(type="list", formula1=groups_list, allow_blank=True)
-    meta.add_data_validation(dv2)
-    dv2.add("C2:C1000")
+    meta.add_data_validation(_group_dropdown(groups_list, "C2:C1000"))
 
     gs = wb.create_sheet(GROUPS_SHEET)
     gs.append(["label", "accepted spellings", "meaning"])

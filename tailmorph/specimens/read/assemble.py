@@ -2,9 +2,12 @@
 
 Checks made here (per specimen, across every sheet and table):
 
-* species and group are given (somewhere), agree wherever they are repeated,
-  and the group is an allowed label (:data:`~.schema.GROUP_ALIASES`);
+* the species is given (somewhere) and agrees wherever it is repeated; so do the
+  group (optional: any label, :func:`~tailmorph.specimens.schema.group_label`),
+  family and source when given;
 * each vertebra number appears once; numbering starts at Ca1 and has no gaps;
+* the file's unit where none is declared, and the magnitudes
+  (:mod:`.plausibility`: errors unless ``allow_implausible``);
 * suspicious values (warnings, never edits) — see :func:`suspicious_values`.
 """
 
@@ -13,9 +16,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .tables import AttrObs, LengthObs, Observations, Where
-from ..schema import ALL_GROUPS, TIDY_COLUMNS, UNSPECIFIED_SOURCE, canonical_group
+from ..schema import TIDY_COLUMNS, UNSPECIFIED_SOURCE, group_key, group_label
+from .columns import accepted_names
 from .issues import Collector
+from .observations import AttrObs, LengthObs, Observations, Where
+from .plausibility import check_plausibility, infer_file_unit
 
 #: An interior vertebra more than this factor longer than both neighbours (or shorter
 #: than both by this factor) is flagged.
@@ -74,19 +79,22 @@ def _fmt(w: Where) -> str:
     return f"sheet {w.sheet!r} row {w.row}"
 
 
-def _resolve_attr(spec: str, attr: str, found: list[AttrObs], log: Collector) -> str | None:
-    """The single value of ``attr`` for ``spec``; conflicts and bad groups are errors."""
+def _resolve_attr(spec: str, attr: str, found: list[AttrObs], log: Collector, labels: dict[str, str]) -> str | None:
+    """The single value of ``attr`` for ``spec``; a value that disagrees with the first one is an error.
+
+    ``labels`` maps a group key to the file's first spelling of that label (filled here),
+    so that ``"Arboreal"`` and ``"arboreal"`` are one group.
+    """
     values: dict[str, AttrObs] = {}
     for o in found:
-        value = o.value
         if attr == "group":
-            g = canonical_group(value)
-            if g is None:
-                log.error(f"unknown group label {value!r}; allowed: {', '.join(ALL_GROUPS)} "
-                          "(aliases: IM, NS, non-specialist, ...)", **o.where.kw(spec))
+            label = group_label(o.value)
+            if label is None:
                 continue
-            value = g
-        key = value if attr == "group" else " ".join(value.lower().split())
+            key = group_key(label)
+            labels.setdefault(key, label)
+        else:
+            key = " ".join(o.value.lower().split())
         if key not in values:
             values[key] = o
             if len(values) > 1:
@@ -95,11 +103,31 @@ def _resolve_attr(spec: str, attr: str, found: list[AttrObs], log: Collector) ->
     if not values:
         return None
     first_key, first = next(iter(values.items()))
-    return first_key if attr == "group" else first.value
+    return labels[first_key] if attr == "group" else first.value
 
 
-def assemble(obs: Observations, log: Collector) -> pd.DataFrame:
-    """Run the cross-checks and build the tidy frame (see :mod:`.schema` for its columns)."""
+def _check_numbering(spec: str, verts: dict[int, LengthObs], obs: Observations, log: Collector) -> None:
+    """No Ca1, or skipped numbers (unless already reported where the table was read)."""
+    numbers = sorted(verts)
+    absent = sorted(set(range(1, numbers[-1] + 1)) - set(numbers) - {v for s, v in obs.reported if s == spec})
+    if spec in obs.numbering_reported or not absent:
+        return
+    if 1 in absent:
+        log.error(f"no Ca1 for this specimen (its first vertebra is Ca{numbers[0]}); the tail starts at "
+                  "Ca1, the first free vertebra after the sacrum", **verts[numbers[0]].where.kw(spec))
+    skipped = [v for v in absent if v > 1]
+    if skipped:
+        nxt = min(v for v in numbers if v > skipped[0])
+        log.error(f"vertebra number(s) skipped: {', '.join(f'Ca{v}' for v in skipped)}", **verts[nxt].where.kw(spec))
+
+
+def assemble(obs: Observations, log: Collector, allow_implausible: bool = False) -> pd.DataFrame:
+    """Run the cross-checks and build the tidy frame (see :mod:`tailmorph.specimens.schema` for its columns).
+
+    ``allow_implausible`` turns the magnitude errors of :mod:`.plausibility` into warnings.
+    """
+    infer_file_unit(obs, log)
+    check_plausibility(obs, log, allow=allow_implausible)
     by_spec: dict[str, list[LengthObs]] = {}
     for o in obs.lengths:
         by_spec.setdefault(o.specimen, []).append(o)
@@ -107,44 +135,38 @@ def assemble(obs: Observations, log: Collector) -> pd.DataFrame:
     for a in obs.attrs:
         attrs.setdefault(a.specimen, {}).setdefault(a.attr, []).append(a)
 
-    # missing species/group columns in long tables
-    covered: dict[str, set[str]] = {"species": set(), "group": set()}
+    # tables without a species column (and no metadata sheet to give it)
+    covered: set[str] = set()
     if not obs.has_metadata:
         for attr, where, specs in obs.missing_attr_columns:
             log.error(f"required column {attr!r} not found in the header row (or give it in a metadata sheet: "
-                      "specimen, species, group, family, source)", sheet=where.sheet, row=where.row, column=attr)
-            covered[attr] |= specs
+                      f"specimen, species, group, family, source); accepted names: {accepted_names(attr)}",
+                      sheet=where.sheet, row=where.row, column=attr)
+            covered |= specs
 
     for spec in attrs:
         if spec not in by_spec and spec not in obs.first_seen:
             w = attrs[spec][next(iter(attrs[spec]))][0].where
             log.warn("specimen is listed in the metadata but has no measurements", **w.kw(spec))
 
+    order = [s for s in list(obs.first_seen) + [s for s in by_spec if s not in obs.first_seen] if s in by_spec]
+    labels: dict[str, str] = {}
+    meta = {spec: {a: _resolve_attr(spec, a, attrs.get(spec, {}).get(a, []), log, labels)
+                   for a in ("species", "group", "family", "source")} for spec in order}
+    with_group = [s for s in order if meta[s]["group"] is not None]
     rows = []
-    for spec in list(obs.first_seen) + [s for s in by_spec if s not in obs.first_seen]:
-        if spec not in by_spec:
-            continue  # its columns/rows had errors only (already reported)
-        found = attrs.get(spec, {})
-        meta = {a: _resolve_attr(spec, a, found.get(a, []), log) for a in ("species", "group", "family", "source")}
-        for a in ("species", "group"):
-            if meta[a] is None and spec not in covered[a]:
-                log.error(f"no {a} given for this specimen (add it to its rows or to a metadata sheet)",
-                          **obs.first_seen.get(spec, by_spec[spec][0].where).kw(spec))
+    for spec in order:
+        here = obs.first_seen.get(spec, by_spec[spec][0].where)
+        if meta[spec]["species"] is None and spec not in covered:
+            log.error("no species given for this specimen (add it to its rows or to a metadata sheet)", **here.kw(spec))
+        if meta[spec]["group"] is None and with_group:
+            log.warn(f"no group given for this specimen, while {len(with_group)} other(s) have one: it loads and gets "
+                     "metrics, and group tests leave it out", **here.kw(spec))
         verts: dict[int, LengthObs] = {}
         for o in by_spec[spec]:  # duplicates were reported (and dropped) while reading
             verts.setdefault(o.vertebra, o)
         numbers = sorted(verts)
-        expected = set(range(1, numbers[-1] + 1))
-        absent = sorted(expected - set(numbers) - {v for s, v in obs.reported if s == spec})
-        if spec not in obs.numbering_reported and absent:
-            if 1 in absent:
-                log.error(f"no Ca1 for this specimen (its first vertebra is Ca{numbers[0]}); the tail starts at "
-                          "Ca1, the first free vertebra after the sacrum", **verts[numbers[0]].where.kw(spec))
-            skipped = [v for v in absent if v > 1]
-            if skipped:
-                nxt = min(v for v in numbers if v > skipped[0])
-                log.error(f"vertebra number(s) skipped: {', '.join(f'Ca{v}' for v in skipped)}",
-                          **verts[nxt].where.kw(spec))
+        _check_numbering(spec, verts, obs, log)
         complete = numbers == list(range(1, len(numbers) + 1)) and len(verts) == len(by_spec[spec])
         if complete:
             L = np.array([verts[v].length_mm for v in numbers])
@@ -153,16 +175,17 @@ def assemble(obs: Observations, log: Collector) -> pd.DataFrame:
             if len(L) < 2:
                 log.warn(f"only {len(L)} vertebra(e) measured; some metrics are undefined (NaN)",
                          **verts[1].where.kw(spec))
+        m = meta[spec]
         for v in numbers:
             o = verts[v]
             rows.append({
                 "specimen": spec,
-                "species": meta["species"],
-                "group": meta["group"],
-                "family": meta["family"] if meta["family"] is not None else np.nan,
+                "species": m["species"],
+                "group": m["group"] if m["group"] is not None else np.nan,
+                "family": m["family"] if m["family"] is not None else np.nan,
                 "vertebra": v,
                 "length_mm": o.length_mm,
-                "source": meta["source"] if meta["source"] is not None else UNSPECIFIED_SOURCE,
+                "source": m["source"] if m["source"] is not None else UNSPECIFIED_SOURCE,
                 "notes": o.notes if o.notes is not None else np.nan,
                 "file": log.file,
                 "sheet": o.where.sheet,

@@ -6,7 +6,7 @@ is a sentence for the user; the caller adds the location.
 Accepted values
 ---------------
 * **length**: a number (``12.5``), or text holding only a number, optionally with
-  a unit: ``"12.5"``, ``"12.5 mm"``, ``"1.25cm"``. A decimal comma (``"12,5"``) is
+  a unit: ``"12.5"``, ``"12.5 mm"``, ``"1.25cm"``, ``"0.0125 m"``. A decimal comma (``"12,5"``) is
   accepted only in ``;``-separated CSV files. Dates, booleans, NaN/inf, other
   text and empty cells are errors.
 * **vertebra**: a positive whole number (``3``, ``3.0``, ``"3"``) or a caudal
@@ -22,7 +22,7 @@ import numbers
 import re
 from typing import Any
 
-from ..schema import unit_factor
+from .units import ACCEPTED, unit_factor
 
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _LENGTH_TEXT = re.compile(rf"^(?P<num>{_NUMBER})\s*(?P<unit>[A-Za-z]+)?$")
@@ -61,7 +61,7 @@ def parse_length(value: Any, decimal_comma: bool = False) -> tuple[tuple[float, 
         return None, f"length {text!r} is not a number{hint}"
     unit = m.group("unit")
     if unit is not None and unit_factor(unit) is None:
-        return None, f"length {text!r} has unknown unit {unit!r} (use mm or cm)"
+        return None, f"length {text!r} has unknown unit {unit!r} (use {ACCEPTED})"
     x = float(m.group("num"))
     if not math.isfinite(x):
         return None, f"length {text!r} is not a finite number"

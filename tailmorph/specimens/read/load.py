@@ -14,30 +14,32 @@ from ..schema import TIDY_COLUMNS
 from .issues import Collector, Report, SpecimenError, SpecimenWarning
 
 
-def read_with_report(path: str | Path) -> tuple[pd.DataFrame, Report]:
+def read_with_report(path: str | Path, allow_implausible: bool = False) -> tuple[pd.DataFrame, Report]:
     """Read ``path`` and return the tidy frame (possibly partial) and the full report.
 
     Never raises for problems in the file; they are all in the report. The
     frame holds only the rows that could be read and must not be used when
-    ``report.ok`` is false.
+    ``report.ok`` is false. ``allow_implausible``: see :func:`load_specimens`.
     """
     log = Collector(str(path))
     sheets = read_sheets(path, log)
     obs = read_observations(sheets, log)
     if sheets and not obs.lengths and not log.errors:
         log.error("no lengths found in any sheet")
-    df = assemble(obs, log) if obs.lengths else pd.DataFrame(columns=list(TIDY_COLUMNS))
+    df = assemble(obs, log, allow_implausible) if obs.lengths else pd.DataFrame(columns=list(TIDY_COLUMNS))
     report = log.report(n_specimens=df["specimen"].nunique(), n_vertebrae=len(df))
     return df, report
 
 
-def check_specimens(path: str | Path) -> Report:
+def check_specimens(path: str | Path, allow_implausible: bool = False) -> Report:
     """Check a specimen spreadsheet and return every error and warning (nothing is raised or warned).
 
     Parameters
     ----------
     path : str or Path
-        ``.xlsx``/``.xlsm`` workbook or ``.csv``/``.tsv`` file.
+        ``.xlsx``/``.xlsm`` workbook or ``.csv``/``.tsv``/``.txt`` file.
+    allow_implausible : bool
+        Report implausible magnitudes as warnings instead of errors (see :func:`load_specimens`).
 
     Returns
     -------
@@ -46,17 +48,24 @@ def check_specimens(path: str | Path) -> Report:
         naming file, sheet, row and column), ``.ok`` (no errors),
         ``.to_frame()`` (one row per issue), ``.format()`` (text).
     """
-    return read_with_report(path)[1]
+    return read_with_report(path, allow_implausible)[1]
 
 
-def load_specimens(path: str | Path) -> pd.DataFrame:
+def load_specimens(path: str | Path, allow_implausible: bool = False) -> pd.DataFrame:
     """Read caudal-vertebra measurements into the tidy specimen frame.
 
     Parameters
     ----------
     path : str or Path
-        ``.xlsx``/``.xlsm`` workbook (any number of sheets; long, wide and
-        metadata tables; see :mod:`tailmorph.specimens.read.tables`) or ``.csv``.
+        ``.xlsx``/``.xlsm`` workbook (any number of sheets; long, one-row-per-specimen,
+        wide and metadata tables; see :mod:`tailmorph.specimens.read.tables`) or
+        ``.csv``/``.tsv``/``.txt``.
+    allow_implausible : bool
+        Keep lengths outside the physical bounds of a mammal's caudal series
+        (:mod:`tailmorph.specimens.read.plausibility`: each centrum 0.2–500 mm, the
+        longest ≥ 1 mm, their sum 10 mm–10 m), with a warning each, instead of
+        refusing the file. Default ``False``: such lengths are errors (a units slip,
+        metres or cm under a mm header, would otherwise pass into every metric).
 
     Returns
     -------
@@ -66,10 +75,13 @@ def load_specimens(path: str | Path) -> pd.DataFrame:
 
         - ``specimen`` (str): specimen id (catalogue number)
         - ``species`` (str)
-        - ``group`` (str): ``"inertial_manoeuvrer"`` or ``"non_specialist"``
+        - ``group`` (str or NaN): the group label (built-in ``"inertial_manoeuvrer"``,
+          ``"non_specialist"``, ``"aquatic"`` for their aliases, else as written);
+          NaN when the file gives none
         - ``family`` (str or NaN)
         - ``vertebra`` (int): 1 = Ca1
-        - ``length_mm`` (float): centrum length, mm
+        - ``length_mm`` (float): centrum length, mm (cm and m converted; undeclared
+          units inferred per file, with a warning)
         - ``source`` (str): data source; ``"unspecified"`` if none given
         - ``notes`` (str or NaN)
         - ``file``, ``sheet`` (str), ``row`` (int, 1-based), ``column`` (str,
@@ -90,7 +102,7 @@ def load_specimens(path: str | Path) -> pd.DataFrame:
         :func:`tailmorph.specimens.read.assemble.suspicious_values`); values are
         never edited.
     """
-    df, report = read_with_report(path)
+    df, report = read_with_report(path, allow_implausible)
     for w in report.warnings:
         warnings.warn(str(w), SpecimenWarning, stacklevel=2)
     if not report.ok:

@@ -1,4 +1,4 @@
-"""What the layout readers collect from a file before cross-checks: located lengths and attributes."""
+"""What the table readers collect from a file before cross-checks: located lengths and attributes."""
 
 from __future__ import annotations
 
@@ -25,11 +25,36 @@ class Where:
 
 @dataclass
 class LengthObs:
+    """One length cell: the number as written and the factor of its unit to mm.
+
+    ``factor`` is ``None`` while the length is undeclared (no cell, row, column or
+    header gives a unit); the file's inferred unit is filled in before assembly.
+    """
+
     specimen: str
     vertebra: int
-    length_mm: float
+    value: float
+    factor: float | None
     where: Where
     notes: str | None = None
+    #: whether ``factor`` is the file's inferred unit (no declaration)
+    unit_inferred: bool = False
+
+    @property
+    def length_mm(self) -> float:
+        """Centrum length, mm (undeclared lengths must have been given the file's unit first)."""
+        if self.factor is None:
+            raise ValueError(f"{self.specimen} Ca{self.vertebra}: unit not resolved yet")
+        return self.value * self.factor
+
+
+@dataclass
+class UnitSite:
+    """A table (long, one-row-per-specimen) or a specimen column (wide) with undeclared lengths."""
+
+    where: Where
+    specimen: str | None
+    what: str  # "the lengths" | "this specimen column"
 
 
 @dataclass
@@ -52,10 +77,12 @@ class Observations:
     first_seen: dict[str, Where] = field(default_factory=dict)
     #: specimens whose vertebra numbering problems were already reported at the sheet level.
     numbering_reported: set[str] = field(default_factory=set)
-    #: long tables without a species/group column: (attr, Where of header row, specimens in the table).
+    #: tables without a species column: (attr, Where of header row, specimens in the table).
     missing_attr_columns: list[tuple[str, Where, set[str]]] = field(default_factory=list)
     #: (specimen, vertebra) -> where it was first given (any row with a valid vertebra number).
     seen: dict[tuple[str, int], Where] = field(default_factory=dict)
+    #: tables or columns whose lengths declare no unit (warned once the file's unit is inferred).
+    unit_sites: list[UnitSite] = field(default_factory=list)
     has_metadata: bool = False
     n_tables: int = 0
 

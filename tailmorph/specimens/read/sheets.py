@@ -2,9 +2,16 @@
 
 This layer knows nothing about specimens: it turns a file into sheets of cell
 values with 1-based row numbers, fills merged ranges (remembering which cells
-were filled), and reports whole-file problems (missing, unreadable, encrypted,
-legacy ``.xls``) into a :class:`~tailmorph.specimens.validate.Collector`.
-Interpreting the cells (layouts, headers, numbers) is :mod:`.layouts`' job.
+were filled), and reports whole-file problems (missing, empty, not a spreadsheet,
+encrypted, legacy ``.xls``, a name that does not match the content; see
+:mod:`.sniff`) into a :class:`~tailmorph.specimens.read.issues.Collector`.
+Interpreting the cells (tables, headers, numbers) is :mod:`.tables`' job.
+
+Text files are read as UTF-8 (with or without a byte-order mark) or, with a
+byte-order mark, UTF-16 (Excel's "Unicode Text"); anything else is read as
+Windows-1252 (a superset of Latin-1) with a warning at the first row that is not
+UTF-8. The delimiter (comma, semicolon, tab) is detected; ``;``-separated files
+may use a decimal comma.
 """
 
 from __future__ import annotations
@@ -17,11 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from .issues import Collector
-
-#: Signature of OLE2 compound files: legacy ``.xls``, and password-protected (encrypted) ``.xlsx``.
-OLE_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
-#: Stream name present in encrypted Office files (UTF-16-LE inside the compound file).
-ENCRYPTED_STREAM = "EncryptedPackage".encode("utf-16-le")
+from .sniff import identify, text_named_as_workbook
 
 XLSX_SUFFIXES = {".xlsx", ".xlsm"}
 CSV_SUFFIXES = {".csv", ".tsv", ".txt"}
@@ -85,26 +88,26 @@ def read_sheets(path: str | Path, log: Collector) -> list[RawSheet]:
         log.error(f"{path} is a directory, not a spreadsheet")
         return []
     try:
-        with path.open("rb") as fh:
-            head = fh.read(8)
+        kind = identify(path)
     except OSError as exc:
         log.error(f"cannot open the file: {exc}")
         return []
-    suffix = path.suffix.lower()
-    if head == OLE_MAGIC:
-        data = path.read_bytes()
-        if ENCRYPTED_STREAM in data:
-            log.error(
-                "the workbook is password-protected (encrypted); open it in Excel, remove the password "
-                "(File > Info > Protect Workbook) and save it again as .xlsx"
-            )
-        else:
-            log.error("this is a legacy Excel 97-2003 (.xls) file; save it as .xlsx (or .csv) and try again")
+    if kind.kind == "problem":
+        log.error(kind.message)
         return []
-    if suffix in XLSX_SUFFIXES or (suffix not in CSV_SUFFIXES and head[:2] == b"PK"):
+    suffix = path.suffix.lower()
+    if suffix in XLSX_SUFFIXES:
+        if kind.kind == "text":
+            log.error(text_named_as_workbook(path))
+            return []
         return _read_xlsx(path, log)
     if suffix in CSV_SUFFIXES:
-        return _read_csv(path, log)
+        if kind.kind == "xlsx":
+            log.error(f"the file is named {path.name} but is an Excel workbook (.xlsx), not text; rename it to .xlsx")
+            return []
+        return _read_csv(path, log, kind.encoding)
+    if kind.kind == "xlsx":
+        return _read_xlsx(path, log)
     log.error(f"unsupported file type {suffix or '(no extension)'!r}; use .xlsx or .csv")
     return []
 
@@ -116,7 +119,8 @@ def _read_xlsx(path: Path, log: Collector) -> list[RawSheet]:
     try:
         wb = openpyxl.load_workbook(path, data_only=True)
     except (zipfile.BadZipFile, InvalidFileException, KeyError, OSError, ValueError, TypeError) as exc:
-        log.error(f"cannot read the file as an .xlsx workbook ({type(exc).__name__}: {exc})")
+        log.error(f"the workbook cannot be read: it looks damaged ({type(exc).__name__}: {exc}); open it in Excel "
+                  "and save it again as .xlsx")
         return []
     sheets = []
     try:
@@ -143,13 +147,32 @@ def _read_xlsx(path: Path, log: Collector) -> list[RawSheet]:
     return sheets
 
 
-def _read_csv(path: Path, log: Collector) -> list[RawSheet]:
-    raw = path.read_bytes()
+def _decode(raw: bytes, encoding: str | None, path: Path, log: Collector) -> str | None:
+    """The text of a CSV file (see the module docstring for the encodings); ``None`` after an error."""
+    if encoding == "utf-16":
+        try:
+            return raw.decode("utf-16")
+        except UnicodeDecodeError as exc:
+            log.error(f"the file starts like UTF-16 text but is not valid UTF-16 ({exc.reason} at byte {exc.start}); "
+                      "save it as \"CSV UTF-8\"")
+            return None
     try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        text = raw.decode("cp1252", errors="replace")
-        log.warn("the file is not UTF-8; read it as Windows-1252 (check accented names)", sheet=path.name)
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        row = raw[: exc.start].count(b"\n") + 1
+        line_start = raw.rfind(b"\n", 0, exc.start) + 1
+        line_end = raw.find(b"\n", exc.start)
+        line = raw[line_start: line_end if line_end >= 0 else len(raw)].decode("cp1252", errors="replace").strip()
+        log.warn(f"the file is not UTF-8 (byte 0x{raw[exc.start]:02X} in row {row}); it was read as Windows-1252/"
+                 f"Latin-1, which gives {line[:60]!r} there: check accented names, or save the file as \"CSV UTF-8\"",
+                 sheet=path.name, row=row)
+        return raw.decode("cp1252", errors="replace")
+
+
+def _read_csv(path: Path, log: Collector, encoding: str | None = None) -> list[RawSheet]:
+    text = _decode(path.read_bytes(), encoding, path, log)
+    if text is None:
+        return []
     if "\x00" in text:
         log.error("the file contains NUL bytes: it is not a text CSV file (is it a renamed workbook?)")
         return []

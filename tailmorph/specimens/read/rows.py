@@ -1,0 +1,83 @@
+"""Helpers shared by the table readers: the data rows of a table, and reading one length cell."""
+
+from __future__ import annotations
+
+from .cells import parse_length
+from .headers import Header, column_letter, is_blank
+from .issues import Collector
+from .observations import LengthObs, Observations, Where
+from .sheets import RawSheet
+from .units import is_unit_word, resolve_unit, unit_factor
+
+
+def data_rows(sheet: RawSheet, h: Header, end: int, used_cols: set[int], log: Collector) -> list[int]:
+    """Rows of a table after its header (skipping blank rows); header-continuation rows are negative.
+
+    A row right under the header holding only unit words (or merged header cells)
+    continues the header (``-r``). Warns once per column about values in columns
+    without a header.
+    """
+    rows = []
+    continuation = True
+    warned: set[int] = set()
+    for r in range(h.row + 1, end):
+        if is_blank(sheet, r):
+            continue
+        row = sheet.rows[r - 1]
+        cells = [(c, v) for c, v in enumerate(row, start=1) if v is not None]
+        if continuation and all((r, c) in sheet.filled or is_unit_word(v) for c, v in cells):
+            rows.append(-r)  # header continuation (units under headers); negative marks it
+            continue
+        continuation = False
+        own = [(c, v) for c, v in cells if (r, c) not in sheet.filled]
+        for c, v in own:
+            if c not in used_cols and c not in warned:
+                warned.add(c)
+                log.warn(
+                    f"column {column_letter(c)} has values but no recognised header; it was ignored",
+                    sheet=sheet.name,
+                    row=r,
+                    column=column_letter(c),
+                )
+        if any(c in used_cols for c, _ in own):
+            rows.append(r)
+    return rows
+
+
+def read_length(sheet: RawSheet, r: int, c: int, spec: str, vert: int, where: Where,
+                declared: list[tuple[str, float | None]], obs: Observations, log: Collector,
+                notes: str | None = None) -> LengthObs | None:
+    """Read the length cell at row ``r``, column ``c`` as ``spec``'s Ca``vert``.
+
+    ``declared`` lists the units declared for it outside the cell (``[(who, factor
+    or None)]``); the cell's own unit is added. Every problem (second value for this
+    vertebra, merged cell, not a number, conflicting units, length <= 0) is reported
+    at ``where`` and returns ``None``; otherwise the observation is recorded and
+    returned (its ``factor`` is ``None`` when no unit is declared).
+    """
+    if not obs.first_time(spec, vert, where, log):
+        return None
+    if (r, c) in sheet.filled:
+        log.error(f"length cell is part of merged range {sheet.filled[(r, c)]}; one measurement per cell",
+                  **where.kw(spec))
+        obs.reported.add((spec, vert))
+        return None
+    parsed, problem = parse_length(sheet.cell(r, c), sheet.decimal_comma)
+    if problem:
+        log.error(f"{problem} (Ca{vert})", **where.kw(spec))
+        obs.reported.add((spec, vert))
+        return None
+    x, cell_unit = parsed
+    if cell_unit is not None:
+        declared = [*declared, ("the cell", unit_factor(cell_unit))]
+    factor, ok = resolve_unit(declared, where, log, spec)
+    if not ok:
+        obs.reported.add((spec, vert))
+        return None
+    if x <= 0:
+        log.error(f"length must be > 0, got {x:g} (Ca{vert})", **where.kw(spec))
+        obs.reported.add((spec, vert))
+        return None
+    o = LengthObs(spec, vert, x, factor, where, notes)
+    obs.lengths.append(o)
+    return o
