@@ -52,15 +52,16 @@ def test_aquatic_label_and_aliases_are_accepted():
     assert canonical_group("arboreal") is None
 
 
-def test_unknown_group_error_lists_every_allowed_label(tmp_path):
-    p = tmp_path / "bad.csv"
-    p.write_text("specimen,species,group,vertebra,length_mm\nA,Genus a,arboreal,Ca1,2.0\nA,Genus a,arboreal,Ca2,2.5\n")
+def test_a_label_outside_the_built_in_ones_is_accepted_without_errors(tmp_path):
+    # Today's main refused 'arboreal' with one error per row plus a contradictory "no group given".
+    p = tmp_path / "own.csv"
+    p.write_text("specimen,species,group,vertebra,length_mm\nA,Genus a,arboreal,Ca1,6.0\nA,Genus a,Arboreal ,Ca2,6.5\n"
+                 "B,Genus b,IM,Ca1,5.0\nB,Genus b,IM,Ca2,5.5\n")
     report = check_specimens(p)
-    assert not report.ok
-    msg = str(report.errors[0])
-    assert "bad.csv" in msg and "row 2" in msg and "'arboreal'" in msg
-    for g in ALL_GROUPS:
-        assert g in msg
+    assert report.ok, report.format()
+    df = load_specimens(p)
+    # the first spelling names the group; a variant in case or spaces is the same group
+    assert df.groupby("specimen")["group"].first().to_dict() == {"A": "arboreal", "B": "inertial_manoeuvrer"}
 
 
 def test_comparison_leaves_aquatic_out_with_a_note_and_unchanged_statistics(tmp_path):
@@ -109,6 +110,7 @@ def test_template_offers_the_aquatic_group(tmp_path):
     assert "aquatic" in readme and "left out" in readme
     validation = wb["long"].data_validations.dataValidation[0]
     assert all(g in validation.formula1 for g in ALL_GROUPS)
+    assert not validation.showErrorMessage  # the drop-down offers the built-in labels and accepts any other
 
 
 @pytest.mark.parametrize("level", ["species", "specimen"])

@@ -17,6 +17,7 @@ from typer.testing import CliRunner  # noqa: E402
 from tailmorph.cli import app  # noqa: E402
 from tailmorph.specimens import (  # noqa: E402
     GROUPS,
+    SpecimenWarning,
     check_specimens,
     compare_groups,
     lengths_of,
@@ -71,7 +72,7 @@ def test_shipped_example_matches_the_generator_and_says_synthetic(tmp_path):
 
 def test_template_documents_every_column_and_accepts_filled_layouts(tmp_path):
     wb = openpyxl.load_workbook(TEMPLATE)
-    assert {"README", "long", "wide", "wide_metadata", "allowed_groups"} <= set(wb.sheetnames)
+    assert {"README", "long", "per_specimen", "wide", "wide_metadata", "allowed_groups"} <= set(wb.sheetnames)
     readme = " ".join(str(v) for row in wb["README"].iter_rows(values_only=True) for v in row if v)
     for col in ("specimen", "species", "group", "family", "vertebra", "length_mm", "source", "notes", "unit"):
         assert col in readme
@@ -80,22 +81,58 @@ def test_template_documents_every_column_and_accepts_filled_layouts(tmp_path):
     # fill both layouts of a fresh template and load it
     path = write_template(tmp_path / "t.xlsx")
     wb = openpyxl.load_workbook(path)
-    for v, L in enumerate([2.0, 3.0, 2.5], start=1):
+    for v, L in enumerate([4.0, 5.0, 4.5], start=1):
         wb["long"].append(["L1", "Genus a", "non_specialist", "Muridae", f"Ca{v}", L, "me", None])
     ws = wb["wide"]
     ws["B1"], ws["C1"], ws["D1"] = "W1", "W2", None
     ws["D2"] = None
-    for r, (x, y) in enumerate([(1.0, 0.5), (1.5, 0.75)], start=3):
+    for r, (x, y) in enumerate([(10.0, 5.0), (15.0, 7.5)], start=3):
         ws.cell(row=r, column=2, value=x)
         ws.cell(row=r, column=3, value=y)
     wb["wide_metadata"].append(["W1", "Genus b", "IM", None, "me", None])
     wb["wide_metadata"].append(["W2", "Genus c", "inertial_manoeuvrer", None, "me", None])
     wb.save(path)
-    df = load_specimens(path)
-    assert lengths_of(df, "L1").tolist() == [2.0, 3.0, 2.5]
-    assert lengths_of(df, "W2").tolist() == [0.5, 0.75]
+    with pytest.warns(SpecimenWarning, match="no data rows; it was skipped"):  # the unused per_specimen sheet
+        df = load_specimens(path)
+    assert lengths_of(df, "L1").tolist() == [4.0, 5.0, 4.5]
+    assert lengths_of(df, "W2").tolist() == [5.0, 7.5]
     assert set(df["group"]) == set(GROUPS)
     assert "centrum length" in HEADER_ALIASES["length"]
+
+
+def test_template_with_only_the_per_specimen_sheet_filled_loads(tmp_path):
+    path = write_template(tmp_path / "t.xlsx")
+    wb = openpyxl.load_workbook(path)
+    ws = wb["per_specimen"]
+    header = [c.value for c in ws[1]]
+    assert header[:7] == ["specimen", "species", "group", "family", "unit", "source", "notes"]
+    assert header[7:10] == ["Ca1", "Ca2", "Ca3"]
+    ws.append(["MVZ 1", "Genus a", "arboreal", "Sciuridae", "cm", "me", None, 0.31, 0.34, 0.42])
+    ws.append(["MVZ 2", "Genus b", None, None, "mm", "me", None, 2.5, 3.0, 3.5, 4.0])
+    wb.save(path)
+    report = check_specimens(path)
+    assert report.ok, report.format()
+    skipped = {w.sheet for w in report.warnings if "skipped" in w.message}
+    assert skipped == {"long", "wide", "wide_metadata"}
+    df = load_quiet(path)
+    assert lengths_of(df, "MVZ 1").tolist() == pytest.approx([3.1, 3.4, 4.2])
+    assert lengths_of(df, "MVZ 2").tolist() == [2.5, 3.0, 3.5, 4.0]
+    groups = df.drop_duplicates("specimen").set_index("specimen")["group"]
+    assert groups["MVZ 1"] == "arboreal" and pd.isna(groups["MVZ 2"])  # MVZ 2: no group
+
+
+def test_blank_template_says_it_has_no_lengths():
+    report = check_specimens(TEMPLATE)
+    assert [e.message for e in report.errors] == ["no lengths found in any sheet"]
+    assert len([w for w in report.warnings if "skipped" in w.message]) == 4
+
+
+def load_quiet(path):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SpecimenWarning)
+        return load_specimens(path)
 
 
 def test_plots_take_and_return_axes():

@@ -136,7 +136,7 @@ def test_species_summary_means_and_sds():
 def test_species_in_two_groups_is_rejected():
     df = tidy({"a": [1, 2], "b": [1, 2]}, species={"a": "X", "b": "X"},
               groups={"a": "inertial_manoeuvrer", "b": "non_specialist"})
-    with pytest.raises(ValueError, match="both groups"):
+    with pytest.raises(ValueError, match="more than one group"):
         species_summary(specimen_metrics(df))
 
 

@@ -5,8 +5,10 @@ a long- or wide-layout workbook, and applies random *harmless* changes (shuffled
 rows and columns, blank rows, merged title and header cells, header aliases,
 numbers stored as text, units in cm, vertebra labels "Ca3"/"ca 03"/3/3.0,
 merged species cells) and random *harmful* ones (bad text in a length, empty
-cells, length <= 0, duplicated, skipped or missing-Ca1 vertebrae, unknown group
-labels, cervical labels, missing species). Harmless-only workbooks must load to
+cells, length <= 0, duplicated, skipped or missing-Ca1 vertebrae, a group that
+disagrees between rows, cervical labels, missing species). Group labels are built-in
+spellings or the user's own. True lengths are those of a plausible mammal tail
+(the magnitude bounds of tailmorph.specimens.read.plausibility; 1.5-25 mm, sum >= 10 mm). Harmless-only workbooks must load to
 exactly the true lengths and metrics; a workbook with harmful changes must raise
 SpecimenError with a problem at each harmful change's sheet, row and column.
 Any other exception fails the test.
@@ -32,21 +34,22 @@ from tailmorph.specimens import (
     profile_metrics,
     specimen_metrics,
 )
-from tailmorph.specimens.schema import canonical_group
+from tailmorph.specimens.schema import group_label
 
 # 40 examples per test keeps the suite fast; set TAILMORPH_SPECIMEN_EXAMPLES=1000 for a deeper search.
 SETTINGS = settings(max_examples=int(os.environ.get("TAILMORPH_SPECIMEN_EXAMPLES", "40")), deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])
 
-GROUP_SPELLINGS = ["IM", "inertial_manoeuvrer", "Inertial maneuverer", "NS", "Non-specialist", "non_specialist"]
+GROUP_SPELLINGS = ["IM", "inertial_manoeuvrer", "Inertial maneuverer", "NS", "Non-specialist", "non_specialist",
+                   "arboreal", "Rock  climber"]
 HEADERS = {
     "specimen": ["specimen", "Catalogue No.", "Specimen ID"],
     "species": ["species", "Taxon"],
     "group": ["group", "Locomotor group"],
     "vertebra": ["vertebra", "Caudal vertebra", "Vertebra number"],
 }
-CELL_ERRORS = ["bad_text", "blank_length", "nonpositive", "blank_vertebra", "cervical_label", "unknown_group"]
-STRUCT_ERRORS = ["duplicate", "drop_first", "drop_interior", "no_species"]
+CELL_ERRORS = ["bad_text", "blank_length", "nonpositive", "blank_vertebra", "cervical_label"]
+STRUCT_ERRORS = ["duplicate", "drop_first", "drop_interior", "no_species", "conflicting_group"]
 
 
 @st.composite
@@ -55,7 +58,8 @@ def truths(draw):
     n = draw(st.integers(1, 3))
     out = {}
     for k in range(n):
-        lengths = draw(st.lists(st.integers(50, 2500).map(lambda x: x / 100), min_size=3, max_size=7))
+        lengths = draw(st.lists(st.integers(150, 2500).map(lambda x: x / 100), min_size=3, max_size=7)
+                       .filter(lambda L: sum(L) >= 10))
         out[f"MVZ {1000 + k}"] = (f"Genus species{k}", draw(st.sampled_from(GROUP_SPELLINGS)), lengths)
     return out
 
@@ -169,7 +173,6 @@ def test_long_workbooks(tmp_path, truth, data):
                 "nonpositive": ("length", draw(st.sampled_from([0, -1.5, "0", "-2"]))),
                 "blank_vertebra": ("vertebra", None),
                 "cervical_label": ("vertebra", f"C{r['_v']}"),
-                "unknown_group": ("group", draw(st.sampled_from(["arboreal", "IMX", "glider"]))),
             }[kind]
             r[col] = value
             cell_errors.append((kind, r["_id"], col))
@@ -190,6 +193,10 @@ def test_long_workbooks(tmp_path, truth, data):
             for r in own:
                 r["species"] = None
             struct_errors.append((kind, spec, ["no species"]))
+        elif kind == "conflicting_group":  # one row names another group: reported for that specimen, located
+            r = draw(st.sampled_from(own))
+            r["group"] = "hopper" if group_label(r["group"]) != "hopper" else "IM"
+            struct_errors.append((kind, spec, ["group"]))
 
     # harmless: blank rows
     for _ in range(draw(st.integers(0, 3))):
@@ -234,7 +241,7 @@ def test_long_workbooks(tmp_path, truth, data):
     path = write_xlsx(tmp_path / f"{uuid.uuid4().hex}.xlsx", {sheet: grid}, {sheet: merges})
     expected_cells = [(kind, (sheet, row_of[rid], get_column_letter(columns.index(col) + 1)))
                       for kind, rid, col in cell_errors]
-    groups = {s: canonical_group(g) for s, (_, g, _) in truth.items()}
+    groups = {s: group_label(g) for s, (_, g, _) in truth.items()}
     check_outcome(path, truth_mm, groups, expected_cells, struct_errors)
 
 
@@ -276,7 +283,7 @@ def test_wide_workbooks(tmp_path, truth, data):
         for si in draw(st.permutations(list(range(len(specs)))))[:n_err]:
             spec = specs[si]
             n = len(written[spec])
-            kind = draw(st.sampled_from(["bad_text", "blank_interior", "nonpositive", "no_metadata", "unknown_group"]))
+            kind = draw(st.sampled_from(["bad_text", "blank_interior", "nonpositive", "no_metadata", "conflicting_group"]))
             if kind in ("bad_text", "nonpositive"):
                 v = draw(st.integers(1, n))
                 body[v - 1]["cells"][si + 1] = "abc" if kind == "bad_text" else -1.0
@@ -287,7 +294,7 @@ def test_wide_workbooks(tmp_path, truth, data):
                 cell_errors.append((kind, v, si + 2))
             elif kind == "no_metadata":
                 meta_drop.add(spec)
-                struct_errors.append((kind, spec, ["no species", "no group"]))
+                struct_errors.append((kind, spec, ["no species"]))
             else:
                 bad_group.add(spec)
 
@@ -317,9 +324,10 @@ def test_wide_workbooks(tmp_path, truth, data):
     for spec in specs:
         if spec in meta_drop:
             continue
-        meta.append([spec, truth[spec][0], "hopper" if spec in bad_group else truth[spec][1], "Placeholderidae"])
-        if spec in bad_group:
-            cell_errors.append(("unknown_group", "meta", len(meta)))
+        meta.append([spec, truth[spec][0], truth[spec][1], "Placeholderidae"])
+        if spec in bad_group:  # listed again with another group: the second row's group cell is the error
+            meta.append([spec, truth[spec][0], "hopper", "Placeholderidae"])
+            cell_errors.append(("conflicting_group", "meta", len(meta)))
 
     path = write_xlsx(tmp_path / f"{uuid.uuid4().hex}.xlsx", {"lengths": grid, "metadata": meta},
                       {"lengths": merges})
@@ -333,5 +341,5 @@ def test_wide_workbooks(tmp_path, truth, data):
             expected_cells.append((kind, ("lengths", later, "A")))
         else:
             expected_cells.append((kind, ("lengths", row_of[a], get_column_letter(b))))
-    groups = {s: canonical_group(g) for s, (_, g, _) in truth.items()}
+    groups = {s: group_label(g) for s, (_, g, _) in truth.items()}
     check_outcome(path, truth_mm, groups, expected_cells, struct_errors, sheet_errors)

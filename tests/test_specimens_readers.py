@@ -37,14 +37,14 @@ def test_long_layout_aliases_units_and_provenance(tmp_path):
         ["AMNH 1", "Genus alpha", "IM", "Fam", 3, 0.4, "me"],
     ]
     other = [["specimen", "species", "group", "vertebra", "length", "unit"],
-             [12345.0, "Genus beta", "Non-specialist", 1, 2.0, "mm"],
-             [12345.0, "Genus beta", "Non-specialist", 2, 0.3, "cm"]]
+             [12345.0, "Genus beta", "Non-specialist", 1, 6.0, "mm"],
+             [12345.0, "Genus beta", "Non-specialist", 2, 0.8, "cm"]]
     path = write_xlsx(tmp_path / "m.xlsx", {"first": rows, "second": other})
     df = load_specimens(path)
     assert list(df.columns) == list(TIDY_COLUMNS)
     # cm -> mm: 0.25 cm = 2.5 mm etc.
     np.testing.assert_allclose(lengths_of(df, "AMNH 1"), [2.5, 3.5, 4.0])
-    np.testing.assert_allclose(lengths_of(df, "12345"), [2.0, 3.0])  # numeric catalogue number -> "12345"
+    np.testing.assert_allclose(lengths_of(df, "12345"), [6.0, 8.0])  # numeric catalogue number -> "12345"
     a = df[df["specimen"] == "AMNH 1"].set_index("vertebra")
     assert a.loc[1, "row"] == 3 and a.loc[2, "row"] == 2 and a.loc[1, "column"] == "F"
     assert set(df["group"]) == {"inertial_manoeuvrer", "non_specialist"}
@@ -59,9 +59,9 @@ def test_wide_layout_with_metadata_and_unit_row(tmp_path):
         ["Caudal lengths (title)"],
         ["vertebra", "S1", "S2 (cm)"],
         ["unit", "mm", None],
-        ["Ca1", 2.0, 0.2],
-        ["Ca2", 3.0, 0.25],
-        ["Ca3", 2.5, None],  # S2 has 2 vertebrae: trailing empty cells are fine
+        ["Ca1", 4.0, 0.6],
+        ["Ca2", 5.0, 0.65],
+        ["Ca3", 4.5, None],  # S2 has 2 vertebrae: trailing empty cells are fine
         ["Ca4", None, None],
     ]
     meta = [["specimen", "species", "group", "family", "source"],
@@ -70,43 +70,44 @@ def test_wide_layout_with_metadata_and_unit_row(tmp_path):
     path = write_xlsx(tmp_path / "w.xlsx", {"wide": wide, "meta": meta, "README": [["specimen", "species"]]},
                       {"wide": ["A1:C1"]})
     df = load_specimens(path)
-    np.testing.assert_allclose(lengths_of(df, "S1"), [2.0, 3.0, 2.5])
-    np.testing.assert_allclose(lengths_of(df, "S2"), [2.0, 2.5])
+    np.testing.assert_allclose(lengths_of(df, "S1"), [4.0, 5.0, 4.5])
+    np.testing.assert_allclose(lengths_of(df, "S2"), [6.0, 6.5])
     s2 = df[df["specimen"] == "S2"].set_index("vertebra")
     assert s2.loc[2, "row"] == 5 and s2.loc[2, "column"] == "C" and s2.loc[2, "group"] == "non_specialist"
 
 
 def test_csv_long_and_semicolon_decimal_comma(tmp_path):
-    data = {"X1": ("Genus a", "IM", [2.0, 4.0, 3.0])}
+    data = {"X1": ("Genus a", "IM", [4.0, 6.0, 5.0])}
     p = write_csv(tmp_path / "a.csv", long_rows(data))
     df = load_specimens(p)
-    assert lengths_of(df, "X1").tolist() == [2.0, 4.0, 3.0] and df["sheet"].iloc[0] == "a.csv"
+    assert lengths_of(df, "X1").tolist() == [4.0, 6.0, 5.0] and df["sheet"].iloc[0] == "a.csv"
     rows = [["specimen", "species", "group", "vertebra", "length_mm"],
-            ["X1", "Genus a", "IM", 1, "2,5"], ["X1", "Genus a", "IM", 2, "3,25"]]
+            ["X1", "Genus a", "IM", 1, "5,5"], ["X1", "Genus a", "IM", 2, "6,25"]]
     p = write_csv(tmp_path / "b.csv", rows, delimiter=";")
-    assert lengths_of(load_specimens(p), "X1").tolist() == [2.5, 3.25]
+    assert lengths_of(load_specimens(p), "X1").tolist() == [5.5, 6.25]
 
 
 def test_wide_and_metadata_blocks_in_one_csv(tmp_path):
-    rows = [["vertebra", "S1"], [1, 2.0], [2, 2.2], [], ["specimen", "species", "group"], ["S1", "Genus a", "IM"]]
+    rows = [["vertebra", "S1"], [1, 5.0], [2, 5.2], [], ["specimen", "species", "group"], ["S1", "Genus a", "IM"]]
     with pytest.warns(SpecimenWarning, match="assumed mm"):
         df = load_specimens(write_csv(tmp_path / "one.csv", rows))
-    assert lengths_of(df, "S1").tolist() == [2.0, 2.2] and df["species"].iloc[0] == "Genus a"
+    assert lengths_of(df, "S1").tolist() == [5.0, 5.2] and df["species"].iloc[0] == "Genus a"
 
 
 def test_all_errors_reported_in_one_pass(tmp_path):
-    good = long_rows({"A": ("Genus a", "IM", [2.0, 3.0, 4.0])})
+    good = long_rows({"A": ("Genus a", "IM", [20.0, 30.0, 40.0])})
     bad = [
         ["specimen", "species", "group", "vertebra", "length_mm"],
-        ["B", "Genus b", "arboreal", "Ca1", 2.0],  # row 2: unknown group (C2)
+        ["B", "Genus b", "arboreal", "Ca1", 20.0],  # row 2: a user-defined group label: fine
+        # row 3: the group disagrees with row 2 (C3)
         ["B", "Genus b", "IM", "Ca2", "abc"],  # row 3: text length (E3)
         ["B", "Genus b", "IM", "Ca3", 0],  # row 4: length <= 0 (E4)
-        ["B", "Genus b", "IM", "Ca3", 3.0],  # row 5: duplicate Ca3 (E5)
-        ["C", "Genus c", "NS", "Ca2", 2.0],  # row 6: no Ca1 (E6)
-        ["C", "Genus c", "NS", "Ca3", 2.0],
-        ["D", "Genus d", "NS", "Ca1", 2.0],
-        ["D", "Genus d", "NS", "Ca3", 2.0],  # row 9: Ca2 skipped (E9)
-        ["E", "Genus e", "NS", "T4", 2.0],  # row 10: not a caudal label (D10)
+        ["B", "Genus b", "IM", "Ca3", 30.0],  # row 5: duplicate Ca3 (E5)
+        ["C", "Genus c", "NS", "Ca2", 20.0],  # row 6: no Ca1 (E6)
+        ["C", "Genus c", "NS", "Ca3", 20.0],
+        ["D", "Genus d", "NS", "Ca1", 20.0],
+        ["D", "Genus d", "NS", "Ca3", 20.0],  # row 9: Ca2 skipped (E9)
+        ["E", "Genus e", "NS", "T4", 20.0],  # row 10: not a caudal label (D10)
         ["F", "Genus f", "NS", "Ca1", None],  # row 11: empty length (E11)
     ]
     no_len = [["specimen", "species", "group", "vertebra"], ["G", "Genus g", "IM", 1]]
@@ -117,7 +118,7 @@ def test_all_errors_reported_in_one_pass(tmp_path):
     assert isinstance(err, ValueError)
     found = locs(err)
     expected = {
-        ("bad", 2, "C"): "unknown group",
+        ("bad", 3, "C"): "group 'IM' here, but 'arboreal' at sheet 'bad' row 2",
         ("bad", 3, "E"): "not a number",
         ("bad", 4, "E"): "> 0",
         ("bad", 5, "E"): "twice",
@@ -130,6 +131,8 @@ def test_all_errors_reported_in_one_pass(tmp_path):
     }
     for where, words in expected.items():
         assert where in found and words in found[where], (where, found.get(where))
+    assert ("bad", 2, "C") not in found  # any label is accepted
+    assert not any("no group" in m for m in found.values())
     assert all(p.file == str(path) for p in err.problems)
     assert "bad.xlsx" in str(err) and "row 3" in str(err)
     # the report gives the same errors without raising
@@ -154,7 +157,7 @@ def test_conflicts_between_rows_and_units(tmp_path):
 
 
 def test_merged_length_cell_is_an_error_but_merged_species_is_fine(tmp_path):
-    rows = long_rows({"A": ("Genus a", "IM", [2.0, 3.0, 4.0])})
+    rows = long_rows({"A": ("Genus a", "IM", [20.0, 30.0, 40.0])})
     rows[2][1] = rows[3][1] = None  # species merged B2:B4
     rows[2][4] = None  # length merged E2:E3 (E3, Ca2, is the continuation)
     path = write_xlsx(tmp_path / "m.xlsx", {"s": rows}, {"s": ["B2:B4", "E2:E3"]})
@@ -165,7 +168,7 @@ def test_merged_length_cell_is_an_error_but_merged_species_is_fine(tmp_path):
 @pytest.mark.parametrize(
     "name, content, words",
     [
-        ("x.xlsx", b"this is not a zip file", "cannot read"),
+        ("x.xlsx", b"this is not a zip file", "holds plain text"),
         ("x.xlsx", b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1" + b"\0" * 64 + "EncryptedPackage".encode("utf-16-le"),
          "password-protected"),
         ("x.xls", b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1" + b"\0" * 64, "legacy"),
@@ -206,7 +209,7 @@ def test_suspicious_values_warn_and_are_kept(tmp_path):
 def test_no_unit_and_hidden_sheet_warnings(tmp_path):
     import openpyxl
 
-    rows = long_rows({"A": ("Genus a", "IM", [2.0, 2.5, 3.0])})
+    rows = long_rows({"A": ("Genus a", "IM", [20.0, 25.0, 30.0])})
     rows[0][4] = "length"
     path = write_xlsx(tmp_path / "u.xlsx", {"s": rows})
     wb = openpyxl.load_workbook(path)
@@ -219,12 +222,14 @@ def test_no_unit_and_hidden_sheet_warnings(tmp_path):
     assert any("no header row" in e.message and e.sheet == "visible" for e in report.errors)
 
 
-def test_missing_group_column_without_metadata(tmp_path):
-    rows = [["specimen", "species", "vertebra", "length_mm"], ["A", "Genus a", 1, 2.0]]
+def test_missing_species_column_without_metadata(tmp_path):
+    rows = [["specimen", "group", "vertebra", "length_mm"], ["A", "IM", 1, 12.0]]
     found = locs(check_specimens(write_xlsx(tmp_path / "g.xlsx", {"s": rows})))
-    assert "required column 'group'" in found[("s", 1, "group")]
+    # the error lists every accepted spelling of the missing column
+    assert "required column 'species'" in found[("s", 1, "species")]
+    assert "'species', 'taxon', 'species name', 'binomial'" in found[("s", 1, "species")]
     # ... but a metadata sheet may supply it
-    meta = [["specimen", "group"], ["A", "IM"]]
+    meta = [["specimen", "species"], ["A", "Genus a"]]
     with pytest.warns(SpecimenWarning, match="only 1 vertebra"):
         df = load_specimens(write_xlsx(tmp_path / "g2.xlsx", {"s": rows, "meta": meta}))
-    assert df["group"].tolist() == ["inertial_manoeuvrer"]
+    assert df["species"].tolist() == ["Genus a"] and df["group"].tolist() == ["inertial_manoeuvrer"]

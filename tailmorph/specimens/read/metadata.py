@@ -17,7 +17,8 @@ def read_metadata(sheet: RawSheet, h: Header, end: int, obs: Observations, log: 
     used = {c for c, _, _ in cols.values()}
     rows = [r for r in data_rows(sheet, h, end, used, log) if r > 0]
     if not rows:
-        log.error("the metadata table has a header but no rows", sheet=sheet.name, row=h.row)
+        log.warn("the metadata table has a header but no rows; it was skipped (an unused layout?)", sheet=sheet.name,
+                 row=h.row)
         return
     sc, stext, _ = cols["specimen"]
     seen: dict[str, int] = {}

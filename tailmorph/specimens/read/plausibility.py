@@ -188,13 +188,13 @@ def _explanation(items: list[LengthObs], bounds: MammalBounds) -> str | None:
     if not alt:
         return None
     u = UNIT_NAMES[fu]
-    how = "read as" if items[0].unit_inferred else "declared as"
-    state = (f"in {u} ({how} {u}) the lengths are implausible for a mammal's caudal series: "
-             f"Ca{items[0].vertebra}..Ca{items[-1].vertebra} {x.min():g}-{x.max():g} {u}, sum {x.sum():g} {u}")
+    how = f"read as {u} (no unit declared)" if items[0].unit_inferred else f"declared in {u}"
+    state = (f"{how}, these lengths are implausible for a mammal's caudal series (Ca{items[0].vertebra}.."
+             f"Ca{items[-1].vertebra}: {x.min():g}-{x.max():g} {u}, sum {x.sum():g} {u})")
     looks = " or ".join(UNIT_WORDS[f] for f in alt)
     units = " or ".join(UNIT_NAMES[f] for f in alt)
     scale = " or ".join(_scale_words(f / fu) for f in alt)
-    return f"{state}; the values look like {looks}: use unit {units} (header, unit column or cell) or {scale}"
+    return f"{state}: the values look like {looks}: use unit {units} (in the header, a unit column or the cell) or {scale}"
 
 
 def check_plausibility(obs: Observations, log: Collector, allow: bool = False,

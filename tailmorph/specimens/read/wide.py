@@ -58,7 +58,7 @@ def read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Coll
             continue
         data.append(rr)
     if not data:
-        log.error("the table has a header but no data rows", sheet=sheet.name, row=h.row)
+        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)", sheet=sheet.name, row=h.row)
         return
     seen_rows: dict[int, int] = {}
     cells: dict[int, list[tuple[int, int, Any]]] = {c: [] for c in specs}  # col -> [(vertebra, row, value)]
@@ -97,6 +97,13 @@ def read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Coll
             if [g for g in gaps if g > 1]:
                 log.error(f"the vertebra column skips {labels}", **vwhere(first_row).kw())
             obs.numbering_reported.update(n for n, _, _ in specs.values())
+    if not any(v is not None for col in cells.values() for _, _, v in col):
+        log.warn("the table has vertebra rows but no lengths; it was skipped (an unused layout?)",
+                 sheet=sheet.name, row=h.row)
+        for name, where, _ in specs.values():
+            if obs.first_seen.get(name) == where:
+                del obs.first_seen[name]
+        return
     for c, (name, where, _) in specs.items():
         col = sorted(cells[c])
         measured = [vert for vert, _, v in col if v is not None]
