@@ -233,7 +233,7 @@ def _k_group_rows(vals: list[np.ndarray], names: list[str]) -> tuple[dict, dict]
     if empty:
         note = f"no values in group(s) {', '.join(map(repr, empty))}: no test"
     elif n - k < 1:
-        note = "as many groups as values (each group needs room for variation): no test"
+        note = f"{n} values in {k} groups leave no within-group variation to test against: no test"
     elif np.ptp(allv) == 0:
         note = "no variation at all: no test"
     else:

@@ -63,8 +63,8 @@ def _zip_kind(path: Path) -> FileKind:
         with zipfile.ZipFile(path) as z:
             names = z.namelist()
             mimetype = z.read("mimetype").decode("ascii", "replace") if "mimetype" in names else ""
-    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
-        return _problem(f"the file starts like an .xlsx workbook (a zip archive) but is damaged or incomplete ({exc}); "
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError):
+        return _problem("the file starts like an .xlsx workbook (a zip archive) but is damaged or incomplete: "
                         "was a download or copy interrupted? Open it in Excel and save it again")
     if "xl/workbook.xml" in names:
         return FileKind("xlsx")
