@@ -53,7 +53,8 @@ def read_long(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Coll
             continue
         data.append(r)
     if not data:
-        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)", sheet=sheet.name, row=h.row)
+        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)",
+                 sheet=sheet.name, row=h.row)
         return
     undeclared = False
 

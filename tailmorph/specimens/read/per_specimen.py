@@ -79,7 +79,8 @@ def read_per_specimen(sheet: RawSheet, h: Header, end: int, obs: Observations, l
             continue
         data.append(r)
     if not data:
-        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)", sheet=sheet.name, row=h.row)
+        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)",
+                 sheet=sheet.name, row=h.row)
         return
     sc, stext, _ = cols["specimen"]
     seen: dict[str, int] = {}

@@ -108,10 +108,11 @@ def implausibilities(lengths_mm, bounds: MammalBounds = BOUNDS, vertebrae=None) 
     ca = [int(v) for v in vertebrae] if vertebrae is not None else list(range(1, L.size + 1))
     for i, x in enumerate(L):
         if x < b.min_centrum_mm:
-            out.append((i, f"Ca{ca[i]} is {x:g} mm, shorter than any mammal's caudal centrum (under {b.min_centrum_mm:g} mm)"))
+            out.append((i, f"Ca{ca[i]} is {x:g} mm, shorter than any mammal's caudal centrum "
+                           f"(under {b.min_centrum_mm:g} mm)"))
         elif x > b.max_centrum_mm:
-            out.append((i, f"Ca{ca[i]} is {x:g} mm, longer than any mammal's caudal centrum (over {b.max_centrum_mm:g} mm; "
-                           "the largest, of great whales, are a few tens of cm)"))
+            out.append((i, f"Ca{ca[i]} is {x:g} mm, longer than any mammal's caudal centrum "
+                           f"(over {b.max_centrum_mm:g} mm; the largest, of great whales, are a few tens of cm)"))
     k = int(np.argmax(L))
     if b.min_centrum_mm <= L[k] < b.min_longest_mm:
         out.append((None, f"the longest centrum (Ca{ca[k]}) is {L[k]:g} mm, under {b.min_longest_mm:g} mm: even the "
@@ -194,7 +195,8 @@ def _explanation(items: list[LengthObs], bounds: MammalBounds) -> str | None:
     looks = " or ".join(UNIT_WORDS[f] for f in alt)
     units = " or ".join(UNIT_NAMES[f] for f in alt)
     scale = " or ".join(_scale_words(f / fu) for f in alt)
-    return f"{state}: the values look like {looks}: use unit {units} (in the header, a unit column or the cell) or {scale}"
+    return (f"{state}: the values look like {looks}: use unit {units} (in the header, a unit column or the cell) "
+            f"or {scale}")
 
 
 def check_plausibility(obs: Observations, log: Collector, allow: bool = False,

@@ -58,7 +58,8 @@ def read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Coll
             continue
         data.append(rr)
     if not data:
-        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)", sheet=sheet.name, row=h.row)
+        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)",
+                 sheet=sheet.name, row=h.row)
         return
     seen_rows: dict[int, int] = {}
     cells: dict[int, list[tuple[int, int, Any]]] = {c: [] for c in specs}  # col -> [(vertebra, row, value)]
