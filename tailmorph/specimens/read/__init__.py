@@ -2,11 +2,16 @@
 
 Data flow (one job per module)::
 
-    sheets (file -> cell grids)  ->  tables (find tables; long / wide / metadata readers)
-      -> assemble (cross-checks -> tidy frame)  ->  load (public entry points)
+    sniff (what the file holds) -> sheets (file -> cell grids)
+      -> tables (find the tables of each sheet; headers recognises a header row)
+         -> long | per_specimen | wide | metadata (one layout each; rows, cells: shared helpers)
+      -> assemble (units inferred and magnitudes checked by plausibility; cross-checks; tidy frame)
+      -> load (public entry points)
 
-with :mod:`.cells` (one cell), :mod:`.headers` (one header row), :mod:`.observations`
-(the records collected) and :mod:`.issues` (located errors and warnings).
+with :mod:`.columns` (header aliases, vertebra headers), :mod:`.units` (mm, cm, m),
+:mod:`.observations` (the records collected) and :mod:`.issues` (located errors and
+warnings). The vocabulary shared with the rest of :mod:`tailmorph.specimens` (tidy
+columns, group labels) is :mod:`tailmorph.specimens.schema`.
 """
 
 from .assemble import coerce_tidy, suspicious_values
