@@ -233,8 +233,6 @@ def report(
     store this produces everything from the shipped data.
     """
     from .campaign import load_spec, run_campaign
-    from .reports.runner import REPORT_NOTEBOOKS, run_reports
-
     from .specimens.examples import example_paths
 
     specimens = [Path(p) for p in specimens] if specimens else example_paths()
@@ -249,14 +247,34 @@ def report(
     store = store or out / f"{spec.name}.sqlite"
     typer.echo(f"campaign {spec.name!r} -> {store} (resumes; finished tasks are skipped)")
     from .campaign import StoreError
+    from .predict.interrupt import EXIT_INTERRUPTED, interrupted_message, stored_of
 
+    unwritten = "No report was written from this partial campaign."
     try:
-        run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=True)
+        summary = run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=True)
     except StoreError as exc:
         raise typer.BadParameter(str(exc), param_hint="--store")
+    except KeyboardInterrupt:  # before the runner's own handling (opening the store)
+        typer.echo(interrupted_message(store, *stored_of(store, spec), unwritten), err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
+    if summary.interrupted:
+        typer.echo(interrupted_message(store, summary.skipped + summary.ran, summary.total, unwritten), err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
+    try:
+        _run_report_notebooks(store, spec, specimens, out, workers, scheduler, prediction, sensitivity)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted (Ctrl-C) while writing the reports: the campaign in {store} is complete and kept; "
+                   f"the pages in {out} may be incomplete. Run the same command again to redo them "
+                   "(no solve is repeated).", err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
+
+
+def _run_report_notebooks(store, spec, specimens, out, workers, scheduler, prediction, sensitivity) -> None:
+    """The part of ``report`` after its campaign: the sensitivity study if asked, the notebooks, the index."""
+    from .reports.runner import REPORT_NOTEBOOKS, has_study_design, run_reports
+
     notebooks = list(REPORT_NOTEBOOKS)
     extra = {}
-    from .reports.runner import has_study_design
 
     if has_study_design(store):  # the findings table needs several link counts and both modes
         notebooks.append("study")
@@ -274,6 +292,8 @@ def report(
     for r in runs:
         typer.echo(f"  {'ok    ' if r.ok else 'FAILED'} {r.name:<18} {r.seconds:6.1f} s  {r.html or ''}" + (f"  {r.error}" if r.error else ""))
     typer.echo(f"index: {out / 'index.html'}")
+    if any(str(r.error).startswith("KeyboardInterrupt") for r in runs):  # a kernel got the Ctrl-C
+        raise KeyboardInterrupt
     if not all(r.ok for r in runs):
         raise typer.Exit(code=1)
 
@@ -310,7 +330,17 @@ def demo(
     sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4, limits=limits)
     settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid(), limits=limits)
     pred_dir = out / "predict"
-    doc = predict([(sd, None)], pred_dir / "predict.sqlite", pred_dir, settings, workers=workers, synthetic=is_synthetic(df))
+    from .predict.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
+    from .predict.run import build_spec
+
+    try:
+        doc = predict([(sd, None)], pred_dir / "predict.sqlite", pred_dir, settings, workers=workers,
+                      synthetic=is_synthetic(df), announce=lambda estimate: typer.echo(estimate.text()))
+    except KeyboardInterrupt as exc:  # CampaignInterrupted (during the solves) or a Ctrl-C around them
+        where = (exc.store, exc.done, exc.total) if isinstance(exc, CampaignInterrupted) else (
+            pred_dir / "predict.sqlite", *stored_of(pred_dir / "predict.sqlite", build_spec([(sd, None)], settings)))
+        typer.echo(interrupted_message(*where, "No prediction.json or report was written from this partial run."), err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
     typer.echo(format_prediction(doc))
     # Called as a function, so every option is given (an omitted one would be its typer.Option object).
     report(store=None, specimens=example_paths(), out=out, preset="quick", workers=workers, scheduler=None,

@@ -263,19 +263,28 @@ def load_targets_csv(
     spline |θ| ≤ 180° and |θ̇| ≤ ``rate_bound`` (default 360°/s), checked on
     5001 points.
     """
+    import io
+
     import pandas as pd
+
+    from .textfile import TextFileError, read_user_text
 
     path = Path(path)
     if not path.exists():
         raise TargetError(f"{path}: file not found")
-    text = path.read_text()
+    try:
+        text = read_user_text(path, "a targets file", "a CSV text file with columns t, roll, pitch, yaw")
+    except TextFileError as exc:
+        raise TargetError(str(exc)) from None
     header_units = None
     for line in text.splitlines():
         s = line.strip().lower()
         if s.startswith("#") and "units" in s:
             header_units = "deg" if "deg" in s else "rad" if "rad" in s else None
     try:
-        df = pd.read_csv(path, comment="#")
+        df = pd.read_csv(io.StringIO(text), comment="#")
+    except pd.errors.EmptyDataError:
+        raise TargetError(f"{path}: no header row (only comments or blank lines); need columns t, roll, pitch, yaw") from None
     except Exception as exc:  # pandas raises several types for malformed CSV
         raise TargetError(f"{path}: cannot be read as CSV ({exc})") from exc
     norm = {}
@@ -290,7 +299,12 @@ def load_targets_csv(
     df = df.rename(columns=norm)
     missing = [c for c in ("t", "roll", "pitch", "yaw") if c not in df.columns]
     if missing:
-        raise TargetError(f"{path}: missing column(s) {missing}; need t, roll, pitch, yaw (found {list(df.columns)})")
+        header = ",".join(map(str, df.columns))
+        sep = next((f" (the columns look separated by {name}: use commas)" for ch, name in ((";", "semicolons"), ("\t", "tabs"))
+                    if ch in header), "")
+        raise TargetError(f"{path}: missing column(s) {missing}; need t, roll, pitch, yaw (found {list(df.columns)}){sep}")
+    if len(df) < 2:
+        raise TargetError(f"{path}: {len(df)} row(s) of samples under the header; need at least two (t = 0 and t = end)")
     unit = units or header_units or (col_units.pop() if len(col_units) == 1 else None)
     if unit not in ("deg", "rad"):
         raise TargetError(

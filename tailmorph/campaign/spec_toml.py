@@ -12,6 +12,7 @@ from pathlib import Path
 
 from ..model.config import BodyPlan, DesignError
 from ..targets import TargetError, default_targets, load_targets_csv, target_from_dict
+from ..textfile import TextFileError, read_user_text
 from ..trajopt.settings import parse_starts, settings_from_tables
 
 from .spec_model import CampaignSpec, Configuration, SpecError
@@ -184,14 +185,21 @@ def load_spec(spec: "str | Path | CampaignSpec") -> CampaignSpec:
     if path.suffix == ".toml" or path.exists():
         if not path.exists():
             raise SpecError(f"{path}: spec file not found (presets: {', '.join(list_presets())})")
-        text, base, name = path.read_text(), path.parent, path.stem
+        try:
+            text = read_user_text(path, "a campaign spec", f"a TOML text file (layout: the README's Campaigns section) or a preset name "
+                                  f"({', '.join(list_presets())})")
+        except TextFileError as exc:
+            raise SpecError(str(exc)) from None
+        base, name = path.parent, path.stem
     else:
         res = preset_path(str(spec))
         if not res.is_file():
             raise SpecError(f"{spec!r} is neither a spec file nor a preset; presets: {', '.join(list_presets())}")
-        text, base, name = res.read_text(), Path("."), str(spec)
+        text, base, name = res.read_text(encoding="utf-8"), Path("."), str(spec)
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{spec}: not valid TOML ({exc})") from exc
+    if not doc:
+        raise SpecError(f"{spec}: no tables or keys in it (only comments); a spec needs at least [targets] and [configurations]")
     return spec_from_toml_dict(doc, base=base, default_name=name)

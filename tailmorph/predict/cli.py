@@ -1,7 +1,14 @@
-"""The ``tailmorph predict`` command."""
+"""The ``tailmorph predict`` command.
+
+Cheap by default (:data:`~.run.DEFAULT_TARGETS` targets × one ``zero`` start: the
+command's own base settings, :func:`~.run.default_settings`, under ``--settings-file``
+and the flags); the time estimate (:mod:`.estimate`) is printed before any solve;
+Ctrl-C ends with return code 130 and the message of :mod:`.interrupt`.
+"""
 
 from __future__ import annotations
 
+import re
 import tomllib
 from pathlib import Path
 from typing import Optional
@@ -11,6 +18,10 @@ import typer
 from ..model.config import BodyPlan, DesignError
 from ..trajopt.cli_options import settings_flags
 from .design import PredictError, animal_body_plan, skeletal_design
+from .interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
+from .run import DEFAULT_STARTS, DEFAULT_TARGETS, default_settings
+
+BODY_FIELDS = "torso_mass, torso_box, tail_mass, tail_box (and optionally tail_attachment)"
 
 
 @settings_flags
@@ -20,24 +31,71 @@ def predict_command(
     all_specimens: bool = typer.Option(False, "--all", help="Predict every specimen in FILE."),
     per_vertebra: bool = typer.Option(False, "--per-vertebra", help="One link per vertebra (the real morphology)."),
     links: Optional[int] = typer.Option(None, "--links", "-k", help="Lump the series into k contiguous links (equal vertebra counts)."),
-    targets: int = typer.Option(100, "--targets", help="Use the first K default targets (1-100)."),
+    targets: int = typer.Option(DEFAULT_TARGETS, "--targets", help="Use the first K default targets (1-100); "
+                                "--targets 100 --starts all is the study-scale run."),
     store: Optional[Path] = typer.Option(None, "--store", help="Results store (default: OUT/predict.sqlite); shared stores rank specimens."),
     out: Path = typer.Option(Path("reports/predict"), "-o", "--out", help="Output folder: prediction.json, URDFs, report."),
-    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: the CPUs available)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler tcp://HOST:PORT."),
     body_mass: Optional[float] = typer.Option(None, "--body-mass", help="Animal's torso mass, kg (own body plan; needs --tail-mass and --torso)."),
     tail_mass: Optional[float] = typer.Option(None, "--tail-mass", help="Animal's tail mass, kg."),
     torso: Optional[str] = typer.Option(None, "--torso", help="Torso box X,Y,Z (width,length,height), m."),
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
-    body_file: Optional[Path] = typer.Option(None, "--body-file", help="TOML with BodyPlan fields (torso_mass, torso_box, tail_mass, tail_box)."),
+    body_file: Optional[Path] = typer.Option(None, "--body-file", help=f"TOML with BodyPlan fields ({BODY_FIELDS}), SI units."),
     report: bool = typer.Option(True, "--report/--no-report", help="Execute the predict notebook into OUT."),
     settings_flags=None,
 ) -> None:
-    """Predict the inertial-manoeuvring capability of measured tails against equal-length tails."""
+    """Predict the inertial-manoeuvring capability of measured tails against equal-length tails.
+
+    Cheap by default: --targets 10 --starts zero (one start on each of 10 targets; the time estimate is
+    printed before solving). The study-scale run is one flag pair away: --targets 100 --starts all.
+    Ctrl-C keeps every stored solve: run the same command again to resume.
+    """
+    where = {}  # what the interrupt message needs once known: the store and the campaign
+    try:
+        _predict(file, specimen, all_specimens, per_vertebra, links, targets, store, out, workers, scheduler, body_mass,
+                 tail_mass, torso, tail_width, body_file, report, settings_flags, where)
+    except CampaignInterrupted as exc:
+        _stop(exc.store, exc.done, exc.total, out)
+    except KeyboardInterrupt:
+        if "spec" not in where:
+            typer.echo("interrupted (Ctrl-C) before any solve started: nothing was stored or written.", err=True)
+            raise typer.Exit(code=EXIT_INTERRUPTED)
+        _stop(where["store"], *stored_of(where["store"], where["spec"]), out)
+
+
+def _stop(store: Path, done: int | None, total: int | None, out: Path) -> None:
+    earlier = (out / "prediction.json").exists()
+    unwritten = "No prediction.json or report was written from this partial run" + (
+        f" ({out / 'prediction.json'} is an earlier run's, left as it was)." if earlier else ".")
+    typer.echo(interrupted_message(store, done, total, unwritten), err=True)
+    raise typer.Exit(code=EXIT_INTERRUPTED)
+
+
+def read_body_file(path: Path) -> BodyPlan:
+    """The body plan of ``--body-file``; ``typer.BadParameter`` naming the file and what is wrong with it."""
+    from ..textfile import TextFileError, read_user_text
+
+    try:
+        doc = tomllib.loads(read_user_text(path, "a body file", f"a TOML text file with {BODY_FIELDS}"))
+    except TextFileError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--body-file")
+    except tomllib.TOMLDecodeError as exc:
+        raise typer.BadParameter(f"{path}: not valid TOML ({exc})", param_hint="--body-file")
+    if not doc:
+        raise typer.BadParameter(f"{path}: no body-plan fields in it (only comments); give {BODY_FIELDS}", param_hint="--body-file")
+    try:
+        return BodyPlan.from_dict(doc)
+    except (DesignError, TypeError, ValueError) as exc:
+        raise typer.BadParameter(f"{path}: {exc}", param_hint="--body-file")
+
+
+def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store, out, workers, scheduler, body_mass,
+             tail_mass, torso, tail_width, body_file, report, settings_flags, where) -> None:
     import warnings
 
     from ..specimens import SpecimenError, is_synthetic, lengths_of, load_specimens
-    from .run import PredictionSettings, format_prediction, predict
+    from .run import PredictionSettings, build_spec, format_prediction, predict
 
     if not file.exists():
         raise typer.BadParameter(f"{file} does not exist", param_hint="FILE")
@@ -61,37 +119,38 @@ def predict_command(
         ids = list(specimen)
     else:
         raise typer.BadParameter(f"give --specimen ID or --all; available: {', '.join(available)}", param_hint="--specimen")
-    settings = settings_flags.resolve()
+    settings = settings_flags.resolve(base=default_settings())
     limits = settings.limits
 
-    own_body = any(v is not None for v in (body_mass, tail_mass, torso)) or body_file is not None
+    file_body = read_body_file(body_file) if body_file is not None else None
+    own_body = any(v is not None for v in (body_mass, tail_mass, torso)) or file_body is not None
     designs = []
     for sid in ids:
         mm = lengths_of(df, sid)
-        body = BodyPlan()
-        tag = None
+        body, tag = BodyPlan(), None
         try:
-            if body_file is not None:
-                try:
-                    body = BodyPlan.from_dict(tomllib.loads(body_file.read_text()))
-                except (OSError, tomllib.TOMLDecodeError, DesignError, TypeError) as exc:
-                    raise typer.BadParameter(f"{body_file}: {exc}", param_hint="--body-file")
-                tag = sid
+            if file_body is not None:
+                body, tag = file_body, sid
             elif own_body:
                 if body_mass is None or tail_mass is None or torso is None:
                     raise PredictError("the animal's own body plan needs --body-mass, --tail-mass and --torso X,Y,Z")
                 box = tuple(float(x) for x in torso.split(","))
-                body = animal_body_plan(mm, body_mass, tail_mass, box, tail_width)
-                tag = sid
+                body, tag = animal_body_plan(mm, body_mass, tail_mass, box, tail_width), sid
             designs.append((skeletal_design(sid, mm, links=links, per_vertebra=per_vertebra, body=body, limits=limits), tag))
         except (PredictError, DesignError, ValueError) as exc:
             raise typer.BadParameter(str(exc), param_hint="--links" if "link" in str(exc) else "--body-mass")
     store = store or out / "predict.sqlite"
-    from ..campaign import StoreError
+    from ..campaign import SpecMismatch, StoreError
 
     prediction = PredictionSettings(targets=targets, settings=settings, blas_threads=settings_flags.blas_threads)
+    where.update(store=store, spec=build_spec(designs, prediction))
     try:
-        doc = predict(designs, store, out, prediction, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df))
+        doc = predict(designs, store, out, prediction, workers=workers, scheduler=scheduler, synthetic=is_synthetic(df),
+                      announce=lambda estimate: typer.echo(estimate.text()))
+    except SpecMismatch as exc:
+        raise typer.BadParameter(f"{exc}\nWith predict: give the --targets, --starts and other settings the store was "
+                                 "made with (a store made with an earlier tailmorph's defaults needs --targets 100 "
+                                 "--starts all), or another --store.", param_hint="--store")
     except StoreError as exc:
         raise typer.BadParameter(str(exc), param_hint="--store")
     except PredictError as exc:
@@ -100,10 +159,33 @@ def predict_command(
     typer.echo(format_prediction(doc))
     typer.echo(f"wrote {out / 'prediction.json'}")
     if report:
-        from ..reports.runner import execute_notebook
+        _report(file, store, out)
 
+
+def _report(file: Path, store: Path, out: Path) -> None:
+    from ..reports.runner import execute_notebook
+
+    stopped = ("interrupted (Ctrl-C) while writing the report: prediction.json is complete; run the same command "
+               "again to redo the report (every solve is stored, none is repeated).")
+    try:
         run = execute_notebook("predict", {"store": str(store), "specimens": str(file), "out_dir": str(out),
                                            "preset": "predict", "prediction": str(out / "prediction.json")}, out)
-        typer.echo(f"report: {run.html}" if run.ok else f"report FAILED: {run.error}")
-        if not run.ok:
-            raise typer.Exit(code=1)
+    except KeyboardInterrupt:
+        typer.echo(stopped, err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
+    if not run.ok and str(run.error).startswith("KeyboardInterrupt"):  # the kernel got the Ctrl-C first
+        typer.echo(stopped, err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
+    typer.echo(f"report: {run.html}" if run.ok else f"report FAILED: {run.error}")
+    if not run.ok:
+        raise typer.Exit(code=1)
+
+
+def _say_default(command, name: str, shown: str) -> None:
+    """Make the help of settings flag ``name`` of ``command`` show this command's own default ``shown``
+    (the flags' help states ProblemSettings' defaults; predict starts from :func:`~.run.default_settings`)."""
+    option = command.__signature__.parameters[name].default
+    option.help = re.sub(r"\\\[default: [^\]]*\]", lambda _: f"\\[default here: {shown}; the study's: all]", option.help)
+
+
+_say_default(predict_command, "starts", ",".join(DEFAULT_STARTS))

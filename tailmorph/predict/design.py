@@ -54,14 +54,28 @@ class SkeletalDesign:
     def grouping_labels(self) -> list[str]:
         return [f"Ca{g[0]}" if len(g) == 1 else f"Ca{g[0]}–Ca{g[-1]}" for g in self.grouping]
 
+    @property
+    def link_lengths_mm(self) -> tuple[float, ...]:
+        """Measured length of each link, mm: the sum of its vertebrae's centrum lengths."""
+        return tuple(float(sum(self.vertebra_lengths_mm[v - 1] for v in g)) for g in self.grouping)
+
+    @property
+    def model_scale(self) -> float:
+        """Modelled tail length / measured tail length (m / m): how much the design scales the animal."""
+        return self.design.body.tail_length / (sum(self.vertebra_lengths_mm) / 1000.0)
+
     def to_dict(self) -> dict:
-        """Specimen, mode, link lengths (m), grouping labels, measured lengths (mm) and body plan (``prediction.json``)."""
+        """Specimen, mode, link lengths as modelled (``lengths``, m) and as measured (``link_lengths_mm``), grouping
+        labels, measured vertebra lengths and their total (mm), ``model_scale`` and body plan (``prediction.json``)."""
         return {
             "specimen": self.specimen,
             "mode": self.mode,
             "lengths": list(self.design.lengths),
+            "link_lengths_mm": list(self.link_lengths_mm),
             "grouping": self.grouping_labels(),
             "vertebra_lengths_mm": list(self.vertebra_lengths_mm),
+            "measured_total_mm": float(sum(self.vertebra_lengths_mm)),
+            "model_scale": self.model_scale,
             "body": self.design.body.to_dict(),
         }
 

@@ -12,13 +12,20 @@ Reported per specimen (:func:`summarise`):
 * tracking error of the measured morphology and of the uniform tail: median and IQR, rad²·s;
 * paired improvement over uniform on the targets both solved:
   mean of 100·(cost_uniform − cost_specimen)/cost_uniform (%, > 0 = the measured
-  tail tracks better), and a paired t-test on the costs,
+  tail tracks better) with its 95 % t interval over targets (``improvement_pct_ci_low``,
+  ``_high``; :mod:`.words`), and a paired t-test on the costs,
   :func:`~tailmorph.stats.ttest.paired_t` (uniform, specimen): ``statistic``
   (t), ``df`` (pairs − 1), ``pval``, so t > 0 also means the measured tail is better;
 * max tip speed (median, m/s) and per-joint effort (mean over targets, N²·m²·s);
 * rank among the specimens predicted in the same store *with the same mode,
   link count and body plan* (by mean improvement; 1 = best; only comparable
   predictions are ranked together).
+
+Each record also says all that in words (``in_words``: the answer, a caution below 10
+pairs, the scaling, the rank; :mod:`.words`), with the units of its numbers in the
+document's ``units``. Ctrl-C during the campaign raises
+:class:`~.interrupt.CampaignInterrupted` (a ``KeyboardInterrupt``) before anything is
+written; every stored result stays and the same call resumes.
 
 Each prediction configuration carries what it is as data, in its
 :attr:`~tailmorph.campaign.spec.Configuration.labels` (stored with the spec,
@@ -31,9 +38,11 @@ by those labels; configuration names are only ids.
 from __future__ import annotations
 
 import json
+import os
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import pandas as pd
@@ -44,8 +53,15 @@ from ..stats.paired import TTEST_REL
 from ..stats.ttest import paired_t
 from ..targets import default_targets
 from ..trajopt.settings import CarriesSettings, ProblemSettings, merge_settings
-from .design import PredictError, SkeletalDesign
 from ..model.urdf import design_to_urdf
+from .design import PredictError, SkeletalDesign
+from .estimate import RunEstimate, estimate_run
+from .interrupt import CampaignInterrupted
+from .terminal import format_prediction
+from .words import CI_LEVEL, CI_METHOD, DEFINITION, UNITS, improvement_ci, in_words, verdict
+
+__all__ = ["DEFAULT_STARTS", "DEFAULT_TARGETS", "PredictionSettings", "build_spec", "default_settings", "config_names", "configurations", "format_prediction", "predict",
+           "rank_in_store", "summarise"]
 
 
 def _slug(text: str) -> str:
@@ -74,13 +90,25 @@ def configurations(sd: SkeletalDesign, body_tag: str | None) -> tuple[Configurat
     return specimen, uniform
 
 
+#: A prediction's cheap default: the first 10 default targets, ...
+DEFAULT_TARGETS = 10
+#: ... one ``zero`` start each (``--targets 100 --starts all`` is the study-scale run).
+DEFAULT_STARTS = ("zero",)
+
+
+def default_settings() -> ProblemSettings:
+    """The problem settings of a prediction unless told otherwise: the defaults with :data:`DEFAULT_STARTS`."""
+    return ProblemSettings(starts=DEFAULT_STARTS)
+
+
 @dataclass(frozen=True, init=False)
 class PredictionSettings(CarriesSettings):
     """Shared settings of a prediction campaign: the target count and the problems' :class:`ProblemSettings`.
 
-    ``PredictionSettings(targets=3, settings=None, blas_threads=None, **settings_attributes)``: the
+    ``PredictionSettings(targets=10, settings=None, blas_threads=None, **settings_attributes)``: the
     settings' attributes (``limits``, ``grid``, ``solver``, ``starts`` …) may be given directly.
-    ``targets``: the first K default targets; ``blas_threads`` the workers' BLAS thread count (a
+    ``targets``: the first K default targets (default :data:`DEFAULT_TARGETS`); ``settings``
+    default :func:`default_settings` (one zero start); ``blas_threads`` the workers' BLAS thread count (a
     worker setting, outside the spec and its hash; None: each worker's ``$TAILMORPH_BLAS_THREADS`` or 1).
     """
 
@@ -88,10 +116,11 @@ class PredictionSettings(CarriesSettings):
     settings: ProblemSettings
     blas_threads: int | None
 
-    def __init__(self, targets: int = 100, settings: ProblemSettings | None = None, blas_threads: int | None = None,
-                 **settings_attributes) -> None:
+    def __init__(self, targets: int = DEFAULT_TARGETS, settings: ProblemSettings | None = None,
+                 blas_threads: int | None = None, **settings_attributes) -> None:
         object.__setattr__(self, "targets", int(targets))
-        object.__setattr__(self, "settings", merge_settings(settings, settings_attributes, "PredictionSettings"))
+        base = settings if settings is not None else default_settings()
+        object.__setattr__(self, "settings", merge_settings(base, settings_attributes, "PredictionSettings"))
         object.__setattr__(self, "blas_threads", blas_threads)
 
 
@@ -130,7 +159,10 @@ def summarise(results: pd.DataFrame, effort: pd.DataFrame, config: str, uniform_
     out["tip_speed_median"], _ = med_iqr(a, "tip_speed_max")
     out["uniform_tip_speed_median"], _ = med_iqr(b, "tip_speed_max")
     ca, cb = a.loc[pairs, "cost"].to_numpy(float), b.loc[pairs, "cost"].to_numpy(float)
-    out["improvement_pct_mean"] = float(np.mean(100 * (cb - ca) / cb)) if len(pairs) else float("nan")
+    improvement = 100 * (cb - ca) / cb  # per paired target, %
+    out["improvement_pct_mean"] = float(np.mean(improvement)) if len(pairs) else float("nan")
+    out.update(improvement_ci(improvement, CI_LEVEL))
+    out["verdict"] = verdict(out["improvement_pct_mean"])
     test = paired_t(cb, ca)  # uniform − specimen: statistic > 0 when the measured morphology tracks better
     out.update({TEST: TTEST_REL, STATISTIC: test[STATISTIC], DF: test[DF], PVAL: test[PVAL]})
     for cfg, key in ((config, "joint_effort"), (uniform_config, "uniform_joint_effort")):
@@ -181,13 +213,28 @@ def rank_in_store(results: pd.DataFrame, effort: pd.DataFrame, spec: CampaignSpe
         s = summarise(results, effort, c.name, uni)
         rows.append({"config": c.name, "n_links": c.n_links, "peer_group": peer_group(c),
                      "improvement_pct_mean": s["improvement_pct_mean"], "cost_median": s["cost_median"]})
-    df = pd.DataFrame(rows)
+    df = pd.DataFrame(rows, columns=["config", "n_links", "peer_group", "improvement_pct_mean", "cost_median"])
     if len(df):
         df["rank"] = (df.groupby("peer_group")["improvement_pct_mean"]
                       .rank(ascending=False, method="min", na_option="keep").astype("Int64"))
         df["peers"] = df.groupby("peer_group")["config"].transform("size")
         df = df.sort_values(["peer_group", "rank"])
+    else:
+        df = df.assign(rank=pd.Series(dtype="Int64"), peers=pd.Series(dtype=int))
     return df
+
+
+def stored_keys(store: Path) -> set[tuple[str, int]]:
+    """(config, target) of every result in ``store`` (empty when there is no readable store yet)."""
+    from ..campaign.store import Store, StoreError
+
+    if not Path(store).exists():
+        return set()
+    try:
+        with Store.open(store) as st:
+            return set(st.outcomes())
+    except (StoreError, OSError, ValueError):  # not a store: the run refuses it with a plain error
+        return set()
 
 
 def predict(
@@ -199,15 +246,27 @@ def predict(
     scheduler: str | None = None,
     progress: bool = True,
     synthetic: bool = False,
+    announce: Callable[[RunEstimate], None] | None = None,
 ) -> dict:
-    """Run the prediction campaign for ``designs`` and write URDFs and ``prediction.json`` to ``out_dir``."""
+    """Run the prediction campaign for ``designs`` and write URDFs and ``prediction.json`` to ``out_dir``.
+
+    ``announce(estimate)`` is called with the :class:`~.estimate.RunEstimate` before any solve (the CLI
+    prints it). Ctrl-C raises :class:`~.interrupt.CampaignInterrupted` and writes nothing; the stored
+    results stay and the same call resumes.
+    """
+    from ..campaign.runner import default_workers
+
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     spec = build_spec(designs, settings)
-    run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=progress, extend=True,
-                 blas_threads=settings.blas_threads)
+    estimate = estimate_run(spec, stored_keys(store), None if scheduler is not None else (workers or default_workers()))
+    if announce is not None:
+        announce(estimate)
+    summary = run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=progress, extend=True,
+                           blas_threads=settings.blas_threads)
+    if summary.interrupted:
+        raise CampaignInterrupted(store, summary.skipped + summary.ran, summary.total)
     results, effort = load(store), load_effort(store)
-    preds = []
+    preds, bodies = [], {}
     for sd, tag in designs:
         name, uni = config_names(sd, tag)
         s = summarise(results, effort, name, uni)
@@ -217,11 +276,8 @@ def predict(
                 f"specimen {sd.specimen}: no target converged ({statuses}). The body plan may make the problem "
                 "infeasible: check --body-mass, --tail-mass, the torso dimensions and --tail-width, or use --links with fewer links"
             )
-        urdf_path = out_dir / f"{name}.urdf"
-        urdf_path.write_text(design_to_urdf(sd.design, name=name))
-        uni_path = out_dir / f"{uni}.urdf"
-        uni_path.write_text(design_to_urdf(TailDesign.uniform(sd.n_links, body=sd.design.body), name=uni))
-        s.update(design_record(sd, urdf_path, uni_path))
+        s.update(design_record(sd, out_dir / f"{name}.urdf", out_dir / f"{uni}.urdf"))
+        bodies[name] = "study" if tag is None else "own"
         preds.append(s)
     from ..campaign.store import Store
 
@@ -231,12 +287,26 @@ def predict(
         r = ranking[ranking.config == p["config"]]
         p["rank_in_store"] = None if not len(r) or pd.isna(r["rank"].iloc[0]) else int(r["rank"].iloc[0])
         p["specimens_in_store"] = int(r["peers"].iloc[0]) if len(r) else 0
+        p["peer_group"] = str(r["peer_group"].iloc[0]) if len(r) else None
+        p["in_words"] = in_words(p, bodies[p["config"]])
     ranking = ranking.astype(object).where(ranking.notna(), None)
     doc = {"store": str(store), "synthetic": bool(synthetic), "targets": settings.targets,
            "grid": settings.grid.to_dict(), "starts": list(settings.starts), "predictions": preds,
-           "ranking": ranking.to_dict(orient="records")}
-    (out_dir / "prediction.json").write_text(json.dumps(doc, indent=1, default=_json_default))
+           "ranking": ranking.to_dict(orient="records"), "units": UNITS, "ci_method": CI_METHOD,
+           "definition": DEFINITION, "estimate": estimate.to_dict()}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for (sd, tag), p in zip(designs, preds):
+        _write(Path(p["urdf"]), design_to_urdf(sd.design, name=p["config"]))
+        _write(Path(p["uniform_urdf"]), design_to_urdf(TailDesign.uniform(sd.n_links, body=sd.design.body), name=p["uniform_config"]))
+    _write(out_dir / "prediction.json", json.dumps(doc, indent=1, default=_json_default))
     return doc
+
+
+def _write(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole or not at all (a temporary file renamed over it): Ctrl-C leaves no half file."""
+    tmp = path.with_name(f".{path.name}.part")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
 
 
 def design_record(sd: SkeletalDesign, urdf: Path, uniform_urdf: Path) -> dict:
@@ -251,25 +321,3 @@ def _json_default(x):
         return float(x)
     except (TypeError, ValueError):
         return str(x)
-
-
-def format_prediction(doc: dict) -> str:
-    """Terminal table of a prediction document."""
-    lines = []
-    if doc.get("synthetic"):
-        lines.append("NOTE: the specimen data are SYNTHETIC (generated, not measured).")
-    lines.append("tracking error in rad²·s; improv.% = mean paired 100·(uniform − specimen)/uniform and t > 0: the measured tail is better;")
-    lines.append("rank = among the specimens in this store with the same mode, link count and body plan (1 = best)")
-    lines.append(f"{'specimen':<22}{'links':>6}{'cost median [IQR]':>26}{'uniform median [IQR]':>26}{'improv.%':>10}{'t':>8}{'p':>10}{'tip m/s':>9}{'rank':>7}")
-    for p in doc["predictions"]:
-        cost = f"{p['cost_median']:.4g} [{p['cost_iqr']:.3g}]"
-        ucost = f"{p['uniform_cost_median']:.4g} [{p['uniform_cost_iqr']:.3g}]"
-        rank = f"{p['rank_in_store']}/{p['specimens_in_store']}" if p.get("rank_in_store") else "-"
-        lines.append(f"{p['specimen']:<22}{p['n_links']:>6}{cost:>26}{ucost:>26}{p['improvement_pct_mean']:>10.2f}"
-                     f"{p[STATISTIC]:>8.2f}{p[PVAL]:>10.3g}{p['tip_speed_median']:>9.3g}{rank:>7}")
-        lines.append(f"  grouping: {', '.join(p['grouping'][:12])}{' …' if len(p['grouping']) > 12 else ''}")
-        lines.append(f"  lengths [m]: {', '.join(f'{l:.3f}' for l in p['lengths'][:12])}{' …' if len(p['lengths']) > 12 else ''}")
-        lines.append(f"  converged {p['converged']}/{p['targets']} (uniform {p['uniform_converged']}), pairs {p['pairs']}; "
-                     f"joint effort {', '.join(f'{e:.3g}' for e in p['joint_effort'][:8])}")
-    return "\n".join(lines)
-

@@ -132,14 +132,23 @@ class SettingsFlags:
         return flag_name(next(iter(self.given)))
 
     def _file_tables(self) -> dict:
+        """The tables of ``--settings-file`` (``{}`` without one); ``typer.BadParameter`` naming the file and what is
+        wrong: missing, a folder, empty, binary, not UTF-8 (:func:`~tailmorph.textfile.read_user_text`), not TOML
+        (line and column), no settings in it, or an unknown table."""
         if self.settings_file is None:
             return {}
+        from ..textfile import TextFileError, read_user_text
+
+        tables = "the tables [limits], [grid], [solver], [collision], [objective] and the keys starts, seed"
         try:
-            doc = tomllib.loads(self.settings_file.read_text(encoding="utf-8"))
-        except UnicodeDecodeError:
-            raise typer.BadParameter(f"{self.settings_file}: not a text (UTF-8) TOML file", param_hint="--settings-file")
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise typer.BadParameter(f"{self.settings_file}: {exc}", param_hint="--settings-file")
+            doc = tomllib.loads(read_user_text(self.settings_file, "a settings file", f"a TOML text file with {tables}"))
+        except TextFileError as exc:
+            raise typer.BadParameter(str(exc), param_hint="--settings-file")
+        except tomllib.TOMLDecodeError as exc:
+            raise typer.BadParameter(f"{self.settings_file}: not valid TOML ({exc})", param_hint="--settings-file")
+        if not doc:
+            raise typer.BadParameter(f"{self.settings_file}: no settings in it (only comments); give {tables}, "
+                                     "or drop --settings-file", param_hint="--settings-file")
         known = {"starts", "seed", "limits", "grid", "solver", "collision", "objective"}
         unknown = sorted(set(doc) - known)
         if unknown:

@@ -1,0 +1,48 @@
+"""Ctrl-C in a command that runs a campaign (``predict``, ``report``, ``demo``): the contract of ``campaign run``.
+
+Return code :data:`EXIT_INTERRUPTED` (130, what a shell reports for SIGINT), one plain
+message that names the store, says how much of the campaign it holds and that the same
+command resumes, and nothing written from a partial campaign (the runner keeps every
+stored result: :func:`~tailmorph.campaign.runner.run_campaign` returns with
+``interrupted=True``).
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+#: Exit code of an interrupted command (128 + SIGINT), as ``tailmorph campaign run``.
+EXIT_INTERRUPTED = 130
+
+
+class CampaignInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a campaign: ``done`` of its ``total`` tasks are in ``store`` (None: not known)."""
+
+    def __init__(self, store: str | Path, done: int | None = None, total: int | None = None) -> None:
+        super().__init__(f"interrupted: {done} of {total} tasks stored in {store}")
+        self.store, self.done, self.total = Path(store), done, total
+
+
+def stored_of(store: str | Path, spec) -> tuple[int | None, int]:
+    """(tasks of ``spec`` stored in ``store``, tasks of ``spec``); None stored when the store cannot be read."""
+    from ..campaign.store import Store, StoreError
+
+    total = spec.n_tasks
+    if not Path(store).exists():
+        return 0, total
+    try:
+        with Store.open(store) as st:
+            keys = set(st.outcomes())
+    except (StoreError, sqlite3.Error):
+        return None, total
+    return sum((t.config, t.target) in keys for t in spec.tasks()), total
+
+
+def interrupted_message(store: str | Path, done: int | None, total: int | None, unwritten: str) -> str:
+    """The message of an interrupted command; ``unwritten`` says what it did not write (``"No prediction.json …"``)."""
+    if done == 0 and not Path(store).exists():
+        return f"interrupted (Ctrl-C) before any solve was stored; nothing was written. {unwritten}".strip()
+    held = f"{done} of {total} tasks" if done is not None else "every task finished so far"
+    return (f"interrupted (Ctrl-C): {held} are stored in {store}, and nothing stored is lost. "
+            f"Run the same command again to resume: stored tasks are skipped. {unwritten}").strip()
