@@ -93,16 +93,21 @@ def test_predict_cli_needs_exactly_one_mode():
 
 def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
     out = tmp_path / "pred"
-    args = ["predict", str(SYNTHETIC), "--links", "2", "--targets", "2", "--dt", "0.05", "--starts", "zero", "--validation-tol", "1",
+    # No --starts: predict's own default is one zero start.
+    args = ["predict", str(SYNTHETIC), "--links", "2", "--targets", "2", "--dt", "0.05", "--validation-tol", "1",
             "--momentum-tol", "1", "-o", str(out), "--workers", "1"]
     res = runner.invoke(app, [*args, "--specimen", "SYN-001"])
     assert res.exit_code == 0, res.output
     assert "SYNTHETIC" in res.output and "SYN-001" in res.output and "improv" in res.output
+    # The estimate is printed before the solves: 2 configurations × 2 targets, one start each.
+    assert res.output.index("estimate: 4 task(s) to solve × 1 start(s) each") < res.output.index("SYN-001 (2 links)")
     doc = json.loads((out / "prediction.json").read_text())
+    assert doc["starts"] == ["zero"] and doc["targets"] == 2 and doc["estimate"]["tasks"] == 4
     p = doc["predictions"][0]
     assert p["converged"] == 2 and p["pairs"] == 2 and len(p["lengths"]) == 2 and len(p["grouping"]) == 2
     assert np.isfinite(p["improvement_pct_mean"]) and p["rank_in_store"] == 1
     assert len(p["vertebra_lengths_mm"]) >= 2 and p["mode"] == "links"  # the design's record (SkeletalDesign.to_dict)
+    _check_answer_in_words(p, doc, out / "predict.sqlite", res.output)
     # The URDFs load in Pinocchio with the design's masses.
     import pinocchio as pin
 
@@ -115,6 +120,47 @@ def test_predict_cli_end_to_end_two_specimens_share_a_store(tmp_path):
     doc2 = json.loads((out / "prediction.json").read_text())
     assert doc2["predictions"][0]["specimens_in_store"] == 2
     assert {r["config"] for r in doc2["ranking"]} == {"specimen-SYN-001-k2", "specimen-SYN-010-k2"}
+    p2 = doc2["predictions"][0]
+    assert p2["in_words"]["rank"] == (f"rank {p2['rank_in_store']} of 2 specimens predicted in this store with the same "
+                                      "grouping, link count and body (lumped 2, study body); 1 = the largest mean improvement")
+    assert p2["in_words"]["rank"] in " ".join(res.output.split())
+
+
+def _check_answer_in_words(p: dict, doc: dict, store: Path, output: str) -> None:
+    """The prediction's numbers against the store's costs, and its sentences against those numbers."""
+    from scipy import stats as sps
+
+    from tailmorph.specimens import lengths_of, load_specimens
+
+    results = load(store)
+    a = results[results.config == p["config"]].set_index("target")["cost"]
+    b = results[results.config == p["uniform_config"]].set_index("target")["cost"].reindex(a.index)
+    imp = (100 * (b - a) / b).to_numpy()
+    assert p["improvement_pct_mean"] == pytest.approx(imp.mean())
+    # The 95 % t interval over the targets, computed here from its textbook formula.
+    half = sps.t.ppf(0.975, len(imp) - 1) * imp.std(ddof=1) / np.sqrt(len(imp))
+    assert p["improvement_pct_ci_low"] == pytest.approx(imp.mean() - half)
+    assert p["improvement_pct_ci_high"] == pytest.approx(imp.mean() + half)
+    word = "better" if imp.mean() > 0 else "worse"
+    assert p["verdict"] == word
+    words = p["in_words"]
+    assert words["answer"].startswith(f"this tail tracks {abs(imp.mean()):.3g} % {word} than a uniform tail of the same "
+                                      "length and mass with 2 equal links (95 % CI ")
+    assert words["answer"].endswith("over 2 targets, t interval)")
+    assert words["caution"].startswith("n = 2 pairs: a smoke test, not evidence")
+    assert words["scaling"].startswith("scaled to the model's 1.5 m, 1.5 kg tail: only proportions kept")
+    flat = " ".join(output.split())
+    for sentence in (words["answer"], words["caution"], words["scaling"]):
+        assert sentence in flat
+    # Lengths as measured (mm: each link the sum of its vertebrae) and as modelled (m), one scale between them.
+    mm = np.asarray(lengths_of(load_specimens(SYNTHETIC), "SYN-001"), dtype=float)
+    half_n = (len(mm) + 1) // 2  # 2 links: the larger group proximal
+    assert p["link_lengths_mm"] == pytest.approx([mm[:half_n].sum(), mm[half_n:].sum()])
+    assert p["measured_total_mm"] == pytest.approx(mm.sum()) and p["model_scale"] == pytest.approx(1.5 / (mm.sum() / 1000))
+    assert p["lengths"] == pytest.approx(np.asarray(p["link_lengths_mm"]) * p["model_scale"] / 1000)
+    assert "lengths as measured [mm]" in output and "lengths as modelled [m]" in output
+    assert doc["units"]["joint_effort"].startswith("N²·m²·s") and doc["units"]["cost_median"] == "rad²·s"
+    assert "joint effort [N²·m²·s]" in output and "t interval" in doc["ci_method"]
 
 
 def test_predict_cli_solver_file_reaches_the_store_and_flags_override(tmp_path):

@@ -84,6 +84,10 @@ def read_body_file(path: Path) -> BodyPlan:
         raise typer.BadParameter(f"{path}: not valid TOML ({exc})", param_hint="--body-file")
     if not doc:
         raise typer.BadParameter(f"{path}: no body-plan fields in it (only comments); give {BODY_FIELDS}", param_hint="--body-file")
+    for key in ("torso_box", "tail_box", "tail_attachment"):
+        if key in doc and not isinstance(doc[key], list):
+            raise typer.BadParameter(f"{path}: {key} must be a list of 3 numbers X, Y, Z in m (e.g. {key} = [0.1, 0.3, 0.1]), "
+                                     f"got {doc[key]!r}", param_hint="--body-file")
     try:
         return BodyPlan.from_dict(doc)
     except (DesignError, TypeError, ValueError) as exc:
@@ -103,6 +107,8 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         raise typer.BadParameter("give exactly one of --per-vertebra or --links k", param_hint="--links")
     if not 1 <= targets <= 100:
         raise typer.BadParameter(f"--targets must be between 1 and 100, got {targets}", param_hint="--targets")
+    settings = settings_flags.resolve(base=default_settings())  # the small files first: they fail fast
+    file_body = read_body_file(body_file) if body_file is not None else None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
@@ -119,10 +125,7 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         ids = list(specimen)
     else:
         raise typer.BadParameter(f"give --specimen ID or --all; available: {', '.join(available)}", param_hint="--specimen")
-    settings = settings_flags.resolve(base=default_settings())
     limits = settings.limits
-
-    file_body = read_body_file(body_file) if body_file is not None else None
     own_body = any(v is not None for v in (body_mass, tail_mass, torso)) or file_body is not None
     designs = []
     for sid in ids:
