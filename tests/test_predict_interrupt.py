@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
@@ -33,7 +34,7 @@ def _wait_created(store: Path, timeout: float = 120.0) -> None:
             with Store.open(store) as st:
                 if st.counts()["total"]:
                     return
-        except (StoreError, Exception):
+        except (StoreError, sqlite3.Error):  # not there yet, or being created
             pass
         time.sleep(0.05)
     raise TimeoutError(f"{store} not created in {timeout} s")

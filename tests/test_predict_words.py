@@ -33,6 +33,7 @@ def test_ci_is_the_t_interval_of_the_mean_improvement():
     ci = improvement_ci(x)
     lo, hi = sps.t.interval(0.95, len(x) - 1, loc=x.mean(), scale=x.std(ddof=1) / np.sqrt(len(x)))
     assert ci["improvement_pct_ci_low"] == pytest.approx(lo) and ci["improvement_pct_ci_high"] == pytest.approx(hi)
+    assert ci["improvement_pct_pval"] == pytest.approx(sps.ttest_1samp(x, 0.0).pvalue)  # the test the interval inverts
     assert np.isnan(improvement_ci([2.0])["improvement_pct_ci_low"])  # one pair: no interval
 
 

@@ -24,19 +24,26 @@ class CampaignInterrupted(KeyboardInterrupt):
         self.store, self.done, self.total = Path(store), done, total
 
 
-def stored_of(store: str | Path, spec) -> tuple[int | None, int]:
-    """(tasks of ``spec`` stored in ``store``, tasks of ``spec``); None stored when the store cannot be read."""
+def stored_keys(store: str | Path) -> set[tuple[str, int]] | None:
+    """(config, target) of every result in ``store``: empty without a store, None when it cannot be read
+    (not a store: the run itself refuses it with a plain error)."""
     from ..campaign.store import Store, StoreError
 
-    total = spec.n_tasks
     if not Path(store).exists():
-        return 0, total
+        return set()
     try:
         with Store.open(store) as st:
-            keys = set(st.outcomes())
-    except (StoreError, sqlite3.Error):
-        return None, total
-    return sum((t.config, t.target) in keys for t in spec.tasks()), total
+            return set(st.outcomes())
+    except (StoreError, sqlite3.Error, OSError):
+        return None
+
+
+def stored_of(store: str | Path, spec) -> tuple[int | None, int]:
+    """(tasks of ``spec`` stored in ``store``, tasks of ``spec``); None stored when the store cannot be read."""
+    keys = stored_keys(store)
+    if keys is None:
+        return None, spec.n_tasks
+    return sum((t.config, t.target) in keys for t in spec.tasks()), spec.n_tasks
 
 
 def interrupted_message(store: str | Path, done: int | None, total: int | None, unwritten: str) -> str:

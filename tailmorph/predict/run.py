@@ -56,7 +56,7 @@ from ..trajopt.settings import CarriesSettings, ProblemSettings, merge_settings
 from ..model.urdf import design_to_urdf
 from .design import PredictError, SkeletalDesign
 from .estimate import RunEstimate, estimate_run
-from .interrupt import CampaignInterrupted
+from .interrupt import CampaignInterrupted, stored_keys
 from .terminal import format_prediction
 from .words import CI_LEVEL, CI_METHOD, DEFINITION, UNITS, improvement_ci, in_words, verdict
 
@@ -224,19 +224,6 @@ def rank_in_store(results: pd.DataFrame, effort: pd.DataFrame, spec: CampaignSpe
     return df
 
 
-def stored_keys(store: Path) -> set[tuple[str, int]]:
-    """(config, target) of every result in ``store`` (empty when there is no readable store yet)."""
-    from ..campaign.store import Store, StoreError
-
-    if not Path(store).exists():
-        return set()
-    try:
-        with Store.open(store) as st:
-            return set(st.outcomes())
-    except (StoreError, OSError, ValueError):  # not a store: the run refuses it with a plain error
-        return set()
-
-
 def predict(
     designs: list[tuple[SkeletalDesign, str | None]],
     store: Path,
@@ -258,7 +245,7 @@ def predict(
 
     out_dir = Path(out_dir)
     spec = build_spec(designs, settings)
-    estimate = estimate_run(spec, stored_keys(store), None if scheduler is not None else (workers or default_workers()))
+    estimate = estimate_run(spec, stored_keys(store) or set(), None if scheduler is not None else (workers or default_workers()))
     if announce is not None:
         announce(estimate)
     summary = run_campaign(spec, store, workers=workers, scheduler=scheduler, progress=progress, extend=True,

@@ -33,7 +33,8 @@ def format_prediction(doc: dict) -> str:
     lines += [
         "",
         f"{doc.get('definition', DEFINITION)};",
-        "t and p: paired t-test of the tracking errors (uniform − specimen; t > 0: the measured tail is better);",
+        "the CI is the t interval of the per-target % (each target weighs alike); t and p: paired t-test of the raw",
+        "tracking errors (uniform − specimen; t > 0: the measured tail is better), ruled by the hardest targets: they can disagree;",
         "tracking error in rad²·s, median [IQR] over the converged targets; tip speed: median of the max, m/s.",
         f"{'specimen':<22}{'links':>6}{'error rad²·s [IQR]':>26}{'uniform rad²·s [IQR]':>26}{'improv. %':>10}"
         f"{'t':>8}{'p':>10}{'tip m/s':>9}{'rank':>7}",

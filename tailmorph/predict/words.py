@@ -8,10 +8,11 @@
   tracking error is on average x % lower: the mean over the paired targets of
   100·(uniform − this)/uniform. The CI is the **t interval** of that mean (Student t,
   pairs − 1 degrees of freedom, over targets; :func:`~tailmorph.stats.ttest.paired_t`
-  of the per-target percentages against 0). The p-value printed beside it is the
-  paired t-test of the *costs* (uniform − specimen), the test of the study's tables;
-  the two can disagree near the 5 % line because one works on ratios, the other on
-  differences.
+  of the per-target percentages against 0; its p is ``improvement_pct_pval``). The
+  ``t`` and ``p`` of the table are the paired t-test of the *costs* (uniform −
+  specimen), the test of the study's tables. The two can disagree: the costs of the
+  default targets differ by orders of magnitude, so the test of the costs is ruled by
+  the hardest targets, the interval of the percentages weighs every target alike.
 * ``caution``: fewer than :data:`MIN_PAIRS` paired targets is a smoke test, not evidence.
 * ``scaling``: lengths as measured (mm, per link the sum of its vertebrae) and as modelled
   (m): scaled to the study's tail (only proportions kept) or the animal's own body plan.
@@ -24,6 +25,7 @@ import math
 
 import numpy as np
 
+from ..schema import PVAL
 from ..stats.ttest import paired_t
 
 #: Level of the CI of the mean improvement.
@@ -40,6 +42,7 @@ DEFINITION = ("x % better = the tail's tracking error is on average x % lower th
 UNITS = {
     "cost_median": "rad²·s", "cost_iqr": "rad²·s", "uniform_cost_median": "rad²·s", "uniform_cost_iqr": "rad²·s",
     "improvement_pct_mean": "%", "improvement_pct_ci_low": "%", "improvement_pct_ci_high": "%",
+    "improvement_pct_ci_level": "1", "improvement_pct_pval": "1 (two-sided, t-test of the per-target %)",
     "statistic": "1 (t of the paired costs)", "df": "pairs − 1", "pval": "1 (two-sided)",
     "tip_speed_median": "m/s", "uniform_tip_speed_median": "m/s",
     "joint_effort": "N²·m²·s (∫ u² dt per joint, mean over targets)", "uniform_joint_effort": "N²·m²·s",
@@ -50,11 +53,13 @@ UNITS = {
 
 def improvement_ci(improvement_pct, level: float = CI_LEVEL) -> dict:
     """``improvement_pct_ci_low`` / ``_high`` (%): the t interval of the mean of ``improvement_pct`` (one value
-    per paired target, %); NaN with fewer than two targets or when they are all equal."""
+    per paired target, %), its ``improvement_pct_ci_level``, and ``improvement_pct_pval``, the two-sided p of the
+    same one-sample t-test (mean = 0; it agrees with the interval); NaN with fewer than two targets or when they
+    are all equal."""
     x = np.asarray(improvement_pct, dtype=float)
     test = paired_t(x, np.zeros_like(x), confidence=level)
     return {"improvement_pct_ci_low": test["ci_low"], "improvement_pct_ci_high": test["ci_high"],
-            "improvement_pct_ci_level": level}
+            "improvement_pct_ci_level": level, "improvement_pct_pval": test[PVAL]}
 
 
 def verdict(mean_pct: float) -> str | None:
