@@ -150,3 +150,14 @@ def test_interrupt_message_names_the_store_and_the_resume(tmp_path, stored, tota
     msg = interrupted_message(store, stored, total, "No report was written.")
     assert expect in msg and str(store) in msg and "Run the same command again to resume" in msg
     assert msg.endswith("No report was written.")
+
+
+@pytest.mark.slow
+def test_demo_ctrl_c_during_its_prediction(tmp_path):
+    out = tmp_path / "demo"
+    store = out / "predict" / "predict.sqlite"
+    rc, stdout, err = _ctrl_c(["demo", "--out", str(out), "--workers", "1"], lambda: _wait_created(store))
+    msg = _flat(err)
+    assert rc == 130, err
+    assert "Traceback" not in err and f"tasks are stored in {store}" in msg and "Run the same command again to resume" in msg
+    assert not (out / "predict" / "prediction.json").exists() and not (out / "index.html").exists()
