@@ -43,6 +43,8 @@ def predict_command(
     tail_width: Optional[float] = typer.Option(None, "--tail-width", help="Tail cross-section side, m (default: study proportion)."),
     body_file: Optional[Path] = typer.Option(None, "--body-file", help=f"TOML with BodyPlan fields ({BODY_FIELDS}), SI units."),
     report: bool = typer.Option(True, "--report/--no-report", help="Execute the predict notebook into OUT."),
+    allow_implausible: bool = typer.Option(False, "--allow-implausible", help="Keep lengths outside the plausible "
+                                           "range for mammal caudal centra (see 'tailmorph specimens check'); refused by default."),
     settings_flags=None,
 ) -> None:
     """Predict the inertial-manoeuvring capability of measured tails against equal-length tails.
@@ -109,12 +111,15 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         raise typer.BadParameter(f"--targets must be between 1 and 100, got {targets}", param_hint="--targets")
     settings = settings_flags.resolve(base=default_settings())  # the small files first: they fail fast
     file_body = read_body_file(body_file) if body_file is not None else None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         try:
-            df = load_specimens(file)
+            df = load_specimens(file, allow_implausible=allow_implausible)
         except SpecimenError as exc:
             raise typer.BadParameter(f"{file}: {exc}", param_hint="FILE")
+    for w in caught:  # an inferred unit or a value kept under --allow-implausible: the user must see it
+        if issubclass(w.category, UserWarning):
+            typer.echo(f"warning: {w.message}", err=True)
     available = sorted(df["specimen"].unique())
     if all_specimens:
         ids = available
