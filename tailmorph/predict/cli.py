@@ -29,7 +29,8 @@ def predict_command(
     file: Path = typer.Argument(..., help="Specimen spreadsheet (.xlsx or .csv, long or wide layout)."),
     specimen: Optional[list[str]] = typer.Option(None, "--specimen", "-s", help="Specimen id (repeatable)."),
     all_specimens: bool = typer.Option(False, "--all", help="Predict every specimen in FILE."),
-    per_vertebra: bool = typer.Option(False, "--per-vertebra", help="One link per vertebra (the real morphology)."),
+    per_vertebra: bool = typer.Option(False, "--per-vertebra", help="One link per vertebra (the real morphology), "
+                                      "solved in a joint-space basis: --basis smooth --modes 3 unless given."),
     links: Optional[int] = typer.Option(None, "--links", "-k", help="Lump the series into k contiguous links (equal vertebra counts)."),
     targets: int = typer.Option(DEFAULT_TARGETS, "--targets", help="Use the first K default targets (1-100); "
                                 "--targets 100 --starts all is the study-scale run."),
@@ -109,7 +110,7 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         raise typer.BadParameter("give exactly one of --per-vertebra or --links k", param_hint="--links")
     if not 1 <= targets <= 100:
         raise typer.BadParameter(f"--targets must be between 1 and 100, got {targets}", param_hint="--targets")
-    settings = settings_flags.resolve(base=default_settings())  # the small files first: they fail fast
+    settings = settings_flags.resolve(base=default_settings(per_vertebra))  # the small files first: they fail fast
     file_body = read_body_file(body_file) if body_file is not None else None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

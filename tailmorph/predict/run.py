@@ -47,6 +47,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 from ..campaign import CampaignSpec, Configuration, load, load_effort, run_campaign
+from ..model.basis import ChainModel
 from ..model.config import TailDesign
 from ..schema import DF, PVAL, STATISTIC, TEST
 from ..stats.paired import TTEST_REL
@@ -96,9 +97,17 @@ DEFAULT_TARGETS = 10
 DEFAULT_STARTS = ("zero",)
 
 
-def default_settings() -> ProblemSettings:
-    """The problem settings of a prediction unless told otherwise: the defaults with :data:`DEFAULT_STARTS`."""
-    return ProblemSettings(starts=DEFAULT_STARTS)
+#: The joint-space basis of a per-vertebra prediction unless told otherwise (``--basis``, ``--modes``):
+#: three smooth curvature modes per plane (docs/model.md, "Long chains": the full model of 20–40 joints does
+#: not converge in hours; three modes were measured to converge in minutes at n = 20–30).
+PER_VERTEBRA_CHAIN = ChainModel("smooth", 3)
+
+
+def default_settings(per_vertebra: bool = False) -> ProblemSettings:
+    """The problem settings of a prediction unless told otherwise: the defaults with :data:`DEFAULT_STARTS`, and
+    for ``per_vertebra`` the basis :data:`PER_VERTEBRA_CHAIN`."""
+    settings = ProblemSettings(starts=DEFAULT_STARTS)
+    return settings.with_(chain=PER_VERTEBRA_CHAIN) if per_vertebra else settings
 
 
 @dataclass(frozen=True, init=False)
@@ -280,7 +289,7 @@ def predict(
     doc = {"store": str(store), "synthetic": bool(synthetic), "targets": settings.targets,
            "grid": settings.grid.to_dict(), "starts": list(settings.starts), "predictions": preds,
            "ranking": ranking.to_dict(orient="records"), "units": UNITS, "ci_method": CI_METHOD,
-           "definition": DEFINITION, "estimate": estimate.to_dict()}
+           "definition": DEFINITION, "estimate": estimate.to_dict(), "chain": settings.chain.to_dict()}
     out_dir.mkdir(parents=True, exist_ok=True)
     for (sd, tag), p in zip(designs, preds):
         _write(Path(p["urdf"]), design_to_urdf(sd.design, name=p["config"]))

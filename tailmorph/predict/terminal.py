@@ -21,6 +21,10 @@ def format_prediction(doc: dict) -> str:
     lines = []
     if doc.get("synthetic"):
         lines.append("NOTE: the specimen data are SYNTHETIC (generated, not measured).")
+    chain = doc.get("chain") or {}
+    if chain and chain.get("basis") != "identity":
+        lines.append(f"joint-space basis: {chain['basis']} with {chain['modes']} mode(s) per plane, {chain['actuation']} "
+                     "actuation (docs/model.md, 'Long chains'); the uniform tail is solved in the same basis.")
     for p in doc["predictions"]:
         words = p.get("in_words")
         if not words:

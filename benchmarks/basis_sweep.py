@@ -1,0 +1,115 @@
+"""Joint-space basis sweep (issue 23): time, iterations, build, memory and cost against the number of modes.
+
+For every tail length n (``--links``, equal links of the study's 1.5 m, 1.5 kg tail) and
+every number of modes per plane m (``--modes``; ``full`` is the full model, no basis),
+one zero start is solved on each of the first K default targets (``--targets``) at the
+study's grid (``--dt`` 0.004 s) with the default solver and validation on. One row per
+(n, m, target) is appended to ``--csv``; the table printed at the end has per (n, m):
+
+* ``s/start``: median wall seconds of the start; ``iters``: median IPOPT iterations;
+* ``build s``: seconds to build the NLP (once per structure and process);
+* ``peak MB``: the process's peak resident memory after the configuration (a lifetime
+  peak, so it only grows down the table: run one n per process for per-n memory);
+* ``ok``: targets whose answer converged and passed validation, of K;
+* ``cost``: median tracking error, rad²·s; ``vs full``: median over targets of
+  cost / cost of the full model (when ``full`` is in the run) or of the largest m.
+
+``--basis smooth|lumped`` (smooth), ``--actuation motors|synergy`` (motors),
+``--max-wall-time`` s per start (600). The machine is shared and noisy: quote medians.
+
+How long: per start about 9–17 s at n = 6 (m = 2–4) and 2.6 min at n = 20 (m = 3) on one core
+of an idle machine (the prototype's figures, issue 23); the full model at n = 20 does not
+converge in 600 s (benchmarks/README.md, eighth session).
+
+Examples::
+
+    python benchmarks/basis_sweep.py --links 6 --modes 2,3,4,full --targets 1
+    python benchmarks/basis_sweep.py --links 20 --modes 2,3,4 --targets 3 --csv runs/basis_n20.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tailmorph.model.basis import ChainModel
+from tailmorph.trajopt.problem import Grid, default_problem
+from tailmorph.trajopt.settings import ProblemSettings
+from tailmorph.trajopt.solve import solve
+
+COLUMNS = ("n", "modes", "basis", "actuation", "target", "status", "success", "cost", "iterations", "seconds",
+           "build_seconds", "peak_mb", "max_local_angle_error")
+
+
+def _peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path):
+    rows = []
+    for n in links:
+        for m in modes:
+            chain = ChainModel() if m == "full" else ChainModel(basis, int(m), actuation)
+            settings = ProblemSettings(grid=Grid(dt=dt), starts=("zero",), chain=chain).with_settings(max_wall_time=max_wall_time)
+            for t in range(targets):
+                t0 = time.perf_counter()
+                sol = solve(default_problem(n, t, settings=settings))
+                row = {"n": n, "modes": m, "basis": chain.basis, "actuation": chain.actuation, "target": t,
+                       "status": sol.status, "success": sol.success, "cost": sol.cost, "iterations": sol.iterations,
+                       "seconds": sol.starts[0].seconds, "build_seconds": sol.build_seconds, "peak_mb": _peak_mb(),
+                       "max_local_angle_error": None if sol.validation is None else sol.validation.max_local_angle_error}
+                rows.append(row)
+                print(f"n={n} m={m} target {t}: {sol.status} cost {sol.cost:.6g} {row['iterations']} it "
+                      f"{row['seconds']:.1f} s (build {sol.build_seconds:.1f} s, wall {time.perf_counter() - t0:.1f} s)",
+                      file=sys.stderr, flush=True)
+                if csv_path:
+                    new = not Path(csv_path).exists()
+                    with open(csv_path, "a", newline="") as fh:
+                        w = csv.DictWriter(fh, COLUMNS)
+                        if new:
+                            w.writeheader()
+                        w.writerow(row)
+    return rows
+
+
+def table(rows) -> str:
+    out = [f"{'n':>3} {'m':>5} {'s/start':>8} {'iters':>6} {'build s':>8} {'peak MB':>8} {'ok':>5} {'cost':>10} {'vs full':>8}"]
+    for n in sorted({r["n"] for r in rows}):
+        mine = [r for r in rows if r["n"] == n]
+        ref_m = "full" if any(r["modes"] == "full" for r in mine) else max(int(r["modes"]) for r in mine)
+        ref = {r["target"]: r["cost"] for r in mine if str(r["modes"]) == str(ref_m) and r["success"]}
+        for m in dict.fromkeys(r["modes"] for r in mine):
+            rs = [r for r in mine if r["modes"] == m]
+            ok = [r for r in rs if r["success"]]
+            ratio = [r["cost"] / ref[r["target"]] for r in ok if r["target"] in ref]
+            med = lambda key, xs=rs: float(np.median([r[key] for r in xs])) if xs else float("nan")  # noqa: E731
+            out.append(f"{n:>3} {str(m):>5} {med('seconds'):>8.1f} {med('iterations'):>6.0f} {max(r['build_seconds'] for r in rs):>8.1f} "
+                       f"{max(r['peak_mb'] for r in rs):>8.0f} {len(ok):>2}/{len(rs):<2} {med('cost', ok):>10.5g} "
+                       f"{(np.median(ratio) if ratio else float('nan')):>8.3f}")
+    return "\n".join(out)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--links", default="6", help="tail lengths n, comma-separated (default 6)")
+    ap.add_argument("--modes", default="2,3,4,full", help="modes per plane, comma-separated; 'full' = no basis")
+    ap.add_argument("--targets", type=int, default=1, help="first K default targets (default 1)")
+    ap.add_argument("--dt", type=float, default=0.004, help="time step, s (default 0.004)")
+    ap.add_argument("--basis", default="smooth", choices=("smooth", "lumped"))
+    ap.add_argument("--actuation", default="motors", choices=("motors", "synergy"))
+    ap.add_argument("--max-wall-time", type=float, default=600.0, help="IPOPT wall limit per start, s (default 600)")
+    ap.add_argument("--csv", default=None, help="append one row per solve to this CSV")
+    a = ap.parse_args(argv)
+    modes = [m if m == "full" else int(m) for m in a.modes.split(",")]
+    rows = run([int(x) for x in a.links.split(",")], modes, a.targets, a.dt, a.basis, a.actuation, a.max_wall_time, a.csv)
+    print(table(rows))
+
+
+if __name__ == "__main__":
+    main()
