@@ -54,6 +54,16 @@ class PinocchioModel:
         vel = pin.getFrameVelocity(self.model, data, fid, pin.LOCAL_WORLD_ALIGNED).linear
         return data.oMf[fid].translation.copy(), np.array(vel)
 
+    def tail_points(self, data, q) -> np.ndarray:
+        """(n + 1, 3) world positions, m, of every tail joint (the proximal end of each link) and of the tip."""
+        from ..model.urdf import tail_joint_names
+
+        pin.forwardKinematics(self.model, data, q)
+        pin.updateFramePlacements(self.model, data)
+        joints = [self.model.getJointId(name) for name in tail_joint_names(self.design.n_links)[0::2]]  # pitch joints
+        points = [data.oMi[j].translation.copy() for j in joints]
+        return np.array(points + [data.oMf[self.tip_frame].translation.copy()])
+
     def angular_momentum(self, data, q, v) -> np.ndarray:
         """(3,) total angular momentum about the pivot (world origin), world frame, kg·m²/s."""
         pin.computeCentroidalMomentum(self.model, data, q, v)
