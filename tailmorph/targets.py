@@ -308,7 +308,8 @@ def load_targets_csv(
     unit = units or header_units or (col_units.pop() if len(col_units) == 1 else None)
     if unit not in ("deg", "rad"):
         raise TargetError(
-            f"{path}: angle units unknown; pass units='deg' or 'rad', add a line '# units: deg', or name columns roll_deg …"
+            f"{path}: angle units unknown; give --units deg or --units rad (in Python: units=\"deg\"), add a first line "
+            "'# units: deg' to the file, or name the columns roll_deg, pitch_deg, yaw_deg (or _rad)"
         )
     for c in ("t", "roll", "pitch", "yaw"):
         bad = pd.to_numeric(df[c], errors="coerce").isna()

@@ -65,8 +65,10 @@ def test_the_cost_does_not_rise_as_nested_smooth_bases_grow():
         previous = sol
     assert all(b <= a * (1 + 1e-6) for a, b in zip(costs, costs[1:])), costs
     assert costs[0] > costs[-1] * 1.05  # one mode per plane is a real restriction
-    full = solve(base, validate_solution=False)
-    assert costs[-1] == pytest.approx(full.cost, rel=1e-4)  # m = n spans the joint space
+    # m = n spans the joint space: its optimum is one of the full model (solved from it, the full model stays there;
+    # from the zero start the full model may stop at another local optimum)
+    full = solve(base.with_(starts=("continuation",)), warm_start=previous.to_record().warm_start(), validate_solution=False)
+    assert full.success and full.cost == pytest.approx(costs[-1], rel=1e-4)
 
 
 def test_a_basis_solution_with_perturbed_modes_fails_validation():

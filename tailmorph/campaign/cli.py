@@ -7,12 +7,14 @@ from typing import Optional
 
 import typer
 
+from .spec_toml import list_presets
+
 app = typer.Typer(help="Run, watch, resume and export campaigns of many solves.", no_args_is_help=True)
 
 
 @app.command("run")
 def run_command(
-    spec: str = typer.Argument(..., help="Spec TOML file, or a preset name: tiny, quick, paper."),
+    spec: str = typer.Argument(..., help="Spec TOML file, or a shipped preset: " + ", ".join(list_presets()) + "."),
     store: Path = typer.Option(..., "--store", "-s", help="SQLite results store (created if missing; resumed if not)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-w", help="Local worker processes (default: CPUs available)."),
     scheduler: Optional[str] = typer.Option(
@@ -27,7 +29,8 @@ def run_command(
 ) -> None:
     """Run a campaign into a store; rerun the same command to resume it.
 
-    Solver settings come from the spec's [solver] table (the flat names of ``tailmorph solve``'s flags).
+    Problem settings come from the spec's tables (\[limits], \[grid], \[solver], \[collision], \[chain], \[objective]),
+    with the names of the flags of 'tailmorph solve'.
     """
     from ..provenance import MixedCodeError
     from ..trajopt.blas import check_blas_threads
