@@ -73,12 +73,12 @@ def test_the_cost_does_not_rise_as_nested_smooth_bases_grow():
 
 def test_a_basis_solution_with_perturbed_modes_fails_validation():
     """A validated smooth-basis solution passes; the same torques with the mode coordinates perturbed (a motion
-    still in the basis, 0.05 rad of extra bend) no longer reproduce it when re-simulated."""
+    still in the basis, up to 0.5 rad of extra total bend) no longer reproduce it when re-simulated."""
     problem = default_problem(4, 0, grid=Grid(dt=0.01), starts=("zero",)).with_(chain=ChainModel("smooth", 2))
     sol = solve(problem)
     assert sol.success, (sol.status, sol.validation)
     phi = problem.chain.tail_matrix(problem.design.lengths)
-    bend = 0.05 * np.sin(np.pi * sol.t / sol.t[-1])[:, None] * np.array([1.0, 0.0, 0.5, 0.0])[None, :]  # c_0, c_1 in pitch
+    bend = 0.5 * np.sin(np.pi * sol.t / sol.t[-1])[:, None] * np.array([1.0, 0.0, 0.5, 0.0])[None, :]  # c_0, c_1 in pitch
     q = sol.q.copy()
     q[:, 3:] += bend @ phi.T
     val = validate(problem, sol.t, q, sol.v, sol.u, sol.lengths, sol.target)

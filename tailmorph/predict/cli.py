@@ -57,7 +57,7 @@ def predict_command(
     where = {}  # what the interrupt message needs once known: the store and the campaign
     try:
         _predict(file, specimen, all_specimens, per_vertebra, links, targets, store, out, workers, scheduler, body_mass,
-                 tail_mass, torso, tail_width, body_file, report, settings_flags, where)
+                 tail_mass, torso, tail_width, body_file, report, settings_flags, where, allow_implausible)
     except CampaignInterrupted as exc:
         _stop(exc.store, exc.done, exc.total, out)
     except KeyboardInterrupt:
@@ -98,7 +98,7 @@ def read_body_file(path: Path) -> BodyPlan:
 
 
 def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store, out, workers, scheduler, body_mass,
-             tail_mass, torso, tail_width, body_file, report, settings_flags, where) -> None:
+             tail_mass, torso, tail_width, body_file, report, settings_flags, where, allow_implausible) -> None:
     import warnings
 
     from ..specimens import SpecimenError, is_synthetic, lengths_of, load_specimens
