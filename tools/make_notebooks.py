@@ -25,6 +25,11 @@ import matplotlib.pyplot as plt
 import seaborn as sns
 from IPython.display import Image, Markdown, display
 sns.set_theme(context="notebook", style="whitegrid")
+# Every column shown (no "…"), long texts whole; the HTML page scrolls a wide table inside its own box.
+pd.set_option("display.max_columns", None)
+pd.set_option("display.width", None)
+pd.set_option("display.max_colwidth", None)
+pd.set_option("display.max_rows", 500)
 warnings.filterwarnings("ignore", category=DeprecationWarning)
 out = Path(out_dir); out.mkdir(parents=True, exist_ok=True)
 '''
@@ -39,8 +44,8 @@ def nb(cells):
             out.append(nbf.v4.new_markdown_cell(src))
         else:
             c = nbf.v4.new_code_cell(src)
-            if kind == "params":
-                c.metadata["tags"] = ["parameters"]
+            if kind in ("params", "headline"):  # the index quotes a report's "headline" cell
+                c.metadata["tags"] = ["parameters" if kind == "params" else "headline"]
             out.append(c)
     for i, cell in enumerate(out):  # stable ids: regenerating a notebook changes only what was edited
         cell["id"] = f"cell-{i:02d}"
@@ -58,6 +63,8 @@ targets = default_targets()
 bounds = pd.DataFrame([dict(target=t.target_id, max_angle_deg=np.degrees(a), max_rate_deg_s=np.degrees(r))
                        for t, (a, r) in ((t, check_bounds(t)) for t in targets)])
 display(bounds.describe().round(1))'''),
+    ("headline", '''display(Markdown(f"**{len(targets)} targets** of {targets[0].duration:g} s each; the largest torso angle of any "
+                 f"target is {bounds.max_angle_deg.max():.0f}° and the fastest rate {bounds.max_rate_deg_s.max():.0f}°/s."))'''),
     ("code", '''fig, axes = plt.subplots(1, 3, figsize=(14, 3.8), sharey=True, constrained_layout=True)
 for ax, axis in zip(axes, AXES):
     plot_targets(targets, axis, ax=ax)
@@ -84,6 +91,9 @@ failed = results.loc[~results.success, ["config", "target", "status"]]
 if len(failed):
     display(Markdown("**Failed solves** (excluded from the statistics):")); display(failed)
 uniform = results[results.lengths_mode == "uniform"]'''),
+    ("headline", '''from tailmorph.stats.findings import by_links
+from tailmorph.reports.headlines import links_headline
+display(Markdown(links_headline(by_links(uniform))))'''),
     ("code", '''fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
 stats.plot_metric_by_links(uniform, "cost", ax=axes[0])
 stats.plot_metric_by_links(uniform, "tip_speed_max", ax=axes[1])
@@ -138,6 +148,8 @@ ax.set_title("optimised lengths, base to tip (thin: each target; thick: mean)")
 ax.figure.savefig(out / "optimised_lengths.png", dpi=120)'''),
     ("code", '''paired = stats.paired_variable_vs_uniform(results, effort=effort)
 display(paired.round(5))'''),
+    ("headline", '''from tailmorph.reports.headlines import variable_headline
+display(Markdown(variable_headline(paired)))'''),
     ("code", '''ns = sorted(set(variable.n_links) & set(results[results.lengths_mode == "uniform"].n_links))
 fig, axes = plt.subplots(2, max(1, len(ns)), figsize=(4 * max(1, len(ns)), 7), squeeze=False, constrained_layout=True)
 for k, n in enumerate(ns):
@@ -166,10 +178,11 @@ SPECIMEN_PARAMS = _params_with_specimen_files()
 LOAD_SPECIMEN_FILES = '''from tailmorph.specimens import load_specimens, is_synthetic
 from tailmorph.specimens.examples import example_paths
 files = example_paths() if specimens is None else [specimens] if isinstance(specimens, (str, Path)) else list(specimens)
-frames = {}   # file name -> (REAL or SYNTHETIC, tidy frame); files are never pooled
+from tailmorph.reports.context import specimen_kind, kind_banner
+frames = {}   # file name -> (SYNTHETIC, REAL or USER DATA, tidy frame); files are never pooled
 for f in files:
     d = load_specimens(f)
-    frames[Path(f).name] = ("SYNTHETIC" if is_synthetic(d) else "REAL", d)
+    frames[Path(f).name] = (specimen_kind(f, d), d)
 ids = pd.concat([d[["specimen"]].drop_duplicates().assign(file=name) for name, (_, d) in frames.items()])
 dup = ids[ids.specimen.duplicated(keep=False)]
 if len(dup):
@@ -177,35 +190,29 @@ if len(dup):
 '''
 
 SPECIMENS = nb([
-    ("md", "# Specimens: caudal vertebral profiles\nCentrum lengths normalised by the first caudal vertebra (Ca1), compared between inertial manoeuvrers and non-specialists (docs/model.md §7). Every specimen file is marked **REAL** (measured) or **SYNTHETIC** (generated), and files are never pooled: each gets its own figures and its own group comparison."),
+    ("md", "# Specimens: caudal vertebral profiles\nCentrum lengths normalised by the first caudal vertebra (Ca1), compared between inertial manoeuvrers and non-specialists (docs/model.md §7). Every specimen file is marked **SYNTHETIC** (generated), **REAL** (measured, its source documented in the file's README sheet) or **USER DATA** (source not stated in the file), and files are never pooled: each gets its own figures and its own group comparison."),
     ("params", SPECIMEN_PARAMS),
     ("code", SETUP),
     ("code", LOAD_SPECIMEN_FILES + '''from tailmorph.specimens import specimen_metrics, compare_groups, plot_profiles, plot_metric_by_group
-box = "<div style='background:{bg};padding:8px;border:1px solid {fg}'><b>{title}</b> {text}</div>"
 for name, (kind, d) in frames.items():
-    if kind == "SYNTHETIC":
-        display(Markdown(box.format(bg="#fff3cd", fg="#e0c060", title="SYNTHETIC DATA.", text=
-            f"`{name}` was generated by `tailmorph.specimens.synthetic` for illustration. These are not "
-            "measurements and no biological conclusion may be drawn from them.")))
-    else:
-        sources = "; ".join(sorted(set(d.source.astype(str))))
-        display(Markdown(box.format(bg="#e3f4e6", fg="#1e7b34", title="REAL DATA (measured).", text=
-            f"`{name}`: {d.specimen.nunique()} specimens, {len(d)} vertebrae. Source: {sources}. "
-            "How each series was read (units, Ca1) is stated in the file's README sheet.")))
+    display(Markdown(kind_banner(kind, name, d.specimen.nunique(), len(d), "; ".join(sorted(set(d.source.astype(str)))))))
 display(pd.DataFrame([dict(file=name, data=kind, specimens=d.specimen.nunique(), vertebrae=len(d),
                            species=d.species.nunique(), groups=", ".join(sorted(d.group.unique())))
                       for name, (kind, d) in frames.items()]))
 metrics = pd.concat([specimen_metrics(d).assign(data=kind, file=name) for name, (kind, d) in frames.items()],
                     ignore_index=True)
 display(metrics[["data", "file"] + [c for c in metrics.columns if c not in ("data", "file", "source")]].round(3))'''),
-    ("code", '''colour = {"SYNTHETIC": "#c00000", "REAL": "#1e7b34"}
+    ("headline", '''display(Markdown("; ".join(f"**{kind}** `{name}`: {d.specimen.nunique()} specimens ({d.species.nunique()} species), "
+                           f"median {d.groupby('specimen').size().median():.0f} caudal vertebrae per specimen"
+                           for name, (kind, d) in frames.items()) + "."))'''),
+    ("code", '''colour = {"SYNTHETIC": "#c00000", "REAL": "#1e7b34", "USER DATA": "#4a6fa5"}
 fig, axes = plt.subplots(1, len(frames), figsize=(6.5 * len(frames), 4.5), squeeze=False, constrained_layout=True)
 for ax, (name, (kind, d)) in zip(axes[0], frames.items()):
     plot_profiles(d, ax=ax)
     ax.set_title(f"{kind}: {name}", color=colour[kind], fontsize=10)
 fig.savefig(out / "specimen_profiles.png", dpi=120)'''),
     ("code", '''shown = ("max_neighbour_diff", "n_vertebrae", "longest_position")
-fig, axes = plt.subplots(len(frames), len(shown), figsize=(13, 3.8 * len(frames)), squeeze=False, constrained_layout=True)
+fig, axes = plt.subplots(len(frames), len(shown), figsize=(15, 3.8 * len(frames)), squeeze=False, constrained_layout=True)
 for row, (name, (kind, d)) in zip(axes, frames.items()):
     for ax, m in zip(row, shown):
         plot_metric_by_group(metrics[metrics.file == name], m, ax=ax)
@@ -215,33 +222,36 @@ fig.savefig(out / "specimen_metrics.png", dpi=120)'''),
     ("code", '''for name, (kind, d) in frames.items():
     comp = compare_groups(metrics[metrics.file == name])
     display(Markdown(f"**{kind}: `{name}`**"))
-    display(comp.drop(columns="note"))
+    first = [c for c in ("metric", "group_a", "group_b", "n_a", "n_b", "mean_a", "mean_b", "mean_diff", "statistic", "df", "pval") if c in comp]
+    display(comp[first + [c for c in comp.columns if c not in first and c != "note"]].round(4))
     for note in sorted(set(comp.note) - {""}):
         display(Markdown(f"*note:* {note}"))'''),
 ])
 
 PREDICT = nb([
-    ("md", "# Prediction from a skeletal series\nA specimen's measured vertebral lengths become a tail (scaled to the body plan) and its inertial-manoeuvring capability is scored on the target set, against an equal-length tail with the same number of links, body and limits. Each predicted specimen is marked **REAL** or **SYNTHETIC** by looking it up in the specimen files given to the report."),
+    ("md", "# Prediction from a skeletal series\nA specimen's measured vertebral lengths become a tail (scaled to the body plan) and its inertial-manoeuvring capability is scored on the target set, against an equal-length tail with the same number of links, body and limits. Each predicted specimen is marked **SYNTHETIC**, **REAL** or **USER DATA** by looking it up in the specimen files given to the report (REAL only where the file's README sheet documents the source)."),
     ("params", SPECIMEN_PARAMS + 'prediction = "reports/predict/prediction.json"   # written by tailmorph predict\n'),
     ("code", SETUP),
     ("code", LOAD_SPECIMEN_FILES + '''import json
 from tailmorph.campaign import load
 pred = json.loads(Path(prediction).read_text())
-origin = {str(s): dict(data=kind, species=g.species.iloc[0], source=g.source.iloc[0])
+origin = {str(s): dict(data=kind, file=name, species=g.species.iloc[0], source=g.source.iloc[0], vertebrae=len(g))
           for name, (kind, d) in frames.items() for s, g in d.groupby("specimen", sort=False)}
 unknown = dict(data="SYNTHETIC" if pred.get("synthetic") else "not in the report's specimen files", species=None, source=None)
 marks = {p["specimen"]: origin.get(p["specimen"], unknown) for p in pred["predictions"]}
 for spec, o in marks.items():
-    if o["data"] == "SYNTHETIC":
-        display(Markdown("<div style='background:#fff3cd;padding:8px;border:1px solid #e0c060'><b>SYNTHETIC SPECIMEN DATA</b>: "
-                         f"the skeletal series of {spec} is generated, not measured.</div>"))
-    elif o["data"] == "REAL":
-        display(Markdown("<div style='background:#e3f4e6;padding:8px;border:1px solid #1e7b34'><b>REAL SPECIMEN DATA</b>: "
-                         f"{spec} ({o['species']}) was measured; source: {o['source']}.</div>"))
+    if o.get("file"):  # the banner of the file the series comes from
+        display(Markdown(f"**{spec}** ({o['species']}, {o['vertebrae']} vertebrae), from:"))
+        display(Markdown(kind_banner(o["data"], o["file"], sources=o["source"])))
+    else:
+        display(Markdown(f"**{spec}**: {o['data']}."))
 display(Markdown(f"**Specimens predicted:** {', '.join(p['specimen'] for p in pred['predictions'])}"))
 summary = pd.DataFrame([{"data": marks[p["specimen"]]["data"], **{k: v for k, v in p.items() if not isinstance(v, (list, dict))}}
                         for p in pred["predictions"]])
-display(summary)'''),
+first = [c for c in ("data", "specimen", "n_links", "improvement_pct_mean", "pairs", "pval", "cost_median", "uniform_cost_median") if c in summary]
+display(summary[first + [c for c in summary.columns if c not in first]])'''),
+    ("headline", '''from tailmorph.reports.headlines import prediction_headline
+display(Markdown(prediction_headline(pred)))'''),
     ("code", '''for p in pred["predictions"]:
     grouping = pd.DataFrame({"link": range(1, len(p["lengths"]) + 1), "vertebrae": p["grouping"], "length_m": p["lengths"]})
     display(Markdown(f"**{p['specimen']}** ({marks[p['specimen']]['data']}): vertebrae lumped into links")); display(grouping)'''),
@@ -260,6 +270,7 @@ fig.savefig(out / "prediction.png", dpi=120)'''),
 for p in pred["predictions"]:
     ax.plot(range(1, len(p["lengths"]) + 1), p["lengths"], "-o", label=p["specimen"])
 ax.set_xlabel("link (1 = base)"); ax.set_ylabel("link length [m]"); ax.legend(fontsize=8)
+ax.set_xticks(range(1, max(len(p["lengths"]) for p in pred["predictions"]) + 1))  # links are counted
 fig.savefig(out / "prediction_lengths.png", dpi=120)'''),
 ])
 
@@ -279,6 +290,8 @@ display(Markdown(f"**Store** `{store}` (preset `{preset}`): {len(results)} (conf
 failed = results.loc[~results.success, ["config", "target", "status"]]
 if len(failed):
     display(failed)'''),
+    ("headline", '''from tailmorph.reports.headlines import links_headline, variable_headline
+display(Markdown(links_headline(f.by_links) + " " + variable_headline(f.variable_vs_uniform)))'''),
     ("md", "## 1. Tracking error by number of links\nMean and median tracking error (rad²·s) and their change against one link of the same mode; mean maximum tip speed; fraction of the collocation points at which the total-effort limit is active."),
     ("code", '''display(f.by_links.round(4))
 fig, axes = plt.subplots(1, 3, figsize=(15, 4), constrained_layout=True)
@@ -290,7 +303,8 @@ for mode, g in f.by_links.groupby("lengths_mode"):
 axes[0].set(xlabel="links n", ylabel="tracking error [rad²·s]", yscale="log", title="tracking error")
 axes[1].set(xlabel="links n", ylabel="max tip speed [m/s]", title="tip speed")
 axes[2].set(xlabel="links n", ylabel="fraction of points", title="total-effort limit active")
-for ax in axes: ax.legend(fontsize=8)
+for ax in axes:
+    ax.legend(fontsize=8); ax.set_xticks(sorted(f.by_links.n_links.unique()))  # links are counted
 fig.savefig(out / "study_by_links.png", dpi=120)'''),
     ("md", "## 2. Optimised vs equal lengths\nPaired t-test on the tracking error (variable − uniform) over the targets solved in both modes; `dropped_because` lists the targets left out and their status."),
     ("code", '''display(f.variable_vs_uniform.round(5))'''),
@@ -303,7 +317,8 @@ if len(f.length_pattern):
         axes[1].bar(g.position + 0.15 * (n - 3), g.frac_shortest, width=0.15, label=f"n = {n}")
     axes[0].set(xlabel="link position (1 = base)", ylabel="optimised length [m] (mean ± SD)")
     axes[1].set(xlabel="link position (1 = base)", ylabel="fraction of targets where shortest")
-    for ax in axes: ax.legend(fontsize=8)
+    for ax in axes:
+        ax.legend(fontsize=8); ax.set_xticks(sorted(f.length_pattern.position.unique()))  # positions are counted
     fig.savefig(out / "study_length_pattern.png", dpi=120)'''),
     ("md", "## 4. Effort by joint\nMean per-joint effort ∫(u_pitch² + u_yaw²) dt (N²·m²·s) and its mean share of the chain's total."),
     ("code", '''display(f.effort_by_joint.round(3))
@@ -364,8 +379,10 @@ display(Markdown(f"**{len(table)} of {len(s.variants)} variants** stored in `{se
 display(table)'''),
     ("md", "## Which findings hold in every variant"),
     ("code", '''rob = robustness(table)
-display(rob)
-for _, r in rob.iterrows():
+display(rob)'''),
+    ("headline", '''display(Markdown(f"**{int((rob.holds_in == rob.of).sum())} of {len(rob)} findings** hold in every stored variant "
+                 f"({len(table)} of {len(s.variants)} variants stored)." if len(rob) else "No variant is stored yet."))'''),
+    ("code", '''for _, r in rob.iterrows():
     display(Markdown(f"- **{r.finding}**: holds in {r.holds_in} of {r.of} variants — {r.verdict}"))'''),
     ("code", '''fig, axes = plt.subplots(1, 2, figsize=(14, 4.5), constrained_layout=True)
 sns.barplot(data=table, x="variant", y="gain_links_pct", hue="factor", dodge=False, ax=axes[0], legend=False)

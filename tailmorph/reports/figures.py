@@ -6,16 +6,25 @@ A solution is a :class:`~tailmorph.trajopt.record.SolutionRecord` (what
 (``Solution.to_dict()``); it is drawn with the body plan and the limits it was
 solved with (``record.body``, ``record.limits``) unless ``body``/``limits`` are
 given.
+
+Bodies are placed by Pinocchio (:class:`~tailmorph.dynamics.reference.PinocchioModel`,
+built from the design's URDF): the torso box by the ``torso`` frame, the tail by
+the frames of its joints and tip (:func:`frame_points`). The figures carry no
+kinematics of their own; the tracked angles are ``q[:, TORSO_SELECT]``.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import matplotlib.pyplot as plt
 import numpy as np
+import pinocchio as pin
 
-from ..model.config import BodyPlan, Limits
+from ..dynamics.reference import PinocchioModel
+from ..model.config import BodyPlan, Limits, TailDesign
+from ..model.urdf import TORSO_SELECT
 from ..targets import AXES
 from ..trajopt.record import as_record
 
@@ -42,13 +51,58 @@ def plot_targets(targets, axis: str = "roll", ax=None, n_points: int = 201):
     return ax
 
 
+@functools.lru_cache(maxsize=64)
+def _model(design: TailDesign) -> PinocchioModel:
+    return PinocchioModel.from_design(design)
+
+
+def _design(lengths, body: BodyPlan) -> TailDesign:
+    """The design drawn: ``lengths`` (m) on ``body`` (its tail length set to their sum: kinematics need no more)."""
+    lengths = tuple(float(v) for v in lengths)
+    try:
+        return TailDesign(lengths, body)
+    except ValueError:
+        return TailDesign(lengths, body.with_tail_length(sum(lengths)))
+
+
+def _placements(q, lengths, body: BodyPlan):
+    """Pinocchio model and data with the frame placements (``data.oMf``) of configuration ``q`` (nq,)."""
+    pm = _model(_design(lengths, body))
+    data = pm.create_data()
+    pin.framesForwardKinematics(pm.model, data, np.asarray(q, dtype=float))
+    return pm, data
+
+
+def frame_points(q, lengths, body: BodyPlan = BodyPlan()) -> np.ndarray:
+    """(n+1, 3) world points, m: the frames of joints ``tail_1_pitch`` … ``tail_n_pitch`` and ``tail_tip``.
+
+    ``q`` (3 + 2n,) in the URDF's joint order (torso yaw, pitch, roll, then pitch/yaw per link).
+    """
+    n = len(lengths)
+    pm, data = _placements(q, lengths, body)
+    names = [f"tail_{i}_pitch" for i in range(1, n + 1)] + ["tail_tip"]
+    return np.array([data.oMf[pm.model.getFrameId(name)].translation for name in names])
+
+
+def torso_rotation(q, lengths, body: BodyPlan = BodyPlan()) -> np.ndarray:
+    """(3, 3) rotation of the ``torso`` frame (world ← torso) at configuration ``q``."""
+    pm, data = _placements(q, lengths, body)
+    return np.array(data.oMf[pm.model.getFrameId("torso")].rotation)
+
+
+def torso_angles(rpy) -> np.ndarray:
+    """The torso joints (yaw, pitch, roll) in q order for tracked angles ``rpy`` = (roll, pitch, yaw), via TORSO_SELECT."""
+    q = np.zeros(3)
+    for k, qi in enumerate(TORSO_SELECT):
+        q[qi] = rpy[k]
+    return q
+
+
 def rotation_ypr(yaw: float, pitch: float, roll: float) -> np.ndarray:
-    """Torso rotation for the joint chain yaw(Z) → pitch(X) → roll(Y): R = Rz Rx Ry."""
-    cz, sz, cx, sx, cy, sy = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
-    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    return Rz @ Rx @ Ry
+    """Torso rotation for torso joint angles (yaw, pitch, roll) in q order: Pinocchio's ``torso`` frame."""
+    q = np.zeros(TailDesign.uniform(1).nq)
+    q[:3] = yaw, pitch, roll
+    return torso_rotation(q, (BodyPlan().tail_length,))
 
 
 def _box_edges(box, R, centre=np.zeros(3)):
@@ -69,17 +123,8 @@ def draw_box(ax, box, R, colour="0.3", alpha=1.0, lw=1.0, ls="-"):
 
 
 def tail_polyline(q: np.ndarray, lengths, body: BodyPlan = BodyPlan()) -> np.ndarray:
-    """(n+2, 3) world points: attachment, tail joints 2…n, tip, for configuration ``q`` (nq,)."""
-    R = rotation_ypr(q[0], q[1], q[2])
-    p = R @ body.attachment
-    pts = [p]
-    for i, l in enumerate(lengths):
-        cp, sp = math.cos(q[3 + 2 * i]), math.sin(q[3 + 2 * i])
-        cy, sy = math.cos(q[4 + 2 * i]), math.sin(q[4 + 2 * i])
-        R = R @ np.array([[1, 0, 0], [0, cp, -sp], [0, sp, cp]]) @ np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-        p = p + R @ np.array([0.0, -l, 0.0])
-        pts.append(p)
-    return np.array(pts)
+    """(n+1, 3) world points: attachment, tail joints 2…n, tip, for configuration ``q`` (nq,): :func:`frame_points`."""
+    return frame_points(q, lengths, body)
 
 
 def _setup_3d(ax, extent=1.6):
@@ -102,12 +147,11 @@ def _setup_3d(ax, extent=1.6):
 def plot_pose(q, lengths, target_rpy=None, body: BodyPlan = BodyPlan(), ax=None, colour="C0", alpha=1.0, label=None):
     """3D picture of torso box and tail at configuration ``q``; optional target torso as a dashed ghost."""
     ax = _ax(ax, projection="3d")
-    draw_box(ax, body.torso_box, rotation_ypr(q[0], q[1], q[2]), colour=colour, alpha=alpha)
-    pts = tail_polyline(np.asarray(q), lengths, body)
+    draw_box(ax, body.torso_box, torso_rotation(q, lengths, body), colour=colour, alpha=alpha)
+    pts = frame_points(q, lengths, body)
     ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color=colour, alpha=alpha, ms=3, lw=2, label=label)
     if target_rpy is not None:
-        r, p, y = target_rpy
-        draw_box(ax, body.torso_box, rotation_ypr(y, p, r), colour="0.6", alpha=0.6, ls="--")
+        draw_box(ax, body.torso_box, rotation_ypr(*torso_angles(target_rpy)), colour="0.6", alpha=0.6, ls="--")
     _setup_3d(ax)
     return ax
 
@@ -117,9 +161,8 @@ def plot_target_poses(target, times=(0.0, 0.25, 0.5), body: BodyPlan = BodyPlan(
     ax = _ax(ax, projection="3d")
     cmap = plt.get_cmap("viridis")
     for k, t in enumerate(times):
-        r, p, y = target.angles([t])[0]
         colour = cmap(k / max(1, len(times) - 1))
-        draw_box(ax, body.torso_box, rotation_ypr(y, p, r), colour=colour)
+        draw_box(ax, body.torso_box, rotation_ypr(*torso_angles(target.angles([t])[0])), colour=colour)
         ax.plot([], [], color=colour, label=f"t = {t:.2f} s")
     ax.legend(loc="upper left", fontsize=8)
     _setup_3d(ax, 0.8)
@@ -151,7 +194,7 @@ def plot_tracking(sol, ax=None):
     ax = _ax(ax)
     sol = as_record(sol)
     t, q, tgt = sol.t, sol.q, sol.target
-    for k, (axis, qi) in enumerate(zip(AXES, (2, 1, 0))):
+    for k, (axis, qi) in enumerate(zip(AXES, TORSO_SELECT)):
         ax.plot(t, np.degrees(q[:, qi]), color=AXIS_COLOURS[axis], label=f"{axis}")
         ax.plot(t, np.degrees(tgt[:, k]), color=AXIS_COLOURS[axis], ls="--", lw=1)
     ax.set_xlabel("time [s]")
@@ -208,7 +251,7 @@ def plot_lengths(lengths_by_n: dict, ax=None, palette=None):
     ax.set_ylabel("optimised length [m]")
     from matplotlib.ticker import MaxNLocator
 
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True, min_n_ticks=1))
     ax.legend(fontsize=8)
     ax.figure.tight_layout()
     return ax

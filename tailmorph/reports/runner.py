@@ -6,14 +6,21 @@ sources in the repository's ``notebooks/`` by ``tools/sync_package_data.py``,
 so reports run the same from an installed wheel as from a checkout. Each has a
 papermill ``parameters`` cell; this module
 injects ``store``, ``specimens``, ``out_dir`` and ``preset`` and writes, per
-notebook, the executed ``<name>.ipynb`` and ``<name>.html`` into the output
-folder, plus ``index.html`` linking them. A notebook that raises is reported
+notebook, the executed ``<name>.ipynb`` (with its code) and ``<name>.html`` (a
+report page without code, :mod:`.pages`) into the output folder, plus
+``index.html`` saying what the reports show. A notebook that raises is reported
 (and the index marks it failed); the other notebooks still run.
+
+The kernel papermill starts talks to it over local IPC sockets (POSIX) or over
+TCP with CurveZMQ encryption provisioned by jupyter_client (elsewhere), see
+:func:`kernel_config`: the ``Kernel is running over TCP without encryption``
+warning of ipykernel ≥ 7 is answered the way it asks, not hidden.
 """
 
 from __future__ import annotations
 
-import html
+import json
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +35,9 @@ TITLES = {
     "study": "The study's findings (one table per question)",
     "sensitivity": "Sensitivity of the findings to the unstated parameters",
 }
+#: Reports whose numbers come from the campaign store (``store`` parameter); ``predict`` reads the
+#: store named in its ``prediction`` file. Their pages carry the SMOKE TEST banner when due.
+READS_STORE = ("uniform_links", "variable_lengths", "study")
 
 
 def has_study_design(store) -> bool:
@@ -64,8 +74,27 @@ def notebook_path(name: str) -> Path:
     return path
 
 
+def kernel_config():
+    """traitlets ``Config`` of the kernel manager papermill uses (nbclient passes it on).
+
+    POSIX: ``KernelManager.transport = "ipc"``, Unix sockets next to the kernel's
+    connection file, no TCP port at all. Elsewhere (no IPC transport): TCP with
+    ``KernelManager.transport_encryption = "auto"`` (jupyter_client ≥ 8.10 provisions
+    CurveZMQ keys when pyzmq has CURVE and the kernelspec declares it).
+    """
+    from traitlets.config import Config
+
+    if os.name == "posix":
+        return Config({"KernelManager": {"transport": "ipc"}})
+    import zmq
+
+    return Config({"KernelManager": {"transport_encryption": "auto"}}) if zmq.has("curve") else Config()
+
+
 @dataclass(frozen=True)
 class NotebookRun:
+    """One executed report: ``ipynb`` (with code) and ``html`` (the page, None if nothing was written); seconds wall."""
+
     name: str
     ok: bool
     seconds: float
@@ -74,11 +103,37 @@ class NotebookRun:
     error: str | None = None
 
 
-def execute_notebook(name: str, parameters: dict, out_dir: Path, kernel: str = "python3", timeout: int = 1800) -> NotebookRun:
-    """Run ``notebooks/<name>.ipynb`` with ``parameters``; write executed .ipynb and .html to ``out_dir``."""
+def report_store(name: str, parameters: dict) -> Path | None:
+    """The results store report ``name`` reads its numbers from (None: it reads none)."""
+    if name in READS_STORE and parameters.get("store"):
+        return Path(parameters["store"])
+    if name == "predict" and parameters.get("prediction"):
+        try:
+            return Path(json.loads(Path(parameters["prediction"]).read_text())["store"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None  # the report fails on it and says why
+    return None
+
+
+def shown_parameters(src: Path, parameters: dict) -> dict:
+    """Every parameter of the notebook at ``src`` with the value it ran with (given, else its default)."""
+    import papermill as pm
+
+    declared = pm.inspect_notebook(str(src))
+    return {k: parameters.get(k, v.get("default")) for k, v in declared.items()}
+
+
+def execute_notebook(name: str, parameters: dict, out_dir: Path, kernel: str = "python3", timeout: int = 1800,
+                     index: bool = False) -> NotebookRun:
+    """Run ``notebooks/<name>.ipynb`` with ``parameters``; write the executed .ipynb and its page .html to ``out_dir``.
+
+    ``index``: the page links back to ``index.html`` (:func:`run_reports` writes it).
+    """
     import nbformat
     import papermill as pm
-    from nbconvert import HTMLExporter
+
+    from . import pages
+    from .context import store_facts
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -89,44 +144,28 @@ def execute_notebook(name: str, parameters: dict, out_dir: Path, kernel: str = "
     try:
         pm.execute_notebook(
             str(src), str(dst), parameters=parameters, kernel_name=kernel, cwd=str(Path.cwd()),
-            progress_bar=False, execution_timeout=timeout,
+            progress_bar=False, execution_timeout=timeout, config=kernel_config(),
         )
     except pm.PapermillExecutionError as exc:
         error = f"{exc.ename}: {exc.evalue}"
     html_path = None
     if dst.exists():
+        store = report_store(name, parameters)
+        facts = store_facts(store) if store is not None else {}
         nb = nbformat.read(str(dst), as_version=4)
-        body, _ = HTMLExporter(template_name="classic").from_notebook_node(nb)
-        html_path = out_dir / f"{name}.html"
-        html_path.write_text(body)
+        pages.insert_header(nb, pages.header_cell(name, shown_parameters(src, parameters), facts, index))
+        nbformat.write(nb, str(dst))
+        html_path = pages.export_html(nb, out_dir / f"{name}.html")
     return NotebookRun(name, error is None, time.perf_counter() - t0, dst, html_path, error)
-
-
-def write_index(runs: list[NotebookRun], out_dir: Path, banner: str | None = None) -> Path:
-    """``index.html`` linking every report, with its status and run time."""
-    rows = []
-    for r in runs:
-        link = f'<a href="{html.escape(r.html.name)}">{html.escape(TITLES.get(r.name, r.name))}</a>' if r.html else html.escape(r.name)
-        status = "ok" if r.ok else f'<span style="color:#b00">FAILED: {html.escape(r.error or "")}</span>'
-        rows.append(f"<tr><td>{link}</td><td>{status}</td><td>{r.seconds:.1f} s</td>"
-                    f'<td><a href="{html.escape(r.ipynb.name)}">notebook</a></td></tr>')
-    banner_html = f'<p style="background:#fff3cd;padding:8px;border:1px solid #e0c060">{html.escape(banner)}</p>' if banner else ""
-    doc = (
-        "<!doctype html><html><head><meta charset='utf-8'><title>tailmorph reports</title>"
-        "<style>body{font-family:sans-serif;max-width:900px;margin:2em auto}td{padding:4px 12px}</style></head><body>"
-        f"<h1>tailmorph reports</h1>{banner_html}<table><tr><th>report</th><th>status</th><th>run time</th><th></th></tr>"
-        + "".join(rows)
-        + f"</table><p>Generated {time.strftime('%Y-%m-%d %H:%M:%S')} by <code>tailmorph report</code>.</p></body></html>"
-    )
-    path = Path(out_dir) / "index.html"
-    path.write_text(doc)
-    return path
 
 
 def run_reports(store: Path, specimens: Path, out_dir: Path, preset: str = "quick", notebooks=REPORT_NOTEBOOKS,
                 extra_parameters: dict | None = None, progress: bool = True) -> list[NotebookRun]:
     """Execute the report notebooks and write the index. Returns one :class:`NotebookRun` per notebook."""
     from tqdm.auto import tqdm
+
+    from . import pages
+    from .context import specimen_kind, store_facts
 
     out_dir = Path(out_dir)
     # ``specimens``: one file, or several (the specimens report shows them side by side).
@@ -139,25 +178,42 @@ def run_reports(store: Path, specimens: Path, out_dir: Path, preset: str = "quic
     runs = []
     for name in tqdm(list(notebooks), desc="reports", unit="notebook", disable=not progress):
         declared = pm.inspect_notebook(str(notebook_path(name)))
-        runs.append(execute_notebook(name, {k: v for k, v in params.items() if k in declared}, out_dir))
-    write_index(runs, out_dir, specimen_banner(files))
+        runs.append(execute_notebook(name, {k: v for k, v in params.items() if k in declared}, out_dir, index=True))
+    prediction = None
+    if params.get("prediction") and "predict" in notebooks:
+        pred_store = report_store("predict", params)
+        prediction = (Path(params["prediction"]), store_facts(pred_store) if pred_store else None)
+    extra = {"sensitivity studies": params["sens_dir"]} if params.get("sens_dir") and "sensitivity" in notebooks else None
+    pages.write_index(runs, out_dir, titles=TITLES, preset=preset, store_facts=store_facts(store),
+                      specimen_kinds=[(p, specimen_kind(p)) for p in files], prediction=prediction, extra=extra,
+                      note=specimen_banner(files))
     return runs
 
 
 def specimen_banner(files) -> str | None:
-    """The index page's note on the specimen files: which are SYNTHETIC, by what their data say.
+    """The index page's note on the specimen files that are not documented measurements (None: all are REAL).
 
-    The rule is :func:`tailmorph.specimens.is_synthetic` (the ``source`` column),
-    the same the specimens report applies; a file's name says nothing. ``None``
-    when no file is synthetic.
+    The kinds are :func:`tailmorph.reports.context.specimen_kind`'s: SYNTHETIC by
+    what the data say (the ``source`` column, the same rule as the specimens
+    report); REAL only where the file documents its source; a file's name says
+    nothing.
     """
-    from ..specimens import file_is_synthetic
+    from .context import REAL, SYNTHETIC, specimen_kind
 
     files = [Path(p) for p in files]
-    synthetic = [p.name for p in files if file_is_synthetic(p)]
-    if not synthetic:
+    kinds = {p.name: specimen_kind(p) for p in files}
+    synthetic = [n for n, k in kinds.items() if k == SYNTHETIC]
+    user = [n for n, k in kinds.items() if k not in (SYNTHETIC, REAL)]
+    real = [n for n, k in kinds.items() if k == REAL]
+    if not synthetic and not user:
         return None
-    others = [p.name for p in files if p.name not in synthetic]
-    return (f"The specimen data in {', '.join(synthetic)} are SYNTHETIC, generated for illustration: they are not "
-            "measurements." + (f" {', '.join(others)}: measured specimens (see each file's README sheet and "
-                               "source column)." if others else ""))
+    parts = []
+    if synthetic:
+        parts.append(f"The specimen data in {', '.join(synthetic)} are SYNTHETIC, generated for illustration: they "
+                     "are not measurements.")
+    if user:
+        parts.append(f"{', '.join(user)}: USER DATA, the source of the measurements is not stated in the file "
+                     "(no README sheet with a source).")
+    if real:
+        parts.append(f"{', '.join(real)}: measured specimens (see each file's README sheet and source column).")
+    return " ".join(parts)

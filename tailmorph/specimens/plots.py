@@ -24,6 +24,8 @@ METRIC_LABELS = {
     "ca1_length_mm": "Ca1 length (mm)",
     "max_length_norm": "longest vertebra (× Ca1)",
 }
+#: Metrics that are counts or vertebra numbers: their axis gets integer ticks only.
+COUNT_METRICS = ("n_vertebrae", "longest_index")
 
 
 def _ax(ax):
@@ -75,6 +77,10 @@ def plot_profiles(df: pd.DataFrame, ax=None, x: str = "relative_position", **kwa
     sns.lineplot(data=prof, x=x, y="length_norm", hue="group", hue_order=_hue_order(prof),
                  palette=GROUP_PALETTE, ax=ax, **kw)
     ax.set_xlabel("relative position along the tail (0 = Ca1)" if x == "relative_position" else "caudal vertebra")
+    if x == "vertebra":
+        from matplotlib.ticker import MaxNLocator
+
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True, min_n_ticks=1))
     ax.set_ylabel("centrum length / Ca1 length")
     ax.set_title("Normalised caudal profiles" + (" — SYNTHETIC data" if synthetic else ""))
     return ax
@@ -107,6 +113,10 @@ def plot_metric_by_group(metrics: pd.DataFrame, metric: str, ax=None):
     sns.stripplot(data=data, x="group", y=metric, order=order, color="black", size=4, jitter=0.15, ax=ax)
     ax.set_xlabel("")
     ax.set_ylabel(METRIC_LABELS.get(metric, metric))
+    if metric in COUNT_METRICS:
+        from matplotlib.ticker import MaxNLocator
+
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True, min_n_ticks=1))
     if _synthetic(metrics):
         ax.set_title("SYNTHETIC data")
     return ax
