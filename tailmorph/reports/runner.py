@@ -11,17 +11,21 @@ report page without code, :mod:`.pages`) into the output folder, plus
 ``index.html`` saying what the reports show. A notebook that raises is reported
 (and the index marks it failed); the other notebooks still run.
 
-The kernel papermill starts talks to it over local IPC sockets (POSIX) or over
-TCP with CurveZMQ encryption provisioned by jupyter_client (elsewhere), see
-:func:`kernel_config`: the ``Kernel is running over TCP without encryption``
-warning of ipykernel ≥ 7 is answered the way it asks, not hidden.
+The kernel papermill starts talks to it over local IPC sockets in a private
+temporary folder (POSIX) or over TCP with CurveZMQ encryption provisioned by
+jupyter_client (elsewhere), see :func:`kernel_config`: the ``Kernel is running
+over TCP without encryption`` warning of ipykernel ≥ 7 is answered the way it
+asks, not hidden.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
+import tempfile
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,21 +78,29 @@ def notebook_path(name: str) -> Path:
     return path
 
 
+@contextmanager
 def kernel_config():
-    """traitlets ``Config`` of the kernel manager papermill uses (nbclient passes it on).
+    """traitlets ``Config`` of the kernel manager papermill starts (nbclient passes it on), for one run.
 
-    POSIX: ``KernelManager.transport = "ipc"``, Unix sockets next to the kernel's
-    connection file, no TCP port at all. Elsewhere (no IPC transport): TCP with
-    ``KernelManager.transport_encryption = "auto"`` (jupyter_client ≥ 8.10 provisions
-    CurveZMQ keys when pyzmq has CURVE and the kernelspec declares it).
+    POSIX: ``KernelManager.transport = "ipc"`` with ``KernelManager.ip`` in a new
+    private folder (mode 0700, removed afterwards): Unix sockets, no TCP port at all,
+    nothing written to the working folder, and no clash between kernels. Elsewhere
+    (no IPC transport): TCP with ``KernelManager.transport_encryption = "auto"``
+    (jupyter_client ≥ 8.10 provisions CurveZMQ keys when pyzmq has CURVE and the
+    kernelspec declares it).
     """
     from traitlets.config import Config
 
-    if os.name == "posix":
-        return Config({"KernelManager": {"transport": "ipc"}})
-    import zmq
+    if os.name != "posix":
+        import zmq
 
-    return Config({"KernelManager": {"transport_encryption": "auto"}}) if zmq.has("curve") else Config()
+        yield Config({"KernelManager": {"transport_encryption": "auto"}}) if zmq.has("curve") else Config()
+        return
+    folder = tempfile.mkdtemp(prefix="tailmorph-kernel-")
+    try:
+        yield Config({"KernelManager": {"transport": "ipc", "ip": os.path.join(folder, "kernel")}})
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 @dataclass(frozen=True)
@@ -142,10 +154,11 @@ def execute_notebook(name: str, parameters: dict, out_dir: Path, kernel: str = "
     t0 = time.perf_counter()
     error = None
     try:
-        pm.execute_notebook(
-            str(src), str(dst), parameters=parameters, kernel_name=kernel, cwd=str(Path.cwd()),
-            progress_bar=False, execution_timeout=timeout, config=kernel_config(),
-        )
+        with kernel_config() as config:
+            pm.execute_notebook(
+                str(src), str(dst), parameters=parameters, kernel_name=kernel, cwd=str(Path.cwd()),
+                progress_bar=False, execution_timeout=timeout, config=config,
+            )
     except pm.PapermillExecutionError as exc:
         error = f"{exc.ename}: {exc.evalue}"
     html_path = None
