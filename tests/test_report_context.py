@@ -133,3 +133,23 @@ def test_kernel_uses_private_ipc_sockets():
         assert km["transport"] == "ipc" and os.path.isabs(km["ip"]) and os.path.isdir(folder)
         assert oct(os.stat(folder).st_mode & 0o777) == "0o700"
     assert not os.path.exists(folder)
+
+
+def test_kernel_says_nothing_on_the_terminal(tmp_path, capfd):
+    # ipykernel logs to the stderr it inherits: the TCP warning at start, and "KeyboardInterrupt caught in
+    # kernel" (ERROR) when jupyter_client's interrupt-before-shutdown lands in a handler. Neither reaches us.
+    import nbformat
+    import papermill as pm
+
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb.cells = [nbformat.v4.new_code_cell("from ipykernel.kernelapp import IPKernelApp\n"
+                                          "IPKernelApp.instance().log.error('an ERROR of the kernel log')\nprint('cell output')")]
+    src, dst = tmp_path / "t.ipynb", tmp_path / "o.ipynb"
+    nbformat.write(nb, str(src))
+    with kernel_config() as config:
+        pm.execute_notebook(str(src), str(dst), kernel_name="python3", progress_bar=False, cwd=str(tmp_path), config=config)
+    printed = capfd.readouterr()
+    assert "IPKernelApp" not in printed.err + printed.out and "without encryption" not in printed.err + printed.out
+    assert "cell output" in dst.read_text()  # the cell's own output stays in the notebook
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.ipynb", "t.ipynb"]  # no socket file in the working folder

@@ -15,7 +15,11 @@ The kernel papermill starts talks to it over local IPC sockets in a private
 temporary folder (POSIX) or over TCP with CurveZMQ encryption provisioned by
 jupyter_client (elsewhere), see :func:`kernel_config`: the ``Kernel is running
 over TCP without encryption`` warning of ipykernel ≥ 7 is answered the way it
-asks, not hidden.
+asks, not hidden. The kernel's own log (not the cells' output, which stays in
+the notebook) is kept off the terminal: jupyter_client interrupts a kernel
+before shutting it down, and a kernel caught inside a message handler then logs
+``KeyboardInterrupt caught in kernel`` at ERROR level; a kernel that dies still
+fails its notebook (nbclient's ``DeadKernelError``).
 """
 
 from __future__ import annotations
@@ -39,6 +43,8 @@ TITLES = {
     "study": "The study's findings (one table per question)",
     "sensitivity": "Sensitivity of the findings to the unstated parameters",
 }
+#: Command-line settings of the kernel process: its log stays off the report's terminal (see the module docstring).
+KERNEL_ARGUMENTS = ("--IPKernelApp.log_level=CRITICAL",)
 #: Reports whose numbers come from the campaign store (``store`` parameter); ``predict`` reads the
 #: store named in its ``prediction`` file. Their pages carry the SMOKE TEST banner when due.
 READS_STORE = ("uniform_links", "variable_lengths", "study")
@@ -87,18 +93,20 @@ def kernel_config():
     nothing written to the working folder, and no clash between kernels. Elsewhere
     (no IPC transport): TCP with ``KernelManager.transport_encryption = "auto"``
     (jupyter_client ≥ 8.10 provisions CurveZMQ keys when pyzmq has CURVE and the
-    kernelspec declares it).
+    kernelspec declares it). Both: the kernel started with :data:`KERNEL_ARGUMENTS`
+    (``NotebookClient.extra_arguments``).
     """
     from traitlets.config import Config
 
+    client = {"NotebookClient": {"extra_arguments": list(KERNEL_ARGUMENTS)}}
     if os.name != "posix":
         import zmq
 
-        yield Config({"KernelManager": {"transport_encryption": "auto"}}) if zmq.has("curve") else Config()
+        yield Config({**client, "KernelManager": {"transport_encryption": "auto"} if zmq.has("curve") else {}})
         return
     folder = tempfile.mkdtemp(prefix="tailmorph-kernel-")
     try:
-        yield Config({"KernelManager": {"transport": "ipc", "ip": os.path.join(folder, "kernel")}})
+        yield Config({**client, "KernelManager": {"transport": "ipc", "ip": os.path.join(folder, "kernel")}})
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 
