@@ -27,7 +27,7 @@ def run_command(
     strict: bool = typer.Option(False, "--strict", help="Refuse to resume a store whose results were solved by other "
                                 "code (another version or other solver sources); without it that is a warning."),
 ) -> None:
-    """Run a campaign into a store; rerun the same command to resume it.
+    r"""Run a campaign into a store; rerun the same command to resume it.
 
     Problem settings come from the spec's tables (\[limits], \[grid], \[solver], \[collision], \[chain], \[objective]),
     with the names of the flags of 'tailmorph solve'.
