@@ -29,7 +29,7 @@ import sys
 
 import pandas as pd
 
-from tailmorph.trajopt.solve import CONVERGED, VALIDATION_FAILED
+from tailmorph.trajopt.status import CONVERGED, VALIDATION_FAILED
 
 MONOTONE_RTOL = 1e-4
 #: IPOPT converged (the answer may then have failed validation).

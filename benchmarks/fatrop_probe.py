@@ -39,7 +39,7 @@ so they have the same optima.
 
 Cost: objective weight × Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖²,
 the weight being tailmorph's ``obj_scaling="auto"`` factor; the reported cost
-is the unweighted tracking error (same number as ``Solution.cost``).
+is the unweighted tracking error (same number as ``SolutionRecord.cost``).
 
 Usage (each solve in its own process, sequentially, 300 s wall cap each):
 

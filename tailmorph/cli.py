@@ -175,7 +175,7 @@ def solve_command(
     if refine and sol.success:
         from .trajopt.refine import refine as refine_solution
 
-        sol.refinement = refine_solution(sol)
+        sol = sol.with_refinement(refine_solution(sol))
     typer.echo(format_solution(sol))
     if json_out is not None:
         json_out.write_text(json.dumps(sol.to_dict()))
@@ -185,7 +185,7 @@ def solve_command(
 
 
 def format_solution(sol) -> str:
-    """Readable multi-line summary of a Solution."""
+    """Readable multi-line summary of a :class:`~tailmorph.trajopt.record.SolutionRecord`."""
     p = sol.problem
     lines = [f"{p.config_name} on target {p.target.target_id} ({p.target.label}): "
              + ("converged" if sol.success else "FAILED") + f" [{sol.status}]"]
@@ -212,8 +212,8 @@ def format_solution(sol) -> str:
             + ("" if local else f" (limit {acc.validation_tol:g}: the criterion)")
             + f", tracking error {val.open_loop_cost:.6g} rad²·s" + (" (sensitivity, not a criterion)" if local else ""),
         ]
-    if sol.refinement is not None:
-        r = sol.refinement
+    r = val.refinement if val is not None else None
+    if r is not None:
         lines.append(f"  refined (dt {r.dt:g})  [{r.status}] tracking error {r.cost:.6g} rad²·s, "
                      f"relative change {r.relative_change:+.2e}")
     lines.append(f"  build {sol.build_seconds:.2f} s, solve {sol.solve_seconds:.2f} s (all starts)")

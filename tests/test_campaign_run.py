@@ -92,7 +92,7 @@ def test_stored_result_equals_a_direct_solve(local_store):
     assert row["cost"] == pytest.approx(direct.cost, rel=1e-10)
     assert row["best_start"] == direct.best_start
     sol = load_solution(path, task.config, task.target)
-    assert sol.success and sol.target_id == 1 and list(sol.joint_names) == direct.joint_names
+    assert sol.success and sol.target_id == 1 and sol.joint_names == direct.joint_names
     np.testing.assert_allclose(sol.q, direct.q, rtol=0, atol=1e-10)
     np.testing.assert_allclose(sol.u, direct.u, rtol=0, atol=1e-10)
     np.testing.assert_allclose(sol.target, direct.target, rtol=0, atol=0)

@@ -27,7 +27,8 @@ from tailmorph.model.config import BodyPlan, Limits  # noqa: E402
 from tailmorph.reports.animation import animate, load_solution_json  # noqa: E402
 from tailmorph.reports.figures import plot_constraint_activity, plot_motion_snapshots  # noqa: E402
 from tailmorph.trajopt.record import SolutionRecord  # noqa: E402
-from tailmorph.trajopt.solve import VALIDATION_FAILED, solve  # noqa: E402
+from tailmorph.trajopt.solve import solve  # noqa: E402
+from tailmorph.trajopt.status import VALIDATION_FAILED  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 PACKAGE = Path(__file__).resolve().parents[1] / "tailmorph"
@@ -84,13 +85,16 @@ def _same(a: SolutionRecord, b: SolutionRecord, exact: bool = True) -> None:
     assert a.cost == pytest.approx(b.cost, rel=tol["rtol"] or 1e-10)
     for name in ("t", "q", "v", "a", "u", "target", "lengths"):
         np.testing.assert_allclose(getattr(a, name), getattr(b, name), **tol, err_msg=name)
-    assert json.dumps(a.metrics) == json.dumps(b.metrics) if exact else a.metrics.keys() == b.metrics.keys()
+    assert type(a.metrics) is type(b.metrics) and type(a.validation) is type(b.validation)
+    if exact:
+        assert json.dumps(a.metrics.to_dict()) == json.dumps(b.metrics.to_dict())
+        assert json.dumps(a.validation.to_dict()) == json.dumps(b.validation.to_dict())
 
 
 def test_the_worker_stores_the_record_of_a_direct_solve(campaign):
     spec, store = campaign
     task = next(t for t in spec.tasks() if t.config == "heavy-2")
-    direct = solve(spec.problem(task)).to_record(config=task.config)
+    direct = solve(spec.problem(task)).with_(config=task.config)
     stored = load_solution(store, task.config, task.target)
     _same(stored, direct, exact=False)
     # the problem as solved, with its body plan and limits, is part of the record
@@ -103,7 +107,7 @@ def test_the_worker_stores_the_record_of_a_direct_solve(campaign):
 def test_a_record_round_trips_through_the_real_store(campaign, tmp_path):
     spec, _ = campaign
     task = next(t for t in spec.tasks() if t.config == "heavy-2")
-    record = solve(spec.problem(task)).to_record(config=task.config, worker="test:0", wall_seconds=1.5)
+    record = solve(spec.problem(task)).with_(config=task.config, worker="test:0", wall_seconds=1.5)
     path = tmp_path / "one.sqlite"
     with Store.create_or_open(path, spec) as st:
         assert st.write_result(record)
@@ -111,7 +115,7 @@ def test_a_record_round_trips_through_the_real_store(campaign, tmp_path):
     with Store.open(path) as st:
         back = st.record(task.config, task.target)
     _same(back, record)
-    assert (back.worker, back.wall_seconds, back.validation) == ("test:0", 1.5, record.validation)
+    assert (back.worker, back.wall_seconds, back.validation) == ("test:0", 1.5, record.validation)  # typed: by value
     # the other shapes of the same record
     _same(SolutionRecord.from_row(record.to_row(), record.problem), record)
     _same(SolutionRecord.from_dict(json.loads(json.dumps(record.to_dict()))), record)
@@ -162,8 +166,8 @@ def test_solve_json_written_before_the_metrics_key_still_reads(campaign, tmp_pat
     path = tmp_path / "old.json"
     path.write_text(json.dumps(d))
     rec = load_solution_json(path)
-    assert rec.metrics["tip_speed_max"] == metrics["tip_speed_max"]
-    assert rec.metrics["activity"] == metrics["activity"] and rec.body == BODY
+    assert rec.metrics.tip_speed_max == metrics["tip_speed_max"]
+    assert rec.metrics.activity == metrics["activity"] and rec.body == BODY
 
 
 def test_a_store_written_before_the_record_still_loads(tmp_path):
@@ -198,17 +202,17 @@ def test_iterations_count_the_reported_start():
 
 
 def test_the_validation_failed_status_is_written_once():
-    """Every module reads ``solve.VALIDATION_FAILED``; the literal appears only where it is defined."""
+    """Every module reads ``status.VALIDATION_FAILED``; the literal appears only where it is defined."""
     hits = []
     for path in PACKAGE.rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Constant) and node.value == VALIDATION_FAILED:
                 hits.append(f"{path.relative_to(PACKAGE)}:{node.lineno}")
-    assert hits == ["trajopt/solve.py:" + str(_line_of_definition())], hits
+    assert hits == ["trajopt/status.py:" + str(_line_of_definition())], hits
 
 
 def _line_of_definition() -> int:
-    src = (PACKAGE / "trajopt" / "solve.py").read_text().splitlines()
+    src = (PACKAGE / "trajopt" / "status.py").read_text().splitlines()
     return next(i for i, line in enumerate(src, start=1) if line.startswith("VALIDATION_FAILED ="))
 
 

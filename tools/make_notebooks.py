@@ -313,7 +313,7 @@ g.set_axis_labels("joint (1 = base)", "share of total effort")
 g.savefig(out / "study_effort_share.png", dpi=120)'''),
     ("md", "## 5. Validation and sensitivity figures\nAcceptance: the largest per-interval angle gap (≤ 1e-3 rad) and the largest angular momentum relative to the largest single body's (≤ 1e-3); kept (True) and rejected (False) results are both drawn. The torso drift is the torso orientation the collocated tail motion really produces (integrated through h = 0) against the collocation's: the accuracy of the tracked angles themselves. Sensitivity (never a reason to drop a result): the open-loop replay's angle gap and its tracking error relative to the optimum. Mesh refinement: relative change of the tracking error when the sampled targets are re-solved on a grid twice as fine."),
     ("code", '''display(f.validation)
-from tailmorph.trajopt.solve import CONVERGED, VALIDATION_FAILED
+from tailmorph.trajopt.status import CONVERGED, VALIDATION_FAILED
 ok = results[results.status.isin([*CONVERGED, VALIDATION_FAILED])]  # converged, whether kept or rejected
 fig, axes = plt.subplots(1, 4, figsize=(20, 4), constrained_layout=True)
 sns.stripplot(data=ok, x="config", y="max_local_angle_error", hue="success", ax=axes[0]); axes[0].set(yscale="log", ylabel="per-interval angle gap [rad]")

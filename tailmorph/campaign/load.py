@@ -3,7 +3,10 @@
 Every function takes a store path (or an open :class:`~tailmorph.campaign.store.Store`).
 Only finished tasks appear unless ``include_pending=True``; failed solves are
 rows with ``success = False`` and their IPOPT status — it is the statistics
-that exclude them, not the loader.
+that exclude them, not the loader. Every table is built from the store's
+records (:meth:`Store.tasks <tailmorph.campaign.store_read.StoreReader.tasks>`:
+one :class:`~tailmorph.trajopt.record.SolutionRecord` per task, typed metrics
+and validation), so a column is one record attribute, read in one place.
 
 Tables
 ------
@@ -17,8 +20,9 @@ column                dtype    meaning
 ``lengths_mode``      str      ``uniform``, ``variable`` or ``explicit``
 ``target``            int      target id
 ``target_label``      str      target set label (``default``, ``user``)
-``success``           bool     some start converged (IPOPT ``Solve_Succeeded``)
-``status``            str      IPOPT status of the answer / best failed start, or ``Error: …``, or ``pending``
+``success``           bool     the answer converged (IPOPT ``Solve_Succeeded``) and passed validation
+``status``            str      IPOPT status of the answer / best failed start, ``Validation_Failed``, ``Error: …``,
+                               or ``pending`` (the words: :mod:`tailmorph.trajopt.status`)
 ``cost``              float    tracking error, rad²·s (NaN when failed)
 ``tip_speed_max``     float    max tail-tip speed, m/s
 ``max_total_effort``  float    max over time of uᵀu, (N·m)²
@@ -68,8 +72,10 @@ import pandas as pd
 
 from ..schema import CONSTRAINT_FAMILIES, KEY_COLUMNS
 from ..trajopt.record import SolutionRecord
+from ..trajopt.status import CONVERGED, VALIDATION_FAILED
+from ..trajopt.stored import float_or_nan
 from .store import Store, open_store
-from .store_schema import from_json as _loads
+from .store_read import StoredTask
 
 
 def _with_store(store, fn):
@@ -81,53 +87,50 @@ def _with_store(store, fn):
             s.close()
 
 
-def _float(x) -> float:
-    """A stored number, or NaN for a missing / null one."""
-    return np.nan if x is None else float(x)
+#: Columns of :func:`load` read from the record's validation, and of the refinement (``refine_<field>``).
+VALIDATION_COLUMNS = ("max_state_error", "max_angle_error", "max_local_angle_error", "relative_angular_momentum",
+                      "open_loop_cost", "max_torso_drift")
+REFINE_COLUMNS = ("status", "cost", "relative_change")
+#: Columns of :func:`load`, in order (the module docstring's table).
+LOAD_COLUMNS = (
+    *KEY_COLUMNS, "target_label", "success", "status", "cost", "tip_speed_max", "max_total_effort", "best_start",
+    "iterations", "n_starts", "n_converged", "lengths", "build_seconds", "solve_seconds", "wall_seconds",
+    *VALIDATION_COLUMNS, *(f"refine_{c}" for c in REFINE_COLUMNS), *(f"activity_{f}" for f in CONSTRAINT_FAMILIES),
+    "worker", "finished_at",
+)
+#: Integer and float columns of :func:`load` (the rest are strings, lists or bools).
+_INTS = ("n_links", "target", "iterations", "n_starts", "n_converged")
+_FLOATS = ("cost", "tip_speed_max", "max_total_effort", "build_seconds", "solve_seconds", "wall_seconds",
+           *VALIDATION_COLUMNS, "refine_cost", "refine_relative_change", *(f"activity_{f}" for f in CONSTRAINT_FAMILIES))
+
+
+def _results_row(task: StoredTask) -> dict:
+    """One row of :func:`load`: the task's key columns and its record's attributes (NaN where it has none)."""
+    rec, nan = task.record, np.nan
+    m, val = rec.metrics, rec.validation
+    ref = None if val is None else val.refinement
+    return {
+        "config": task.config, "n_links": task.n_links, "lengths_mode": task.lengths_mode, "target": task.target,
+        "target_label": rec.problem.target.label, "success": bool(rec.success), "status": rec.status, "cost": rec.cost,
+        "tip_speed_max": m.tip_speed_max if m else nan, "max_total_effort": m.max_total_effort if m else nan,
+        "best_start": rec.best_start, "iterations": rec.iterations, "n_starts": len(rec.starts),
+        "n_converged": sum(bool(s.success) for s in rec.starts), "lengths": [float(x) for x in rec.lengths],
+        **{c: float_or_nan(getattr(rec, c)) for c in ("build_seconds", "solve_seconds", "wall_seconds")},
+        **{c: getattr(val, c) if val else nan for c in VALIDATION_COLUMNS},
+        **{f"refine_{c}": getattr(ref, c) if ref else nan for c in REFINE_COLUMNS},  # NaN when not refined, as in CSV
+        **{f"activity_{f}": m.activity.get(f, nan) if m else nan for f in CONSTRAINT_FAMILIES},
+        "worker": rec.worker, "finished_at": task.finished_at,
+    }
 
 
 def load(store: "str | Path | Store", include_pending: bool = False) -> pd.DataFrame:
     """Results table, one row per (configuration, target), in spec order (see module docstring)."""
 
-    return _with_store(store, lambda s: _tidy(s.results_frame(include_pending)))
+    def read(s: Store) -> pd.DataFrame:
+        df = pd.DataFrame([_results_row(t) for t in s.tasks(include_pending)], columns=list(LOAD_COLUMNS))
+        return df.astype({**{c: int for c in _INTS}, **{c: float for c in _FLOATS}, "success": bool})
 
-
-def _tidy(df: pd.DataFrame) -> pd.DataFrame:
-    pending = df["state"] != "done"
-    problems = [json.loads(p) for p in df["problem_json"]]
-    out = df[list(KEY_COLUMNS)].copy()
-    out["n_links"] = out["n_links"].astype(int)
-    out["target"] = out["target"].astype(int)
-    out["target_label"] = [p["target"].get("label", "") for p in problems]
-    out["success"] = df["success"].fillna(0).astype(bool)
-    out["status"] = df["status"].where(~pending, "pending")
-    for c in ("cost", "tip_speed_max", "max_total_effort", "build_seconds", "solve_seconds", "wall_seconds"):
-        out[c] = pd.to_numeric(df[c], errors="coerce").astype(float)
-    out.insert(out.columns.get_loc("build_seconds"), "best_start", df["best_start"])
-    out.insert(out.columns.get_loc("build_seconds"), "iterations", df["iterations"].fillna(0).astype(int))
-    out.insert(out.columns.get_loc("build_seconds"), "n_starts", df["n_starts"].astype(int))
-    out.insert(out.columns.get_loc("build_seconds"), "n_converged", df["n_converged"].astype(int))
-    lengths = [
-        _loads(l) if isinstance(l, (str, bytes)) else list(p["design"]["lengths"]) for l, p in zip(df["lengths_json"], problems)
-    ]
-    out.insert(out.columns.get_loc("build_seconds"), "lengths", [[float(x) for x in l] for l in lengths])
-    val = [_loads(v) or {} for v in df["validation_json"]]
-    out["max_state_error"] = [float(v.get("max_state_error", np.nan)) for v in val]
-    out["max_angle_error"] = [float(v.get("max_angle_error", np.nan)) for v in val]
-    out["max_local_angle_error"] = [float(v.get("max_local_angle_error", np.nan)) for v in val]
-    out["relative_angular_momentum"] = [float(v.get("relative_angular_momentum", np.nan)) for v in val]
-    out["open_loop_cost"] = [float(v.get("open_loop_cost", np.nan)) for v in val]
-    out["max_torso_drift"] = [_float(v.get("max_torso_drift")) for v in val]
-    refinements = [v.get("refinement") or {} for v in val]
-    out["refine_status"] = [r.get("status") or np.nan for r in refinements]  # NaN when not refined, as in CSV
-    out["refine_cost"] = [_float(r.get("cost")) for r in refinements]
-    out["refine_relative_change"] = [_float(r.get("relative_change")) for r in refinements]
-    metrics = [_loads(m) or {} for m in df["metrics_json"]]
-    for fam in CONSTRAINT_FAMILIES:
-        out[f"activity_{fam}"] = [float((m.get("activity") or {}).get(fam, np.nan)) for m in metrics]
-    out["worker"] = df["worker"]
-    out["finished_at"] = df["finished_at"]
-    return out.reset_index(drop=True)
+    return _with_store(store, read)
 
 
 def load_starts(store: "str | Path | Store") -> pd.DataFrame:
@@ -147,10 +150,9 @@ def load_effort(store: "str | Path | Store") -> pd.DataFrame:
     """Long per-joint effort table of the converged tasks (see module docstring)."""
 
     def read(s: Store) -> pd.DataFrame:
-        out = []
-        for config, n, mode, target, metrics in s.converged_metrics():
-            for j, e in enumerate(metrics["joint_effort"], start=1):
-                out.append((config, n, mode, target, j, float(e)))
+        out = [(t.config, t.n_links, t.lengths_mode, t.target, j, float(e))
+               for t in s.tasks() if t.record.success
+               for j, e in enumerate(t.record.metrics.joint_effort, start=1)]
         return pd.DataFrame(out, columns=[*KEY_COLUMNS, "joint", "effort"]).astype(
             {"n_links": int, "target": int, "joint": int, "effort": float}
         )
@@ -173,8 +175,8 @@ def load_solution(store: "str | Path | Store", config: str, target: int) -> Solu
     """One task's :class:`~tailmorph.trajopt.record.SolutionRecord`: what was solved and its arrays.
 
     ``record.problem`` is the problem as solved (its body plan and limits are
-    ``record.body`` and ``record.limits``); the arrays are as in
-    :class:`~tailmorph.trajopt.solve.Solution`: ``t`` (2N+1,) s, ``q, v, a``
+    ``record.body`` and ``record.limits``); the arrays are those
+    :func:`~tailmorph.trajopt.solve.solve` returned: ``t`` (2N+1,) s, ``q, v, a``
     (2N+1, nq) rad, rad/s, rad/s², ``u`` (2N+1, 2n) N·m, ``target`` (2N+1, 3)
     target roll/pitch/yaw, rad, ``lengths`` (n,) m, and ``joint_names``. ``q,
     v, a, u`` are None when the task failed (``t`` and ``target`` too after an
@@ -200,7 +202,6 @@ def with_torso_drift(results: pd.DataFrame, store: "str | Path | Store") -> pd.D
     """
     from ..dynamics.reference import PinocchioModel
     from ..model.config import TailDesign
-    from ..trajopt.solve import CONVERGED, VALIDATION_FAILED
     from ..trajopt.validation import torso_drift
 
     out = results.copy()

@@ -22,8 +22,9 @@ and its ``starts`` rows gain that start under the same name, so which start won
 stays on record. Chains are repaired in increasing n, so a repaired n feeds
 n + 1.
 
-Pairs are formed from what was solved (``problem_json``), not from labels:
-"uniform" = fixed, equal lengths; "variable" = lengths optimised. Two
+Pairs are formed from what was solved (each record's problem), not from labels:
+"uniform" = fixed, equal lengths (:attr:`TailDesign.is_uniform
+<tailmorph.model.config.TailDesign.is_uniform>`); "variable" = lengths optimised. Two
 configurations of the same kind, n and body plan are ambiguous and are skipped.
 """
 
@@ -34,9 +35,10 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
+from ..trajopt.problem import Problem
+from ..trajopt.status import error_status
 from .load import load_solution
 from .store import Store, StoreError
 
@@ -60,19 +62,18 @@ class Violation:
 
 
 def _done_tasks(store: Store) -> pd.DataFrame:
-    df = store.done_tasks()
-    # Configurations are comparable when everything but the tail's link count/lengths agrees.
-    df["body"] = [json.dumps(p["design"]["body"], sort_keys=True) for p in df["problem"]]
-    df["kind"] = [_kind(p) for p in df["problem"]]
-    return df.drop(columns="problem")
+    """Finished tasks from their records: ``config, target, n_links, kind, success, cost`` (rad²·s) and ``body``
+    (the body plan as JSON: configurations are comparable when everything but the tail's link count/lengths agrees)."""
+    rows = [(t.config, t.target, t.n_links, _kind(t.record.problem), bool(t.record.success), t.record.cost,
+             json.dumps(t.record.problem.design.body.to_dict(), sort_keys=True)) for t in store.tasks()]
+    return pd.DataFrame(rows, columns=["config", "target", "n_links", "kind", "success", "cost", "body"])
 
 
-def _kind(problem: dict) -> str:
+def _kind(problem: Problem) -> str:
     """"variable", "uniform" (fixed equal lengths) or "explicit" (fixed, unequal), from the problem as solved."""
-    if problem.get("variable_lengths"):
+    if problem.variable_lengths:
         return "variable"
-    lengths = np.asarray(problem["design"]["lengths"], float)
-    return "uniform" if np.allclose(lengths, lengths[0], rtol=1e-9, atol=0) else "explicit"
+    return "uniform" if problem.design.is_uniform else "explicit"
 
 
 def _pairs(df: pd.DataFrame) -> list[tuple[str, str]]:
@@ -158,7 +159,7 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
             try:
                 sol = solve(problem, warm_start=src.warm_start())
             except Exception as exc:  # keep going; the table says what happened
-                records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": f"Error: {exc}"[:200],
+                records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": error_status(exc),
                                 "continuation_cost": None, "replaced": False, "resolved": False})
                 bar.update(1)
                 continue
@@ -167,7 +168,7 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
             if better:
                 name = f"continuation({v.source})"  # the start that won, named after its source
                 starts = tuple(dataclasses.replace(r, kind=name) if r.kind == "continuation" else r for r in sol.starts)
-                record = sol.to_record(config=v.config, best_start=name, starts=starts, worker=worker_id())
+                record = sol.with_(config=v.config, best_start=name, starts=starts, worker=worker_id())
                 with Store.create_or_open(path, spec) as w:
                     w.replace_result(record)
             records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": sol.status,

@@ -25,7 +25,8 @@ from ..trajopt.record import SolutionRecord
 from .spec import CampaignSpec, diff_specs
 from .store_read import StoreReader
 from .store_schema import (
-    DDL, INSERT_TASK, RESULT_COLUMNS, add_missing_columns, SCHEMA_VERSION, SpecMismatch, StoreError, connect, now, result_values,
+    DDL, DUPLICATED_COLUMNS, INSERT_TASK, SCHEMA_VERSION, SCHEMA_VERSIONS, SpecMismatch, StoreError, add_missing_columns,
+    connect, now, result_assignments, result_values, task_columns,
 )
 
 __all__ = ["SCHEMA_VERSION", "SpecMismatch", "Store", "StoreError", "open_store", "wait_for"]
@@ -42,6 +43,7 @@ class Store(StoreReader):
         self.path = Path(path)
         self.con = con
         self.writable = writable
+        self._duplicates: bool | None = None  # schema-1 metric columns present (read when first writing)
 
     # ------------------------------------------------------------ opening
     @classmethod
@@ -60,9 +62,9 @@ class Store(StoreReader):
         if version is None:
             con.close()
             raise StoreError(f"{path}: not a tailmorph results store (no tailmorph metadata)")
-        if version != SCHEMA_VERSION:
+        if version not in SCHEMA_VERSIONS:
             con.close()
-            raise StoreError(f"{path}: store schema version {version!r}, this tailmorph reads {SCHEMA_VERSION!r}")
+            raise StoreError(f"{path}: store schema version {version!r}, this tailmorph reads {' and '.join(SCHEMA_VERSIONS)}")
         return store
 
     @classmethod
@@ -135,8 +137,9 @@ class Store(StoreReader):
         self.con.executemany(INSERT_TASK, tasks)
 
     def _check(self, meta: dict, spec: CampaignSpec, extend: bool = False) -> None:
-        if meta.get("schema_version") != SCHEMA_VERSION:
-            raise StoreError(f"{self.path}: store schema version {meta.get('schema_version')!r}, expected {SCHEMA_VERSION!r}")
+        if meta.get("schema_version") not in SCHEMA_VERSIONS:
+            raise StoreError(f"{self.path}: store schema version {meta.get('schema_version')!r}, this tailmorph writes "
+                             f"{' and '.join(SCHEMA_VERSIONS)}")
         if meta.get("spec_hash") == spec.hash:
             return
         stored = json.loads(meta["spec_json"])
@@ -198,6 +201,13 @@ class Store(StoreReader):
         self.close()
 
     # ------------------------------------------------------------- writing
+    @property
+    def _duplicated(self) -> bool:
+        """Whether ``tasks`` has the schema-1 copies of metrics (:data:`~.store_schema.DUPLICATED_COLUMNS`), kept filled."""
+        if self._duplicates is None:
+            self._duplicates = set(DUPLICATED_COLUMNS) <= task_columns(self.con)
+        return self._duplicates
+
     def write_result(self, rec: "dict | SolutionRecord") -> bool:
         """Store one result — a :class:`SolutionRecord` or its :meth:`~SolutionRecord.to_row` (what
         :func:`~tailmorph.campaign.worker.run_task` returns) — in one transaction.
@@ -210,11 +220,11 @@ class Store(StoreReader):
         key = (rec["config"], int(rec["target"]))
         with self._transaction():
             cur = self.con.execute(
-                f"UPDATE tasks SET state = 'done', {RESULT_COLUMNS}, "
+                f"UPDATE tasks SET state = 'done', {result_assignments(self._duplicated)}, "
                 "build_seconds = ?, solve_seconds = ?, wall_seconds = ?, worker = ?, error = ?, finished_at = ? "
                 "WHERE config = ? AND target = ? AND state = 'pending'",
                 (
-                    *result_values(rec),
+                    *result_values(rec, self._duplicated),
                     rec.get("build_seconds"), rec.get("solve_seconds"), rec.get("wall_seconds"), rec.get("worker"),
                     rec.get("error"), now(), *key,
                 ),
@@ -264,10 +274,10 @@ class Store(StoreReader):
         key = (rec["config"], int(rec["target"]))
         with self._transaction():
             cur = self.con.execute(
-                f"UPDATE tasks SET {RESULT_COLUMNS}, "
+                f"UPDATE tasks SET {result_assignments(self._duplicated)}, "
                 "solve_seconds = COALESCE(solve_seconds, 0) + ?, worker = ?, error = NULL, finished_at = ? "
                 "WHERE config = ? AND target = ? AND state = 'done'",
-                (*result_values(rec), rec.get("solve_seconds") or 0.0, rec.get("worker"), now(), *key),
+                (*result_values(rec, self._duplicated), rec.get("solve_seconds") or 0.0, rec.get("worker"), now(), *key),
             )
             if cur.rowcount != 1:
                 raise StoreError(f"{self.path}: task {key} has no finished result to replace")

@@ -2,7 +2,10 @@
 
 Named methods for each question the runner, the loaders (:mod:`.load`), the
 repair and the CLI ask; none of them runs SQL itself. The tables are described
-in :mod:`.store_schema`.
+in :mod:`.store_schema`. A task's result is read one way, by :func:`task_record`
+(a :class:`~tailmorph.trajopt.record.SolutionRecord`, typed metrics and validation):
+:meth:`StoreReader.record` for one task with its arrays, :meth:`StoreReader.tasks`
+for every task (the loaders' tables and the repair are built from those).
 """
 
 from __future__ import annotations
@@ -10,12 +13,43 @@ from __future__ import annotations
 import json
 import sqlite3
 from pathlib import Path
+from typing import NamedTuple
 
 import pandas as pd
 
+from ..trajopt.problem import Problem
 from ..trajopt.record import SolutionRecord
+from ..trajopt.status import PENDING
 from .spec import CampaignSpec
-from .store_schema import from_json
+from .store_schema import from_json, row_of
+
+#: Columns of a ``starts`` row, in the order :meth:`StoreReader.record` and :meth:`StoreReader.tasks` select them.
+START_COLUMNS = ("kind", "status", "success", "cost", "iterations", "seconds", "seconds_function_evals")
+
+
+def task_record(task: dict, starts: list | tuple = (), arrays: bytes | None = None) -> SolutionRecord:
+    """A ``tasks`` row (column → value) as its :class:`SolutionRecord`, with its ``starts`` (dicts) and ``arrays`` (npz).
+
+    A pending task (no result yet) reads as a failed record with status :data:`~tailmorph.trajopt.status.PENDING`,
+    no starts, and the lengths of its design.
+    """
+    problem = Problem.from_dict(json.loads(task["problem_json"]))
+    if task["state"] != "done":
+        return SolutionRecord(config=task["config"], target_id=task["target"], problem=problem, success=False,
+                              status=PENDING, cost=float("nan"), best_start=None, iterations=0,
+                              lengths=problem.design.lengths)
+    return SolutionRecord.from_row({**row_of(task), "starts": list(starts), "arrays": arrays}, problem)
+
+
+class StoredTask(NamedTuple):
+    """One task of a store: the columns that are the campaign's (not the record's), and its record."""
+
+    config: str
+    n_links: int
+    lengths_mode: str
+    target: int
+    finished_at: str | None
+    record: SolutionRecord
 
 
 class StoreReader:
@@ -45,6 +79,12 @@ class StoreReader:
         that a store written before it lacks until it is opened for writing)."""
         have = {r[1] for r in self.con.execute("PRAGMA table_info(tasks)")}
         return column if column in have else f"NULL AS {column}"
+
+    def _task_rows(self, where: str = "", params: tuple = ()) -> list[dict]:
+        """``tasks`` rows (every column the store has) as dicts, in spec order."""
+        cur = self.con.execute(f"SELECT * FROM tasks {where} ORDER BY position", params)
+        names = [d[0] for d in cur.description]
+        return [dict(zip(names, r)) for r in cur.fetchall()]
 
     def code_mix(self) -> list[tuple[dict | None, int]]:
         """``(provenance dict or None, finished tasks)`` per code that solved this store's results, most first."""
@@ -78,46 +118,29 @@ class StoreReader:
         KeyError
             No such task (the message lists the configurations and targets), or it has no result yet.
         """
-        from ..trajopt.problem import Problem
-
         key = (config, int(target))
-        row = self.con.execute(
-            "SELECT state, success, status, cost, best_start, iterations, lengths_json, metrics_json, validation_json, "
-            f"problem_json, build_seconds, solve_seconds, wall_seconds, worker, error, {self._added('code_json')}, "
-            f"{self._added('peak_memory_mb')} FROM tasks WHERE config = ? AND target = ?",
-            key,
-        ).fetchone()
-        if row is None:
+        rows = self._task_rows("WHERE config = ? AND target = ?", key)
+        if not rows:
             configs = [c for (c,) in self.con.execute("SELECT DISTINCT config FROM tasks ORDER BY position")]
             targets = [t for (t,) in self.con.execute("SELECT DISTINCT target FROM tasks ORDER BY target")]
             raise KeyError(f"no task ({config!r}, {target}) in {self.path}; configs {configs}, targets {targets}")
-        state, success, status, cost, best, iterations, lj, mj, vj, pj, build, solve, wall, worker, error, cj, peak = row
-        if state != "done":
+        if rows[0]["state"] != "done":
             raise KeyError(f"task ({config!r}, {target}) in {self.path} has no result yet (pending)")
         starts = self.con.execute(
-            "SELECT kind, status, success, cost, iterations, seconds, seconds_function_evals FROM starts "
-            "WHERE config = ? AND target = ? ORDER BY idx",
-            key,
+            f"SELECT {', '.join(START_COLUMNS)} FROM starts WHERE config = ? AND target = ? ORDER BY idx", key
         ).fetchall()
-        columns = ("kind", "status", "success", "cost", "iterations", "seconds", "seconds_function_evals")
-        return SolutionRecord.from_row(
-            {"config": config, "target": int(target), "success": success, "status": status, "cost": cost,
-             "best_start": best, "iterations": iterations, "lengths": from_json(lj), "metrics": from_json(mj),
-             "validation": from_json(vj), "starts": [dict(zip(columns, s)) for s in starts], "build_seconds": build,
-             "solve_seconds": solve, "wall_seconds": wall, "worker": worker, "error": error,
-             "code": from_json(cj), "peak_memory_mb": peak, "arrays": self.trajectory(config, target)},
-            Problem.from_dict(json.loads(pj)),
-        )
+        return task_record(rows[0], [dict(zip(START_COLUMNS, s)) for s in starts], self.trajectory(config, target))
 
-    def results_frame(self, include_pending: bool = False) -> pd.DataFrame:
-        """Every column of ``tasks`` plus ``n_starts, n_converged``, one row per task in spec order (finished only by default)."""
-        where = "" if include_pending else "WHERE t.state = 'done'"
-        return pd.read_sql_query(
-            "SELECT t.*, COUNT(s.idx) AS n_starts, COALESCE(SUM(s.success), 0) AS n_converged "
-            "FROM tasks t LEFT JOIN starts s ON s.config = t.config AND s.target = t.target "
-            f"{where} GROUP BY t.config, t.target ORDER BY t.position",
-            self.con,
-        )
+    def tasks(self, include_pending: bool = False) -> list[StoredTask]:
+        """Every finished task (and the pending ones with ``include_pending``) in spec order, each with its record
+        (:func:`task_record`: starts included, arrays not — :meth:`record` reads those)."""
+        rows = self._task_rows("" if include_pending else "WHERE state = 'done'")
+        starts: dict[tuple, list] = {}
+        for r in self.con.execute(f"SELECT config, target, {', '.join(START_COLUMNS)} FROM starts ORDER BY config, target, idx"):
+            starts.setdefault((r[0], int(r[1])), []).append(dict(zip(START_COLUMNS, r[2:])))
+        return [StoredTask(t["config"], int(t["n_links"]), t["lengths_mode"], int(t["target"]), t.get("finished_at"),
+                           task_record(t, starts.get((t["config"], int(t["target"])), ())))
+                for t in rows]
 
     def starts_frame(self) -> pd.DataFrame:
         """Start rows joined to their task: ``config, n_links, lengths_mode, target, start, kind, status, success,
@@ -129,24 +152,6 @@ class StoreReader:
             "ORDER BY t.position, s.idx",
             self.con,
         )
-
-    def converged_metrics(self) -> list[tuple[str, int, str, int, dict]]:
-        """``(config, n_links, lengths_mode, target, metrics)`` of every converged task, in spec order."""
-        rows = self.con.execute(
-            "SELECT config, n_links, lengths_mode, target, metrics_json FROM tasks "
-            "WHERE state = 'done' AND success = 1 ORDER BY position"
-        ).fetchall()
-        return [(c, int(n), mode, int(t), json.loads(mj)) for c, n, mode, t, mj in rows]
-
-    def done_tasks(self) -> pd.DataFrame:
-        """Finished tasks: ``config, target, n_links, lengths_mode, success`` (bool), ``cost`` and ``problem`` (dict)."""
-        rows = self.con.execute(
-            "SELECT config, target, n_links, lengths_mode, success, cost, problem_json FROM tasks WHERE state = 'done'"
-        ).fetchall()
-        df = pd.DataFrame(rows, columns=["config", "target", "n_links", "lengths_mode", "success", "cost", "problem"])
-        df["success"] = df["success"].astype(bool)
-        df["problem"] = [json.loads(p) for p in df["problem"]]
-        return df
 
     def outcomes(self) -> dict[tuple[str, int], bool]:
         """``{(config, target): success}`` of the finished tasks."""

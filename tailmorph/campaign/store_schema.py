@@ -1,6 +1,6 @@
 """The results store's tables: DDL, column values of a result, the connection (SQLite).
 
-Schema (``SCHEMA_VERSION`` 1)
+Schema (``SCHEMA_VERSION`` 2)
 -----------------------------
 ``meta(key TEXT PRIMARY KEY, value TEXT)``
     ``schema_version``, ``spec_hash``, ``spec_json`` (:meth:`CampaignSpec.to_dict`),
@@ -12,9 +12,10 @@ Schema (``SCHEMA_VERSION`` 1)
     (:meth:`Problem.to_dict`, the problem as solved), ``state TEXT``
     (``pending``/``done``), ``success INT, status TEXT`` (IPOPT status, or
     ``Error: …`` for an exception in the worker), ``cost REAL`` (rad²·s),
-    ``best_start TEXT, iterations INT, tip_speed_max REAL`` (m/s),
-    ``max_total_effort REAL`` ((N·m)²), ``lengths_json TEXT`` (m),
-    ``metrics_json TEXT, validation_json TEXT``, ``build_seconds REAL,
+    ``best_start TEXT, iterations INT, lengths_json TEXT`` (m),
+    ``metrics_json TEXT`` (:meth:`Metrics.to_dict <tailmorph.trajopt.metrics.Metrics.to_dict>`: tip speed,
+    efforts, constraint activity), ``validation_json TEXT`` (:meth:`Validation.to_dict
+    <tailmorph.trajopt.validation.Validation.to_dict>`, the refinement inside), ``build_seconds REAL,
     solve_seconds REAL, wall_seconds REAL`` (s), ``worker TEXT``
     (host:pid), ``error TEXT`` (traceback), ``finished_at TEXT`` (UTC ISO),
     ``code_json TEXT`` (:func:`~tailmorph.provenance.code_provenance` of the
@@ -22,6 +23,16 @@ Schema (``SCHEMA_VERSION`` 1)
     worker process's peak resident memory when it finished the task, MB).
     The last two were added to schema 1 later (:data:`ADDED_COLUMNS`): a store
     opened for writing gains them, NULL for results stored before.
+    Each value has one place: the record's columns (:func:`result_values`) and
+    its JSON are read back by one reader (:func:`row_of`, then
+    :meth:`SolutionRecord.from_row <tailmorph.trajopt.record.SolutionRecord.from_row>`).
+
+Schema 1 (every store written before schema 2; still read, written and resumed)
+    also has ``tip_speed_max REAL`` (m/s) and ``max_total_effort REAL`` ((N·m)²)
+    in ``tasks`` (:data:`DUPLICATED_COLUMNS`), copies of the values in
+    ``metrics_json``. Nothing reads them; a schema-1 store keeps them filled for
+    every result written to it (so older tailmorph reads it as before), and keeps
+    its version.
 ``starts(config, target, idx, kind, status, success, cost, iterations, seconds, seconds_function_evals)``
     one row per start of a finished task; primary key (config, target, idx).
 ``trajectories(config, target, npz BLOB)``
@@ -38,7 +49,11 @@ import sqlite3
 from datetime import datetime, timezone
 from pathlib import Path
 
-SCHEMA_VERSION = "1"
+#: Schema of the stores this code creates; it reads and writes those of :data:`SCHEMA_VERSIONS`.
+SCHEMA_VERSION = "2"
+SCHEMA_VERSIONS = ("1", "2")
+#: Columns of schema-1 ``tasks`` that copied values of ``metrics_json`` (:class:`Metrics` fields, m/s and (N·m)²).
+DUPLICATED_COLUMNS = ("tip_speed_max", "max_total_effort")
 
 DDL = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -56,8 +71,6 @@ CREATE TABLE IF NOT EXISTS tasks (
     cost REAL,
     best_start TEXT,
     iterations INTEGER,
-    tip_speed_max REAL,
-    max_total_effort REAL,
     lengths_json TEXT,
     metrics_json TEXT,
     validation_json TEXT,
@@ -99,9 +112,14 @@ CREATE TABLE IF NOT EXISTS trajectories (
 ADDED_COLUMNS = (("code_json", "TEXT"), ("peak_memory_mb", "REAL"))
 
 
+def task_columns(con: sqlite3.Connection) -> set[str]:
+    """The columns ``tasks`` has in the store of ``con``."""
+    return {r[1] for r in con.execute("PRAGMA table_info(tasks)")}
+
+
 def add_missing_columns(con: sqlite3.Connection) -> None:
     """ALTER an older store's ``tasks`` to have every column of :data:`ADDED_COLUMNS`."""
-    have = {r[1] for r in con.execute("PRAGMA table_info(tasks)")}
+    have = task_columns(con)
     for name, kind in ADDED_COLUMNS:
         if name not in have:
             con.execute(f"ALTER TABLE tasks ADD COLUMN {name} {kind}")
@@ -119,20 +137,41 @@ def to_json(x) -> str | None:
     return None if x is None else json.dumps(x)
 
 
-def result_values(rec: dict) -> tuple:
-    """success … peak_memory_mb column values of a worker result, in the order both writers use."""
-    metrics = rec.get("metrics") or {}
-    return (
-        int(bool(rec["success"])), rec["status"], rec.get("cost"), rec.get("best_start"), rec.get("iterations"),
-        metrics.get("tip_speed_max"), metrics.get("max_total_effort"), to_json(rec.get("lengths")),
-        to_json(rec.get("metrics")), to_json(rec.get("validation")), to_json(rec.get("code")), rec.get("peak_memory_mb"),
-    )
-
-
+#: The columns of a result that both writers (a new result, a repaired one) set, and the row keys they come from.
 RESULT_COLUMNS = (
-    "success = ?, status = ?, cost = ?, best_start = ?, iterations = ?, tip_speed_max = ?, max_total_effort = ?, "
-    "lengths_json = ?, metrics_json = ?, validation_json = ?, code_json = ?, peak_memory_mb = ?"
+    ("success", "success"), ("status", "status"), ("cost", "cost"), ("best_start", "best_start"),
+    ("iterations", "iterations"), ("lengths_json", "lengths"), ("metrics_json", "metrics"),
+    ("validation_json", "validation"), ("code_json", "code"), ("peak_memory_mb", "peak_memory_mb"),
 )
+
+
+def result_assignments(duplicated: bool) -> str:
+    """``"success = ?, …"`` of :data:`RESULT_COLUMNS` (and of :data:`DUPLICATED_COLUMNS` in a schema-1 store)."""
+    names = [c for c, _ in RESULT_COLUMNS] + (list(DUPLICATED_COLUMNS) if duplicated else [])
+    return ", ".join(f"{c} = ?" for c in names)
+
+
+def result_values(rec: dict, duplicated: bool) -> tuple:
+    """The values of :func:`result_assignments` from a record's row (:meth:`SolutionRecord.to_row`)."""
+    values = []
+    for column, key in RESULT_COLUMNS:
+        v = rec.get(key)
+        values.append(int(bool(v)) if key == "success" else to_json(v) if column.endswith("_json") else v)
+    if duplicated:
+        values += [(rec.get("metrics") or {}).get(c) for c in DUPLICATED_COLUMNS]
+    return tuple(values)
+
+
+def row_of(task: dict) -> dict:
+    """A finished ``tasks`` row (column → value) as the record row it was written from (:func:`result_values`'s
+    inverse; :meth:`SolutionRecord.from_row` reads it), without starts and arrays. Columns a store lacks read as None."""
+    row = {key: task.get(column) for column, key in RESULT_COLUMNS}
+    for column, key in RESULT_COLUMNS:
+        if column.endswith("_json"):
+            row[key] = from_json(row[key])
+    row.update({k: task.get(k) for k in ("config", "target", "build_seconds", "solve_seconds", "wall_seconds",
+                                         "worker", "error")})
+    return row
 
 
 def now() -> str:

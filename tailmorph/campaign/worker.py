@@ -5,8 +5,8 @@
 (JSON-able values plus one ``bytes`` field), so both travel through a process
 pool or a Dask cluster unchanged.
 It never raises: an exception inside the solve becomes a failed result whose
-``status`` is ``"Error: <Type>: <message>"`` and whose ``error`` holds the
-traceback. The NLP cache of :func:`tailmorph.trajopt.nlp.build_nlp` lives in
+``status`` is ``"Error: <Type>: <message>"`` (:func:`~tailmorph.trajopt.status.error_status`)
+and whose ``error`` holds the traceback. The NLP cache of :func:`tailmorph.trajopt.nlp.build_nlp` lives in
 the worker process, so consecutive tasks of one configuration reuse it.
 """
 
@@ -20,12 +20,7 @@ import traceback
 
 from ..provenance import code_provenance
 from ..trajopt.record import SolutionRecord
-
-
-def _error_status(exc: BaseException) -> str:
-    """``"Error: <Type>: <last line of the message>"`` (CasADi puts the cause on the last line)."""
-    lines = [l.strip() for l in str(exc).splitlines() if l.strip()]
-    return f"Error: {type(exc).__name__}: {lines[-1] if lines else ''}"[:300]
+from ..trajopt.status import error_status
 
 
 def watch_client(pid: int, interval: float = 1.0) -> None:
@@ -63,14 +58,18 @@ def peak_memory_mb() -> float | None:
     return peak / 1024.0 if sys.platform != "darwin" else peak / 2**20  # KiB on Linux, bytes on macOS
 
 
-def _refinement(sol, factor: int) -> dict:
-    """The refinement record of a kept answer; an error on the finer grid is recorded, never fatal to the answer."""
-    from ..trajopt.refine import refine
+def _refined(record: SolutionRecord, factor: int) -> SolutionRecord:
+    """``record`` with its refinement; an error on the finer grid is recorded, never fatal to the answer."""
+    from ..trajopt.refine import Refinement, refine
 
+    t0 = time.perf_counter()
     try:
-        return refine(sol, factor).to_dict()
+        refinement = refine(record, factor)
     except Exception as exc:  # e.g. MemoryError building the finer NLP: the coarse result stands
-        return {"status": _error_status(exc), "success": False, "cost": None, "relative_change": None}
+        nan = float("nan")
+        refinement = Refinement(dt=record.problem.grid.dt / factor, status=error_status(exc), success=False, cost=nan,
+                                relative_change=nan, iterations=0, seconds=time.perf_counter() - t0)
+    return record.with_refinement(refinement)
 
 
 def run_task(payload: dict) -> dict:
@@ -78,7 +77,7 @@ def run_task(payload: dict) -> dict:
 
     With ``payload["refine_factor"] = k`` a converged answer is also re-solved on a
     grid k times finer (:func:`~tailmorph.trajopt.refine.refine`); the result is
-    stored as ``validation["refinement"]``. ``payload["blas_threads"]`` (optional) is this
+    the record's ``validation.refinement`` (stored as ``"refinement"`` in its validation JSON). ``payload["blas_threads"]`` (optional) is this
     worker's BLAS thread count (:func:`~tailmorph.trajopt.options.set_worker_blas_threads`).
 
     Returns
@@ -99,14 +98,12 @@ def run_task(payload: dict) -> dict:
 
         set_worker_blas_threads(payload.get("blas_threads"))
 
-        sol = solve(Problem.from_dict(payload["problem"]))
-        record = sol.to_record(config=config, worker=worker_id())
-        if payload.get("refine_factor") and sol.success:
-            refinement = _refinement(sol, int(payload["refine_factor"]))
-            record = record.with_(validation={**(record.validation or {}), "refinement": refinement})
+        record = solve(Problem.from_dict(payload["problem"])).with_(config=config, worker=worker_id())
+        if payload.get("refine_factor") and record.success:
+            record = _refined(record, int(payload["refine_factor"]))
     except Exception as exc:  # recorded as a failed row, never dropped
         record = SolutionRecord(
-            config=config, target_id=target, problem=None, success=False, status=_error_status(exc), cost=float("nan"),
+            config=config, target_id=target, problem=None, success=False, status=error_status(exc), cost=float("nan"),
             best_start=None, iterations=0, lengths=payload["problem"]["design"]["lengths"], worker=worker_id(),
             error=traceback.format_exc(),
         )

@@ -21,7 +21,7 @@ from .figures import _setup_3d, draw_box, rotation_ypr, tail_polyline  # noqa: E
 
 
 def load_solution_json(path: str | Path) -> SolutionRecord:
-    """Read ``tailmorph solve --json`` output (``Solution.to_dict()``) into its :class:`SolutionRecord`.
+    """Read ``tailmorph solve --json`` output (:meth:`SolutionRecord.to_dict`) into its :class:`SolutionRecord`.
 
     Raises
     ------
@@ -43,7 +43,7 @@ def load_solution_json(path: str | Path) -> SolutionRecord:
 
 
 def animate(sol, output: str | Path, fps: int = 25, frames: int = 63, body: BodyPlan | None = None, dpi: int = 80) -> Path:
-    """Write a GIF of ``sol`` (a :class:`SolutionRecord`, a ``Solution`` or the solve JSON) to ``output``; returns the path.
+    """Write a GIF of ``sol`` (a :class:`SolutionRecord` or the solve JSON) to ``output``; returns the path.
 
     ``body``: default the record's own body plan (``record.body``).
     """

@@ -19,8 +19,8 @@ column              dtype    meaning
 ``n_links``         int      number of links n
 ``lengths_mode``    str      ``"uniform"`` or ``"variable"``; ``"explicit"`` rows are left out
 ``target``          int      target id (the same targets for every configuration)
-``success``         bool     IPOPT converged; False rows are excluded everywhere
-``status``          str      IPOPT return status
+``success``         bool     converged (IPOPT) and passed validation; False rows are excluded everywhere
+``status``          str      IPOPT return status, ``Validation_Failed`` or ``Error: …``
 ``cost``            float    tracking error, rad²·s (objective value)
 ``tip_speed_max``   float    max tail-tip speed, m/s
 ``max_total_effort`` float   max over time of total effort, (N·m)²

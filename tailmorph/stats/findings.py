@@ -198,7 +198,7 @@ def effort_by_joint(effort: pd.DataFrame) -> pd.DataFrame:
 
 def validation_summary(results: pd.DataFrame) -> pd.DataFrame:
     """Per configuration: kept / rejected counts, acceptance and sensitivity figures, refinement outcomes."""
-    from ..trajopt.solve import VALIDATION_FAILED
+    from ..trajopt.status import CONVERGED, VALIDATION_FAILED
 
     rows = []
     for config, g in results.groupby("config", sort=False):
@@ -213,7 +213,7 @@ def validation_summary(results: pd.DataFrame) -> pd.DataFrame:
         if "refine_status" in g:
             tried = g.loc[g["refine_status"].notna()]
             row["n_refined"] = len(tried)
-            row["n_refine_failed"] = int((tried["refine_status"] != "Solve_Succeeded").sum())
+            row["n_refine_failed"] = int((~tried["refine_status"].isin(CONVERGED)).sum())
             row["max_abs_refine_change"] = tried["refine_relative_change"].abs().max() if len(tried) else np.nan
         rows.append(row)
     return pd.DataFrame(rows)

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Mapping
 
 import casadi as ca
 import numpy as np
@@ -24,13 +25,28 @@ from ..schema import CONSTRAINT_FAMILIES
 from ..transcription import hermite_simpson as hs
 from .constraints import ACTIVE_TOL, ConstraintTable
 from .problem import Problem
+from .stored import float_or_nan
 
 FAMILIES = CONSTRAINT_FAMILIES
 
 
 @dataclass(frozen=True)
 class Metrics:
-    """Per-solution measurements; see the module docstring for definitions and units."""
+    """Per-solution measurements; see the module docstring for definitions and units.
+
+    Attributes
+    ----------
+    cost : float
+        Tracking error, rad²·s.
+    tip_speed_max : float
+        Max tail-tip speed, m/s.
+    joint_effort : tuple of float
+        ∫ (u_pitch² + u_yaw²) dt per joint, base to tip, N²·m²·s.
+    max_total_effort : float
+        Max over the points of uᵀu, (N·m)².
+    activity : dict
+        ``{family: fraction of points where a constraint of the family is active}``.
+    """
 
     cost: float
     tip_speed_max: float
@@ -38,10 +54,22 @@ class Metrics:
     max_total_effort: float
     activity: dict
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "joint_effort", tuple(float(e) for e in self.joint_effort))
+        object.__setattr__(self, "activity", dict(self.activity or {}))
+
     def to_dict(self) -> dict:
+        """JSON-ready (``joint_effort`` a list): the ``metrics`` of the solve JSON and of the store."""
         d = asdict(self)
         d["joint_effort"] = list(self.joint_effort)
         return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> "Metrics":
+        """Inverse of :meth:`to_dict` (a null number reads as NaN)."""
+        return cls(cost=float_or_nan(d.get("cost")), tip_speed_max=float(d["tip_speed_max"]),
+                   joint_effort=tuple(d["joint_effort"]), max_total_effort=float(d["max_total_effort"]),
+                   activity={k: float_or_nan(v) for k, v in (d.get("activity") or {}).items()})
 
 
 def tracking_cost(t: np.ndarray, q: np.ndarray, target: np.ndarray) -> float:

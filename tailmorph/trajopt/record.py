@@ -1,15 +1,19 @@
-"""``SolutionRecord``: the one frozen record of a solved task, in every place it travels.
+"""``SolutionRecord``: the one frozen result of a solved task, in every place it travels.
 
 A record carries what the results store holds for one (configuration, target)
-— the store columns (status, cost, iterations, metrics, validation, timings,
-worker, error), the start rows, the grid arrays — and the problem as solved
-(:class:`~tailmorph.trajopt.problem.Problem`, so the body plan and the limits
-too). It is made by :meth:`Solution.to_record() <tailmorph.trajopt.solve.Solution.to_record>`
-(the campaign worker and the monotonicity repair), read back from a store by
-:meth:`Store.record() <tailmorph.campaign.store.Store.record>` (and so by
-:func:`tailmorph.campaign.load_solution`) and from the solve JSON by
-:func:`tailmorph.reports.animation.load_solution_json`; the figures and the
-animation draw it with its own body plan and limits.
+— status, cost, iterations, the typed :class:`~tailmorph.trajopt.metrics.Metrics`
+and :class:`~tailmorph.trajopt.validation.Validation` (with the mesh refinement,
+if any), timings, worker, error — the start rows, the grid arrays, and the
+problem as solved (:class:`~tailmorph.trajopt.problem.Problem`, so the body plan
+and the limits too). :func:`tailmorph.trajopt.solve.solve` returns it (the CLI,
+the campaign worker and the monotonicity repair use that record); it is read
+back from a store by :meth:`Store.record() <tailmorph.campaign.store.Store.record>`
+(and so by :func:`tailmorph.campaign.load_solution`; the tables of
+:mod:`tailmorph.campaign.load` are built from the store's records) and from the
+solve JSON by :func:`tailmorph.reports.animation.load_solution_json`; the
+figures and the animation draw it with its own body plan and limits. A record
+is never changed: :meth:`SolutionRecord.with_` (e.g. the worker's ``config``
+and ``worker``) and :meth:`SolutionRecord.with_refinement` return new ones.
 
 Three shapes, one record:
 
@@ -23,7 +27,6 @@ Three shapes, one record:
 
 from __future__ import annotations
 
-import io
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping
 
@@ -31,67 +34,14 @@ import numpy as np
 import pandas as pd
 
 from ..model.urdf import joint_names as urdf_joint_names
+from ..transcription import hermite_simpson as hs
+from .metrics import Metrics
 from .problem import Problem
+from .stored import GRID_ARRAYS, StartRecord, decode_arrays, encode_arrays, finite_or_none, float_or_nan, frozen_array
+from .validation import Refinement, Validation
 
-#: Grid arrays of a record, all on the 2N+1 collocation points (``target``: roll, pitch, yaw).
-GRID_ARRAYS = ("t", "q", "v", "a", "u", "target")
+__all__ = ["GRID_ARRAYS", "SolutionRecord", "StartRecord", "as_record", "decode_arrays", "encode_arrays"]
 
-
-def encode_arrays(arrays: dict) -> bytes:
-    """``np.savez_compressed`` of ``arrays`` (no pickles; None values left out) → bytes."""
-    buf = io.BytesIO()
-    np.savez_compressed(buf, **{k: np.asarray(v) for k, v in arrays.items() if v is not None})
-    return buf.getvalue()
-
-
-def decode_arrays(blob: bytes) -> dict:
-    """Inverse of :func:`encode_arrays`."""
-    with np.load(io.BytesIO(blob), allow_pickle=False) as z:
-        return {k: z[k] for k in z.files}
-
-
-def _finite_or_none(x) -> float | None:
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return None
-    return x if np.isfinite(x) else None
-
-
-def _float(x) -> float:
-    """A stored number, or NaN for a missing / null one."""
-    return float("nan") if x is None else float(x)
-
-
-def _frozen_array(x) -> np.ndarray | None:
-    if x is None:
-        return None
-    a = np.array(x, dtype=float)
-    a.setflags(write=False)
-    return a
-
-
-@dataclass(frozen=True)
-class StartRecord:
-    """One start of the multi-start: ``kind``, IPOPT ``status``, ``success``, ``cost`` (rad²·s), ``iterations``, ``seconds``."""
-
-    kind: str
-    status: str
-    success: bool
-    cost: float
-    iterations: int
-    seconds: float
-    seconds_function_evals: float = float("nan")
-
-    def to_dict(self) -> dict:
-        return dict(self.__dict__)
-
-    @classmethod
-    def from_dict(cls, d: Mapping) -> "StartRecord":
-        """Inverse of :meth:`to_dict`; a stored NULL reads as NaN (numbers) or -1 (iterations)."""
-        return cls(str(d["kind"]), str(d.get("status")), bool(d.get("success")), _float(d.get("cost")),
-                   -1 if d.get("iterations") is None else int(d["iterations"]), _float(d.get("seconds")),
-                   _float(d.get("seconds_function_evals")))
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,11 +77,12 @@ class SolutionRecord:
         Link lengths of the answer, m, base to tip (optimised when variable).
     starts : tuple of StartRecord
         Every start tried, in order (a repair appends its continuation start).
-    metrics : dict or None
-        :meth:`Metrics.to_dict <tailmorph.trajopt.metrics.Metrics.to_dict>` of the answer.
-    validation : dict or None
-        :meth:`Validation.to_dict <tailmorph.trajopt.validation.Validation.to_dict>`, with the
-        refinement record (if any) under ``"refinement"``.
+    metrics : Metrics or None
+        Measurements of the answer (also of a ``Validation_Failed`` one, kept for
+        inspection); None when no start converged.
+    validation : Validation or None
+        Validation of the answer, its ``refinement`` the mesh-refinement evidence
+        when asked for; None when no start converged or validation was skipped.
     t : (2N+1,) array or None
         Collocation times, s (None after a worker exception).
     q, v, a : (2N+1, nq) arrays or None
@@ -156,6 +107,7 @@ class SolutionRecord:
         includes earlier tasks of the same worker), MB.
 
     Arrays are read-only copies; records compare by identity (``eq=False``).
+    ``metrics`` and ``validation`` given as mappings (their ``to_dict``) are read into their types.
     """
 
     config: str
@@ -168,8 +120,8 @@ class SolutionRecord:
     iterations: int
     lengths: np.ndarray
     starts: tuple[StartRecord, ...] = ()
-    metrics: dict | None = None
-    validation: dict | None = None
+    metrics: Metrics | None = None
+    validation: Validation | None = None
     t: np.ndarray | None = None
     q: np.ndarray | None = None
     v: np.ndarray | None = None
@@ -187,14 +139,18 @@ class SolutionRecord:
 
     def __post_init__(self) -> None:
         for name in (*GRID_ARRAYS, "lengths"):
-            object.__setattr__(self, name, _frozen_array(getattr(self, name)))
+            object.__setattr__(self, name, frozen_array(getattr(self, name)))
         object.__setattr__(self, "target_id", int(self.target_id))
-        object.__setattr__(self, "cost", _float(self.cost))
+        object.__setattr__(self, "cost", float_or_nan(self.cost))
         object.__setattr__(self, "starts", tuple(s if isinstance(s, StartRecord) else StartRecord.from_dict(s)
                                                  for s in self.starts))
         if not self.joint_names:
             object.__setattr__(self, "joint_names", tuple(urdf_joint_names(len(self.lengths))))
         object.__setattr__(self, "joint_names", tuple(str(n) for n in self.joint_names))
+        if isinstance(self.metrics, Mapping):
+            object.__setattr__(self, "metrics", Metrics.from_dict(self.metrics))
+        if isinstance(self.validation, Mapping):
+            object.__setattr__(self, "validation", Validation.from_dict(self.validation))
 
     # ------------------------------------------------------------ views
     @property
@@ -227,7 +183,25 @@ class SolutionRecord:
         return self.problem
 
     def with_(self, **changes) -> "SolutionRecord":
+        """A copy with ``changes`` (any fields, e.g. ``config=``, ``worker=``, ``wall_seconds=``)."""
         return replace(self, **changes)
+
+    def with_refinement(self, refinement: Refinement) -> "SolutionRecord":
+        """A copy whose ``validation.refinement`` is ``refinement`` (:func:`~tailmorph.trajopt.refine.refine`)."""
+        if self.validation is None:
+            raise ValueError(f"record ({self.config!r}, {self.target_id}) has no validation to attach a refinement to "
+                             f"(status {self.status})")
+        return replace(self, validation=self.validation.with_(refinement=refinement))
+
+    def interpolate(self, times) -> dict:
+        """``{"q", "v", "u"}`` at arbitrary ``times``, s: states by the transcription's cubic Hermite
+        interpolant, torques by its piecewise quadratics."""
+        if not self.has_trajectory or self.a is None:
+            raise ValueError(f"record ({self.config!r}, {self.target_id}) has no trajectory to interpolate ({self.status})")
+        times = np.asarray(times)
+        X = hs.interpolate_state(self.t, np.hstack([self.q, self.v]), np.hstack([self.v, self.a]), times)
+        nq = self.q.shape[1]
+        return {"q": X[:, :nq], "v": X[:, nq:], "u": hs.interpolate_control(self.t, self.u, times)}
 
     def warm_start(self) -> dict:
         """``{"grid": {q, v, a, u}, "lengths"}``: the ``warm_start`` argument of :func:`~tailmorph.trajopt.solve.solve`."""
@@ -259,7 +233,7 @@ class SolutionRecord:
 
         ``target`` is the target *id* here; the target angles are ``grid["target"]``.
         """
-        p, m = self.problem, self.metrics
+        p, m, val = self.problem, self.metrics, self.validation
         d = {
             "links": self.n_links,
             "variable_lengths": None if p is None else p.variable_lengths,
@@ -269,7 +243,7 @@ class SolutionRecord:
             "lengths": [float(x) for x in self.lengths],
             "success": bool(self.success),
             "status": self.status,
-            "cost": _finite_or_none(self.cost),
+            "cost": finite_or_none(self.cost),
             "iterations": int(self.iterations),
             "solve_seconds": self.solve_seconds,
             "build_seconds": self.build_seconds,
@@ -279,12 +253,12 @@ class SolutionRecord:
             "dt": None if p is None else p.grid.dt,
             "duration": None if p is None else p.grid.duration,
             "joint_names": list(self.joint_names),
-            "validation": self.validation,
-            "tip_speed_max": m["tip_speed_max"] if m else None,
-            "joint_effort": list(m["joint_effort"]) if m else None,
-            "max_total_effort": m["max_total_effort"] if m else None,
-            "constraint_activity": m["activity"] if m else None,
-            "metrics": m,
+            "validation": None if val is None else val.to_dict(),
+            "tip_speed_max": m.tip_speed_max if m else None,
+            "joint_effort": list(m.joint_effort) if m else None,
+            "max_total_effort": m.max_total_effort if m else None,
+            "constraint_activity": dict(m.activity) if m else None,
+            "metrics": None if m is None else m.to_dict(),
             "worker": self.worker,
             "error": self.error,
             "code": self.code,
@@ -305,14 +279,16 @@ class SolutionRecord:
         if metrics is None and d.get("tip_speed_max") is not None:  # solve JSON before the "metrics" key
             metrics = {"cost": d.get("cost"), "tip_speed_max": d["tip_speed_max"], "joint_effort": d["joint_effort"],
                        "max_total_effort": d["max_total_effort"], "activity": d.get("constraint_activity")}
+        metrics = None if metrics is None else Metrics.from_dict(metrics)
+        validation = None if d.get("validation") is None else Validation.from_dict(d["validation"])
         grid = d.get("grid") or {}
         lengths = d.get("lengths") or (problem.design.lengths if problem else ())
         return cls(
             config=d.get("config") or (problem.config_name if problem else ""),
             target_id=int(d["target"]) if d.get("target") is not None else int(problem.target.target_id),
-            problem=problem, success=bool(d.get("success")), status=str(d.get("status")), cost=_float(d.get("cost")),
+            problem=problem, success=bool(d.get("success")), status=str(d.get("status")), cost=float_or_nan(d.get("cost")),
             best_start=d.get("best_start"), iterations=int(d.get("iterations") or 0), lengths=lengths,
-            starts=tuple(d.get("starts") or ()), metrics=metrics, validation=d.get("validation"),
+            starts=tuple(d.get("starts") or ()), metrics=metrics, validation=validation,
             **{k: grid.get(k) for k in GRID_ARRAYS}, joint_names=tuple(d.get("joint_names") or ()),
             build_seconds=d.get("build_seconds"), solve_seconds=d.get("solve_seconds"),
             wall_seconds=d.get("wall_seconds"), worker=d.get("worker"), error=d.get("error"),
@@ -333,12 +309,14 @@ class SolutionRecord:
                                     "lengths": self.lengths, "joint_names": np.array(self.joint_names)})
         return {
             "config": self.config, "target": self.target_id, "success": bool(self.success), "status": str(self.status),
-            "cost": _finite_or_none(self.cost), "best_start": self.best_start, "iterations": int(self.iterations),
-            "lengths": [float(x) for x in self.lengths], "metrics": self.metrics, "validation": self.validation,
-            "starts": [s.to_dict() for s in self.starts], "build_seconds": _finite_or_none(self.build_seconds),
-            "solve_seconds": _finite_or_none(self.solve_seconds), "wall_seconds": _finite_or_none(self.wall_seconds),
+            "cost": finite_or_none(self.cost), "best_start": self.best_start, "iterations": int(self.iterations),
+            "lengths": [float(x) for x in self.lengths],
+            "metrics": None if self.metrics is None else self.metrics.to_dict(),
+            "validation": None if self.validation is None else self.validation.to_dict(),
+            "starts": [s.to_dict() for s in self.starts], "build_seconds": finite_or_none(self.build_seconds),
+            "solve_seconds": finite_or_none(self.solve_seconds), "wall_seconds": finite_or_none(self.wall_seconds),
             "worker": self.worker, "error": self.error, "code": self.code,
-            "peak_memory_mb": _finite_or_none(self.peak_memory_mb), "arrays": arrays,
+            "peak_memory_mb": finite_or_none(self.peak_memory_mb), "arrays": arrays,
         }
 
     @classmethod
@@ -353,11 +331,13 @@ class SolutionRecord:
         if lengths is None:
             lengths = row.get("lengths") or (problem.design.lengths if problem is not None else ())
         names = arrays.get("joint_names")
+        metrics, validation = row.get("metrics"), row.get("validation")
         return cls(
             config=row["config"], target_id=int(row["target"]), problem=problem, success=bool(row["success"]),
-            status=row["status"], cost=_float(row.get("cost")), best_start=row.get("best_start"),
+            status=row["status"], cost=float_or_nan(row.get("cost")), best_start=row.get("best_start"),
             iterations=int(row.get("iterations") or 0), lengths=lengths, starts=tuple(row.get("starts") or ()),
-            metrics=row.get("metrics"), validation=row.get("validation"), **{k: arrays.get(k) for k in GRID_ARRAYS},
+            metrics=None if metrics is None else Metrics.from_dict(metrics),
+            validation=None if validation is None else Validation.from_dict(validation), **{k: arrays.get(k) for k in GRID_ARRAYS},
             joint_names=() if names is None else tuple(str(x) for x in names),
             build_seconds=row.get("build_seconds"), solve_seconds=row.get("solve_seconds"),
             wall_seconds=row.get("wall_seconds"), worker=row.get("worker"), error=row.get("error"),
@@ -366,12 +346,10 @@ class SolutionRecord:
 
 
 def as_record(sol) -> SolutionRecord:
-    """``sol`` as a :class:`SolutionRecord`: a record, a :class:`~tailmorph.trajopt.solve.Solution`
-    (``to_record()``) or a solve-JSON mapping (:meth:`SolutionRecord.from_dict`)."""
+    """``sol`` as a :class:`SolutionRecord`: a record (what :func:`~tailmorph.trajopt.solve.solve`
+    returns) or a solve-JSON mapping (:meth:`SolutionRecord.from_dict`)."""
     if isinstance(sol, SolutionRecord):
         return sol
-    if hasattr(sol, "to_record"):
-        return sol.to_record()
     if isinstance(sol, Mapping):
         return SolutionRecord.from_dict(sol)
-    raise TypeError(f"expected a SolutionRecord, a Solution or a solve-JSON mapping, got {type(sol).__name__}")
+    raise TypeError(f"expected a SolutionRecord or a solve-JSON mapping, got {type(sol).__name__}")

@@ -10,13 +10,18 @@ the tracking error is the evidence (``docs/model.md``, "Mesh refinement").
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import time
 
 import numpy as np
 
 from ..transcription import hermite_simpson as hs
 from .options import BARRIER_STARTS
 from .problem import Grid
+from .record import SolutionRecord
+from .solve import solve
+from .validation import Refinement
+
+__all__ = ["NOT_REFINABLE", "Refinement", "interpolated_guess", "refinable", "refine"]
 
 #: IPOPT options of the refined solve: the start is already near the optimum, so a small barrier
 #: parameter and bound push keep IPOPT from throwing it back into the interior.
@@ -33,53 +38,19 @@ def refinable(solver) -> bool:
     return solver.transcription.dynamics != "explicit"
 
 
-@dataclass(frozen=True)
-class Refinement:
-    """Result of :func:`refine`.
-
-    Attributes
-    ----------
-    dt : float
-        Step of the finer grid, s.
-    status : str
-        IPOPT status of the refined solve (``Validation_Failed`` when it converged
-        but failed validation).
-    success : bool
-        The refined solve converged and passed validation.
-    cost : float
-        Tracking error on the finer grid, rad²·s (NaN when it did not converge).
-    relative_change : float
-        (cost_fine − cost_coarse) / cost_coarse (NaN when it did not converge).
-    iterations : int
-    seconds : float
-        Wall time of the refined solve including its NLP build, s.
-    """
-
-    dt: float
-    status: str
-    success: bool
-    cost: float
-    relative_change: float
-    iterations: int
-    seconds: float
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-
-def interpolated_guess(solution, t_fine: np.ndarray) -> dict:
+def interpolated_guess(solution: SolutionRecord, t_fine: np.ndarray) -> dict:
     """The solution's trajectory on the times ``t_fine`` (a collocation grid), as a start."""
     X = solution.interpolate(t_fine)
     return {"q": X["q"], "v": X["v"], "a": hs.interpolate_control(solution.t, solution.a, t_fine), "u": X["u"],
             "lengths": np.asarray(solution.lengths, float)}
 
 
-def refine(solution, factor: int = 2) -> Refinement:
-    """Re-solve a converged ``solution`` on a grid ``factor`` times finer from its interpolation."""
-    import time
+def refine(solution: SolutionRecord, factor: int = 2) -> Refinement:
+    """Re-solve a converged ``solution`` on a grid ``factor`` times finer from its interpolation.
 
-    from .solve import solve
-
+    The evidence is returned, not attached: ``solution.with_refinement(refine(solution))`` is the
+    record with it (what ``tailmorph solve --refine`` and a campaign's ``[refine]`` store).
+    """
     if solution.q is None:
         raise ValueError("refine needs a converged solution (this one has no trajectory)")
     p = solution.problem

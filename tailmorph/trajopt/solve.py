@@ -1,11 +1,12 @@
-"""``solve(problem) -> Solution``: multi-start IPOPT, validation and metrics.
+"""``solve(problem) -> SolutionRecord``: multi-start IPOPT, validation and metrics.
 
 Every start of ``problem.starts`` is solved from its initial guess (see
 :mod:`tailmorph.trajopt.guesses`); each start's IPOPT status, cost, iterations
 and wall time are recorded. The answer is the lowest-cost **converged** start
 (IPOPT ``Solve_Succeeded``, or also ``Solved_To_Acceptable_Level`` when
-``AcceptanceOptions.accept_acceptable``). A start that did not converge is never
-the answer; if none converged the solution has ``success = False``, the
+``AcceptanceOptions.accept_acceptable``; the status words are
+:mod:`tailmorph.trajopt.status`'s). A start that did not converge is never
+the answer; if none converged the record has ``success = False``, the
 status of the best failed start, and no metrics or validation. A converged
 start whose trajectory fails validation — its angles differ from the
 collocation angles by more than ``AcceptanceOptions.validation_tol`` (rad) when
@@ -13,8 +14,13 @@ each interval is re-simulated from its knot, or its angular momentum about the
 pivot is not zero within ``AcceptanceOptions.momentum_tol`` (see
 :mod:`tailmorph.trajopt.validation`) — is not a result either: its start record
 reads ``Validation_Failed`` and the next-cheapest converged start is validated.
-If none passes, the solution is failed with status ``Validation_Failed`` (and
-keeps the lowest-cost trajectory for inspection).
+If none passes, the record is failed with status ``Validation_Failed`` (and
+keeps the lowest-cost trajectory, its metrics and validation for inspection).
+So ``success`` means converged **and** validated.
+
+The answer is a :class:`~tailmorph.trajopt.record.SolutionRecord` — frozen, its
+``metrics`` and ``validation`` typed — the same record a campaign stores and the
+loaders read back. :func:`solve_run` also hands back the NLP it was solved on.
 
 With ``TranscriptionOptions.collision_constraints = "lazy"`` a start is first solved
 without collision rows; a converged answer that violates a pair is solved again, from
@@ -28,128 +34,33 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
-import pandas as pd
 
 from ..model.urdf import joint_names
 from ..transcription import hermite_simpson as hs
 from .constraints import ConstraintTable
 from .guesses import make_guess
-from .metrics import Metrics, compute_metrics, tracking_cost
-from .nlp import build_nlp
+from .metrics import compute_metrics, tracking_cost
+from .nlp import TranscribedNLP, build_nlp
 from .problem import Problem
-from .record import SolutionRecord, StartRecord
-from .refine import Refinement
-from .validation import Validation, validate
+from .record import SolutionRecord
+from .status import ERROR_PREFIX, VALIDATION_FAILED, converged as _is_converged
+from .stored import StartRecord
+from .validation import validate
 
-CONVERGED = ("Solve_Succeeded",)
-#: Status of a converged start whose re-simulation differs by more than ``AcceptanceOptions.validation_tol``.
-VALIDATION_FAILED = "Validation_Failed"
-ACCEPTABLE = ("Solved_To_Acceptable_Level",)
+__all__ = ["SolveRun", "solve", "solve_run"]
 
 
-@dataclass
-class Solution:
-    """The result of :func:`solve`.
+@dataclass(frozen=True)
+class SolveRun:
+    """What :func:`solve_run` returns: the ``record`` and the transient ``nlp`` it was solved on.
 
-    Attributes
-    ----------
-    problem : Problem
-        The problem as solved (every default filled in).
-    success : bool
-        Some start converged.
-    status : str
-        IPOPT status of the answer (or of the lowest-cost failed start).
-    cost : float
-        Tracking error of the answer, rad²·s (NaN when no start converged). A
-        ``Validation_Failed`` solution keeps its cost, grid and metrics for
-        inspection but has ``success = False``.
-    best_start : str or None
-    starts : list of StartRecord
-    t : (2N+1,) collocation times, s
-    q, v, a : (2N+1, nq) angles rad, rates rad/s, accelerations rad/s², in ``joint_names`` order
-    u : (2N+1, 2n) tail torques, N·m, tail-joint order
-    target : (2N+1, 3) target roll, pitch, yaw, rad
-    lengths : (n,) link lengths of the answer, m (optimised when variable)
-    build_seconds, solve_seconds : float
-    iterations : int
-        IPOPT iterations of the start that ``status`` describes: the answer's start
-        when some start converged (also for ``Validation_Failed``), else the
-        lowest-cost failed start (the one whose status is reported).
-    validation : Validation or None
-    metrics : Metrics or None
-    refinement : Refinement or None
-        Mesh-refinement evidence (:func:`tailmorph.trajopt.refine.refine`), when asked for.
+    ``nlp`` is the :class:`~tailmorph.trajopt.nlp.TranscribedNLP` built last (under
+    ``collision_constraints = "lazy"`` it holds the collision pairs added: ``nlp.key.collision_pairs``).
+    It is cached per structure and holds CasADi functions: use it in this process; it is never stored.
     """
 
-    problem: Problem
-    success: bool
-    status: str
-    cost: float
-    best_start: str | None
-    starts: list[StartRecord]
-    t: np.ndarray
-    q: np.ndarray | None
-    v: np.ndarray | None
-    a: np.ndarray | None
-    u: np.ndarray | None
-    target: np.ndarray
-    lengths: np.ndarray
-    build_seconds: float
-    solve_seconds: float
-    iterations: int
-    validation: Validation | None = None
-    metrics: Metrics | None = None
-    refinement: "Refinement | None" = None
-
-    @property
-    def joint_names(self) -> list[str]:
-        return joint_names(self.problem.n_links)
-
-    def interpolate(self, times) -> dict:
-        """States (cubic Hermite) and torques (quadratic) at arbitrary ``times``, s."""
-        x = np.hstack([self.q, self.v])
-        f = np.hstack([self.v, self.a])
-        X = hs.interpolate_state(self.t, x, f, np.asarray(times))
-        nq = self.q.shape[1]
-        return {"q": X[:, :nq], "v": X[:, nq:], "u": hs.interpolate_control(self.t, self.u, np.asarray(times))}
-
-    def to_record(self, **changes) -> SolutionRecord:
-        """This solution as a :class:`~tailmorph.trajopt.record.SolutionRecord`; ``changes`` override its fields.
-
-        The campaign passes e.g. ``config=`` (its configuration name; default
-        ``problem.config_name``), ``worker=`` and ``wall_seconds=``.
-        """
-        p = self.problem
-        record = SolutionRecord(
-            config=p.config_name, target_id=int(p.target.target_id), problem=p, success=bool(self.success),
-            status=str(self.status), cost=self.cost, best_start=self.best_start, iterations=int(self.iterations),
-            lengths=np.asarray(self.lengths, float), starts=tuple(self.starts),
-            metrics=self.metrics.to_dict() if self.metrics else None, validation=self.validation_dict(),
-            t=self.t, q=self.q, v=self.v, a=self.a, u=self.u, target=self.target, joint_names=tuple(self.joint_names),
-            build_seconds=float(self.build_seconds), solve_seconds=float(self.solve_seconds),
-        )
-        return record.with_(**changes) if changes else record
-
-    def to_dict(self, include_grid: bool = True) -> dict:
-        """JSON-ready dict (README "Solve JSON"): :meth:`SolutionRecord.to_dict` of :meth:`to_record`."""
-        return self.to_record().to_dict(include_grid)
-
-    def validation_dict(self) -> dict | None:
-        """The validation record, with the refinement (if any) under ``"refinement"``: the shape stores hold too."""
-        if self.validation is None:
-            return None
-        d = self.validation.to_dict()
-        if self.refinement is not None:
-            d["refinement"] = self.refinement.to_dict()
-        return d
-
-    def starts_frame(self) -> pd.DataFrame:
-        """One row per start: kind, status, success, cost, iterations, seconds."""
-        return self.to_record().starts_frame()
-
-    def to_frame(self) -> pd.DataFrame:
-        """Tidy grid: one row per collocation point with t, every q/v column, u columns and target."""
-        return self.to_record().to_frame()
+    record: SolutionRecord
+    nlp: TranscribedNLP
 
 
 def _trajectory(nlp, w: np.ndarray, lengths0: np.ndarray, tail_length: float) -> tuple:
@@ -205,12 +116,22 @@ def _collision_violations(table: ConstraintTable, nlp, w: np.ndarray, lengths0, 
 
 
 def _converged(status: str, problem: Problem) -> bool:
-    return status in CONVERGED or (problem.solver.acceptance.accept_acceptable and status in ACCEPTABLE)
+    return _is_converged(status, problem.solver.acceptance.accept_acceptable)
 
 
 def solve(problem: Problem, warm_start: dict | None = None, validate_solution: bool = True,
-          guesses: dict[str, dict] | None = None) -> Solution:
+          guesses: dict[str, dict] | None = None) -> SolutionRecord:
     """Solve ``problem`` from each of its starts; keep the lowest-cost converged one.
+
+    Returns its :class:`~tailmorph.trajopt.record.SolutionRecord` (``config`` is ``problem.config_name``;
+    change it with ``with_``). The arguments are :func:`solve_run`'s.
+    """
+    return solve_run(problem, warm_start, validate_solution, guesses).record
+
+
+def solve_run(problem: Problem, warm_start: dict | None = None, validate_solution: bool = True,
+              guesses: dict[str, dict] | None = None) -> SolveRun:
+    """:func:`solve`, returning the record and the NLP it was solved on (:class:`SolveRun`).
 
     Parameters
     ----------
@@ -265,7 +186,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
                 status, more, more_evals, cost, w = _run_ipopt(nlp, w0, params)
                 iters, evals = iters + more, evals + more_evals
         except RuntimeError as exc:  # CasADi evaluation errors (e.g. NaN) or a failed guess simulation
-            status, iters, evals, cost, w = f"Error: {exc}".splitlines()[0][:200], 0, float("nan"), float("nan"), None
+            status, iters, evals, cost, w = f"{ERROR_PREFIX}{exc}".splitlines()[0][:200], 0, float("nan"), float("nan"), None
         ok = _converged(status, problem) and np.isfinite(cost)
         seconds = time.perf_counter() - t0
         records.append(StartRecord(kind, status, bool(ok), cost, iters, seconds, evals))
@@ -275,25 +196,14 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
             best_failed = (cost if np.isfinite(cost) else np.inf, kind, status, max(iters, 0))
     solve_seconds = time.perf_counter() - t_all - rebuilds
 
+    answer = dict(config=problem.config_name, target_id=int(problem.target.target_id), problem=problem,
+                  build_seconds=float(build_seconds), solve_seconds=float(solve_seconds), t=t, target=target,
+                  joint_names=tuple(joint_names(problem.n_links)))
     if not converged:
-        return Solution(
-            problem=problem,
-            success=False,
-            status=best_failed[2] if best_failed else "no starts",
-            cost=float("nan"),
-            best_start=None,
-            starts=records,
-            t=t,
-            q=None,
-            v=None,
-            a=None,
-            u=None,
-            target=target,
-            lengths=lengths0,
-            build_seconds=build_seconds,
-            solve_seconds=solve_seconds,
-            iterations=best_failed[3] if best_failed else 0,
-        )
+        record = SolutionRecord(**answer, success=False, status=best_failed[2] if best_failed else "no starts",
+                                cost=float("nan"), best_start=None, iterations=best_failed[3] if best_failed else 0,
+                                lengths=lengths0, starts=tuple(records))
+        return SolveRun(record, nlp)
     # Lowest cost first; a converged start whose trajectory fails validation is not a result, so the
     # next one is validated (validation runs only until one passes).
     converged.sort(key=lambda c: c[0])
@@ -311,23 +221,7 @@ def solve(problem: Problem, warm_start: dict | None = None, validate_solution: b
     (cost, kind, w, iters), (q, v, a, u, lengths), validation = checked[-1] if success else checked[0]
     metrics = compute_metrics(problem, t, q, v, u, target, lengths)
     status = VALIDATION_FAILED if not success else next(r.status for r in records if r.kind == kind)
-    return Solution(
-        problem=problem,
-        success=success,
-        status=status,
-        cost=cost,
-        best_start=kind,
-        starts=records,
-        t=t,
-        q=q,
-        v=v,
-        a=a,
-        u=u,
-        target=target,
-        lengths=np.asarray(lengths),
-        build_seconds=build_seconds,
-        solve_seconds=solve_seconds,
-        iterations=iters,
-        validation=validation,
-        metrics=metrics,
-    )
+    record = SolutionRecord(**answer, success=bool(success), status=str(status), cost=float(cost), best_start=kind,
+                            iterations=int(iters), lengths=lengths, starts=tuple(records), q=q, v=v, a=a, u=u,
+                            validation=validation, metrics=metrics)
+    return SolveRun(record, nlp)

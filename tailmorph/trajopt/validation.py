@@ -35,11 +35,16 @@
 :meth:`Validation.passes` is the criterion (``AcceptanceOptions.validation_mode``):
 ``"local"`` — the local gap ≤ ``validation_tol`` and the relative momentum ≤
 ``momentum_tol``; ``"open_loop"`` — the open-loop gap ≤ ``validation_tol``.
+
+5. **Mesh refinement** (when asked for): the answer re-solved on a finer grid
+   (:func:`tailmorph.trajopt.refine.refine`); its :class:`Refinement` is the
+   ``refinement`` field of the validation, set by :meth:`Validation.with_`.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Mapping
 
 import numpy as np
 
@@ -50,6 +55,50 @@ from ..dynamics.simulate import ATOL, RTOL, SimulationError, forward_simulate, s
 from ..model.config import TailDesign
 from ..transcription import hermite_simpson as hs
 from .problem import Problem
+from .stored import float_or_nan
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """Mesh-refinement evidence: the answer re-solved on a finer grid (:func:`~tailmorph.trajopt.refine.refine`).
+
+    Attributes
+    ----------
+    dt : float
+        Step of the finer grid, s (NaN in records stored before a failed refinement recorded it).
+    status : str
+        IPOPT status of the refined solve (``Validation_Failed`` when it converged
+        but failed validation; ``Error: …`` when it raised, e.g. out of memory).
+    success : bool
+        The refined solve converged and passed validation.
+    cost : float
+        Tracking error on the finer grid, rad²·s (NaN when it did not converge).
+    relative_change : float
+        (cost_fine − cost_coarse) / cost_coarse (NaN when it did not converge).
+    iterations : int
+        IPOPT iterations of the refined solve (0 when it raised).
+    seconds : float
+        Wall time of the refined solve including its NLP build, s.
+    """
+
+    dt: float
+    status: str
+    success: bool
+    cost: float
+    relative_change: float
+    iterations: int
+    seconds: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> "Refinement":
+        """Inverse of :meth:`to_dict`; also reads the shorter record of a failed refinement stored before
+        (``status, success, cost, relative_change``; null numbers read as NaN, iterations as 0)."""
+        return cls(dt=float_or_nan(d.get("dt")), status=str(d["status"]), success=bool(d.get("success")),
+                   cost=float_or_nan(d.get("cost")), relative_change=float_or_nan(d.get("relative_change")),
+                   iterations=int(d.get("iterations") or 0), seconds=float_or_nan(d.get("seconds")))
 
 
 @dataclass(frozen=True)
@@ -77,6 +126,8 @@ class Validation:
         Tracking error of the open-loop replay against the same target, rad²·s.
     max_torso_drift : float
         max |torso angle implied by the tail motion through h = 0 − collocation torso angle|, rad.
+    refinement : Refinement or None
+        The answer re-solved on a finer grid, when asked for (set with :meth:`with_`).
     """
 
     max_state_error: float
@@ -87,10 +138,14 @@ class Validation:
     body_angular_momentum: float = float("nan")
     open_loop_cost: float = float("nan")
     max_torso_drift: float = float("nan")
+    refinement: Refinement | None = None
 
     @property
     def relative_angular_momentum(self) -> float:
-        """``max_angular_momentum / body_angular_momentum`` (NaN when the bodies do not move)."""
+        """``max_angular_momentum / body_angular_momentum`` (NaN when the bodies do not move, or the scale is
+        unknown: records stored before it existed)."""
+        if np.isnan(self.body_angular_momentum):
+            return float("nan")
         if not self.body_angular_momentum > 0:
             return float("nan") if not self.max_angular_momentum > 0 else float("inf")
         return self.max_angular_momentum / self.body_angular_momentum
@@ -103,15 +158,24 @@ class Validation:
         momentum_ok = rel <= acceptance.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
         return bool(self.max_local_angle_error <= acceptance.validation_tol and momentum_ok)
 
+    def with_(self, **changes) -> "Validation":
+        """A copy with ``changes`` (e.g. ``refinement=``)."""
+        return replace(self, **changes)
+
     def to_dict(self) -> dict:
-        d = asdict(self)
+        """JSON-ready: the gaps, ``relative_angular_momentum``, and ``refinement`` (a dict) when there is one."""
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "refinement"}
         d["relative_angular_momentum"] = self.relative_angular_momentum
+        if self.refinement is not None:
+            d["refinement"] = self.refinement.to_dict()
         return d
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Validation":
+    def from_dict(cls, d: Mapping) -> "Validation":
         """Inverse of :meth:`to_dict` (records from before a field existed read it as NaN)."""
-        return cls(**{k: float(d[k]) for k in cls.__dataclass_fields__ if d.get(k) is not None})
+        gaps = {f.name: float(d[f.name]) for f in fields(cls) if f.name != "refinement" and d.get(f.name) is not None}
+        refinement = Refinement.from_dict(d["refinement"]) if d.get("refinement") else None
+        return cls(**gaps, refinement=refinement)
 
 
 def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: np.ndarray, lengths,
