@@ -21,7 +21,7 @@ from tailmorph.dynamics import CollisionGeometry
 from tailmorph.trajopt.constraints import ConstraintTable
 from tailmorph.trajopt.options import SolverOptions
 from tailmorph.trajopt.problem import Grid, default_problem
-from tailmorph.trajopt.solve import solve
+from tailmorph.trajopt.solve import solve, solve_run
 
 L, D = 1.5, 0.1
 R_TORSO = math.sqrt(0.15**2 + 0.15**2 + 0.1**2)
@@ -51,8 +51,10 @@ def test_the_test_geometry_checks_the_tip_against_every_torso_sphere():
 def test_lazy_adds_the_violated_pair_and_reaches_the_full_optimum(target):
     free = solve(_problem(target, "all", CollisionGeometry(enabled=False)), validate_solution=False)
     full = solve(_problem(target, "all"), validate_solution=False)
-    lazy = solve(_problem(target, "lazy"), validate_solution=False)
+    run = solve_run(_problem(target, "lazy"), validate_solution=False)
+    lazy = run.record
     assert free.success and full.success and lazy.success
+    assert run.nlp.key.collision_pairs == ((1, 0),)  # the answer's NLP holds the one pair that binds, added
     assert _max_collision_usage(free) > 1.001  # without the pair the tail crosses the torso sphere
     assert lazy.cost == pytest.approx(full.cost, rel=1e-6)
     assert lazy.cost > free.cost * (1 + 1e-3)  # the pair binds: the optimum moved
