@@ -16,7 +16,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "tailmorph"
 
 #: Layer of each top-level part of the package, bottom (0) to top. A module may import its own layer and below.
 LAYERS = {
-    "schema": 0, "provenance": 0,
+    "schema": 0, "provenance": 0, "textfile": 0,
     "model": 1, "targets": 1,
     "dynamics": 2,
     "transcription": 3,
