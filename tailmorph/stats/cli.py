@@ -14,22 +14,39 @@ def _check_out(path: Optional[Path], option: str) -> None:
 
 
 def findings_command(
-    store: Path = typer.Option(..., "--store", "-s", help="Campaign store (SQLite), e.g. from 'campaign run study'."),
+    store: Optional[Path] = typer.Option(None, "--store", "-s", help="Campaign store (SQLite), e.g. from 'campaign run study'."),
+    reference: bool = typer.Option(False, "--reference", help="Use the reference table shipped with the package "
+                                   "(the study at full power) instead of a store: nothing is solved."),
+    reference_name: str = typer.Option("study100", "--reference-name", help="Which shipped reference table."),
+    reference_dir: Optional[Path] = typer.Option(None, "--reference-dir", help="Read the reference table from this "
+                                                 "folder instead of the package data (one built by "
+                                                 "'python -m tailmorph.reference build --out DIR')."),
     csv: Optional[Path] = typer.Option(None, "--csv", "-o", help="Also write the findings as one long tidy CSV here."),
-    markdown: Optional[Path] = typer.Option(None, "--markdown", help="Also write the tables as GitHub markdown here."),
+    markdown: Optional[Path] = typer.Option(None, "--markdown", help="Also write the tables as GitHub markdown here "
+                                            "(the README's Findings block: tools/readme_findings.py)."),
 ) -> None:
-    """Print the findings table of a campaign: error by n, variable vs uniform, length pattern, effort, validation."""
+    """Print the findings of a campaign (or of the shipped reference table): error by n, the tests of n, variable vs
+    uniform, effect sizes, length pattern, effort, validation, and the code that solved the rows."""
     from ..campaign.store import StoreError
-    from .findings import findings_from_store
+    from ..reference import ReferenceNotShipped
+    from .findings import findings_from_reference, findings_from_store
 
-    if not store.exists():
+    if (store is None) == (not reference and reference_dir is None):
+        raise typer.BadParameter("give either --store or --reference (not both, not neither)", param_hint="--store")
+    if store is not None and not store.exists():
         raise typer.BadParameter(f"{store} not found", param_hint="--store")
+    if reference_dir is not None and not reference_dir.is_dir():
+        raise typer.BadParameter(f"{reference_dir} is not a folder", param_hint="--reference-dir")
     _check_out(csv, "--csv")
     _check_out(markdown, "--markdown")
     try:
-        f = findings_from_store(store)
+        f = findings_from_store(store) if store is not None else findings_from_reference(reference_name, reference_dir)
+    except ReferenceNotShipped as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2)
     except (StoreError, ValueError) as exc:
-        typer.echo(f"error: {exc}" if str(store) in str(exc) else f"error: {store}: {exc}", err=True)
+        where = store if store is not None else f"reference table {reference_name!r}"
+        typer.echo(f"error: {exc}" if str(where) in str(exc) else f"error: {where}: {exc}", err=True)
         raise typer.Exit(code=2)
     typer.echo(f.to_text())
     if csv is not None:

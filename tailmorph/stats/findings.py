@@ -9,13 +9,21 @@ a :class:`Findings` with one DataFrame per question:
     error (rad²·s) and their % change against n = 1 of the same mode, mean max
     tip speed (m/s), mean fraction of collocation points where the total-effort
     limit is active.
+``links_tests``, ``links_tukey``
+    the one-way ANOVA of the tracking error on the number of equal links (F,
+    both df, p) with the repeated-measures ANOVA and Friedman's test beside it,
+    and Tukey's pairwise comparisons (:mod:`.findings_tests`).
 ``variable_vs_uniform``
     per n: paired t-test of the tracking error, variable − uniform lengths
-    (mean % change, ``statistic`` (t), ``df``, ``pval``, pairs) and why targets were dropped.
+    (mean % change, ``statistic`` (t), ``df``, ``pval``, pairs), the Wilcoxon
+    signed-rank test on the same pairs, and why targets were dropped.
+``effect_sizes``
+    per (comparison, effect): estimate and 95 % CI, and how the CI was made
+    (``ci_method``: closed form or a seeded bootstrap; :mod:`.intervals`).
 ``length_pattern``
     per (n, link position) of the variable-length solutions: mean and SD of the
     optimised length (m), the fraction of targets where this link is the
-    shortest and where it is the longest.
+    shortest and where it is the longest, each with its Wilson 95 % CI.
 ``effort_by_joint``
     per (lengths_mode, n, joint): mean per-joint effort (N²·m²·s) and its mean
     share of the chain's total effort.
@@ -27,25 +35,38 @@ a :class:`Findings` with one DataFrame per question:
     where it was computed.
 
 Only successful solves (``success == True``: converged and validated) enter a
-finding; every table says how many were left out.
+finding; every table says how many were left out. ``provenance`` counts the
+rows the tables use per code that solved them (:mod:`tailmorph.provenance`),
+and ``source`` says where the rows came from (a store, or a shipped reference
+table and how it was made).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
+from ..provenance import describe
+from ..reference import CODE_COLUMNS
 from ..schema import DF, PVAL, STATISTIC
 from ._schema import LENGTHS_MODES
-from .paired import paired_variable_vs_uniform
+from .findings_tests import effect_sizes, links_tests, links_tukey
+from .intervals import WILSON, wilson_interval
+from .paired import WILCOXON_PVAL, WILCOXON_STATISTIC, paired_variable_vs_uniform
 
-SECTIONS = ("by_links", "variable_vs_uniform", "length_pattern", "effort_by_joint", "validation")
+SECTIONS = ("by_links", "links_tests", "links_tukey", "variable_vs_uniform", "effect_sizes", "length_pattern",
+            "effort_by_joint", "validation")
 TITLES = {
     "by_links": "Tracking error by number of links (change against n = 1 of the same mode)",
-    "variable_vs_uniform": "Variable vs uniform lengths (paired t-test on the tracking error, variable − uniform)",
-    "length_pattern": "Optimised link lengths (variable mode), base = position 1",
+    "links_tests": "Effect of the number of equal links on the tracking error (one-way ANOVA; repeated measures and "
+                   "Friedman with targets as subjects)",
+    "links_tukey": "Equal links, pairwise (Tukey HSD, group2 − group1, rad²·s, simultaneous 95 % CI)",
+    "variable_vs_uniform": "Variable vs uniform lengths (paired t-test on the tracking error, variable − uniform; "
+                           "Wilcoxon signed-rank on the same pairs)",
+    "effect_sizes": "Effect sizes with 95 % confidence intervals (ci_method says how each was made)",
+    "length_pattern": f"Optimised link lengths (variable mode), base = position 1 ({WILSON} 95 % CI of each fraction)",
     "effort_by_joint": "Per-joint effort",
     "validation": "Validation (acceptance: per-interval gap, relative momentum; sensitivity: open loop)",
 }
@@ -54,6 +75,8 @@ TITLES = {
 def markdown_table(df: pd.DataFrame, float_format: str = "{:.4g}") -> str:
     """A DataFrame as a GitHub markdown table (floats by ``float_format``, NaN as an empty cell)."""
     def cell(x) -> str:
+        if x is pd.NA:
+            return ""
         if isinstance(x, float):
             return "" if np.isnan(x) else float_format.format(x)
         return str(x)
@@ -66,7 +89,11 @@ def markdown_table(df: pd.DataFrame, float_format: str = "{:.4g}") -> str:
 
 @dataclass(frozen=True)
 class Findings:
-    """The findings tables (see the module docstring); ``to_frame()`` stacks them long."""
+    """The findings tables (see the module docstring); ``to_frame()`` stacks them long.
+
+    ``provenance`` — one row per code that solved the rows used (``code_version, code_commit,
+    code_sources, n_rows, n_kept``); ``source`` — where the rows came from, one paragraph.
+    """
 
     by_links: pd.DataFrame
     variable_vs_uniform: pd.DataFrame
@@ -74,26 +101,47 @@ class Findings:
     effort_by_joint: pd.DataFrame
     validation: pd.DataFrame
     criterion: str = ""
+    links_tests: pd.DataFrame = field(default_factory=pd.DataFrame)
+    links_tukey: pd.DataFrame = field(default_factory=pd.DataFrame)
+    effect_sizes: pd.DataFrame = field(default_factory=pd.DataFrame)
+    provenance: pd.DataFrame = field(default_factory=pd.DataFrame)
+    source: str = ""
 
     def tables(self) -> dict[str, pd.DataFrame]:
         return {name: getattr(self, name) for name in SECTIONS}
 
     def to_frame(self) -> pd.DataFrame:
-        """Long tidy table: ``section``, the section's key columns, ``quantity``, ``value``."""
+        """Long tidy table: ``section``, the section's key columns, ``quantity``, ``value`` (``provenance`` last)."""
         parts = []
-        for name, df in self.tables().items():
-            keys = [c for c in ("config", "lengths_mode", "n_links", "position", "joint") if c in df.columns]
+        key_columns = ("config", "lengths_mode", "comparison", "n_links", "group1", "group2", "test", "effect",
+                       "position", "joint", *CODE_COLUMNS.values())
+        for name, df in {**self.tables(), "provenance": self.provenance}.items():
+            if not len(df.columns):
+                continue
+            keys = [c for c in key_columns if c in df.columns]
             long = df.melt(id_vars=keys, var_name="quantity", value_name="value")
             long.insert(0, "section", name)
             parts.append(long)
         return pd.concat(parts, ignore_index=True)
 
     def to_dict(self) -> dict:
-        return {name: df.to_dict(orient="records") for name, df in self.tables().items()}
+        return {name: df.to_dict(orient="records") for name, df in {**self.tables(), "provenance": self.provenance}.items()}
+
+    def provenance_lines(self) -> list[str]:
+        """One line per code that solved the rows used: ``"1000 result(s), 998 kept: tailmorph 0.1.0, commit …"``."""
+        lines = []
+        for row in self.provenance.itertuples(index=False):
+            code = {k: getattr(row, col) for k, col in CODE_COLUMNS.items()}
+            code = None if pd.isna(code["sources"]) else {k: (None if pd.isna(v) else v) for k, v in code.items()}
+            lines.append(f"{row.n_rows} result(s), {row.n_kept} kept: {describe(code)}")
+        return lines
 
     def to_markdown(self, float_format: str = "{:.4g}", sections=SECTIONS) -> str:
         """The tables as GitHub markdown, one titled block per section (for READMEs and papers' notes)."""
-        blocks = [f"Acceptance criterion: {self.criterion}."] if self.criterion else []
+        blocks = [self.source] if self.source else []
+        blocks += [f"Acceptance criterion: {self.criterion}."] if self.criterion else []
+        if len(self.provenance):
+            blocks.append("Code that solved these results:\n\n" + "\n".join(f"- {l}" for l in self.provenance_lines()))
         for name in sections:
             df = getattr(self, name)
             blocks.append(f"**{TITLES[name]}**\n\n{markdown_table(df, float_format)}" if len(df) else f"**{TITLES[name]}**: none")
@@ -101,7 +149,10 @@ class Findings:
 
     def to_text(self, float_format: str = "{:.4g}") -> str:
         """The tables as plain text, one titled block per section."""
-        blocks = [f"Acceptance criterion: {self.criterion}"] if self.criterion else []
+        blocks = [self.source] if self.source else []
+        blocks += [f"Acceptance criterion: {self.criterion}"] if self.criterion else []
+        if len(self.provenance):
+            blocks.append("Code that solved these results:\n" + "\n".join(f"  {l}" for l in self.provenance_lines()))
         with pd.option_context("display.width", 200, "display.max_columns", 50):
             for name, df in self.tables().items():
                 body = df.to_string(index=False, float_format=lambda x: float_format.format(x)) if len(df) else "(none)"
@@ -142,7 +193,7 @@ def by_links(results: pd.DataFrame) -> pd.DataFrame:
 def variable_vs_uniform(results: pd.DataFrame) -> pd.DataFrame:
     table = paired_variable_vs_uniform(results, metrics=("cost",))
     out = table[["n_links", "n_pairs", "n_excluded", "mean_uniform", "mean_variable", "pct_change", STATISTIC, DF,
-                 PVAL]].copy()
+                 PVAL, WILCOXON_STATISTIC, WILCOXON_PVAL]].copy()
     reasons = []
     for n in out["n_links"]:
         sel = results.loc[results["n_links"] == n]
@@ -169,7 +220,9 @@ def length_pattern(lengths: pd.DataFrame, tie_tol: float = LENGTH_TIE_TOL) -> pd
     """Per (n, position) of successful variable-length solutions: mean, SD, fraction shortest / longest.
 
     Positions within ``tie_tol`` m of the shortest (longest) length share that target: each of k tied
-    positions gets 1/k, so the fractions of a chain sum to 1.
+    positions gets 1/k, so the fractions of a chain sum to 1. ``shortest_ci_low, shortest_ci_high``
+    (``longest_…``): the Wilson 95 % CI of each fraction (:func:`~tailmorph.stats.intervals.wilson_interval`,
+    the shared counts as they are).
     """
     var = lengths.loc[(lengths["lengths_mode"] == "variable") & lengths["success"].astype(bool) & (lengths["n_links"] > 1)]
     rows = []
@@ -181,9 +234,13 @@ def length_pattern(lengths: pd.DataFrame, tie_tol: float = LENGTH_TIE_TOL) -> pd
         short_share = is_short / is_short.sum(axis=1, keepdims=True)
         long_share = is_long / is_long.sum(axis=1, keepdims=True)
         for i, pos in enumerate(wide.columns):
+            short, long = float(short_share[:, i].sum()), float(long_share[:, i].sum())
+            s_lo, s_hi = wilson_interval(short, len(wide))
+            l_lo, l_hi = wilson_interval(long, len(wide))
             rows.append(dict(n_links=int(n), position=int(pos), n_targets=len(wide), mean_length=wide[pos].mean(),
                              sd_length=wide[pos].std(ddof=1) if len(wide) > 1 else np.nan,
-                             frac_shortest=float(short_share[:, i].mean()), frac_longest=float(long_share[:, i].mean())))
+                             frac_shortest=short / len(wide), shortest_ci_low=s_lo, shortest_ci_high=s_hi,
+                             frac_longest=long / len(wide), longest_ci_low=l_lo, longest_ci_high=l_hi))
     return pd.DataFrame(rows)
 
 
@@ -229,12 +286,33 @@ def criterion_text(solver) -> str:
             f"{acc.momentum_tol:g} of the largest body's")
 
 
+def provenance_table(results: pd.DataFrame, code: pd.DataFrame | None) -> pd.DataFrame:
+    """Rows of ``results`` (and how many kept) per code that solved them.
+
+    ``code`` has ``config, target`` and the columns of :data:`tailmorph.reference.CODE_COLUMNS`
+    (:func:`tailmorph.reference.code_by_task`); rows it lacks count as unrecorded (NaN code).
+    Returns ``code_version, code_commit, code_sources, n_rows, n_kept``, most rows first.
+    """
+    cols = list(CODE_COLUMNS.values())
+    if code is None:
+        return pd.DataFrame(columns=[*cols, "n_rows", "n_kept"])
+    keyed = results[["config", "target", "success"]].merge(code[["config", "target", *cols]], on=["config", "target"],
+                                                           how="left", validate="one_to_one")
+    out = (keyed.groupby(cols, dropna=False, sort=False)
+                .agg(n_rows=("success", "size"), n_kept=("success", "sum")).reset_index())
+    out["n_kept"] = out["n_kept"].astype(int)
+    return out.sort_values("n_rows", ascending=False, kind="stable").reset_index(drop=True)
+
+
 def compute_findings(results: pd.DataFrame, effort: pd.DataFrame | None = None,
-                     lengths: pd.DataFrame | None = None, criterion: str = "") -> Findings:
+                     lengths: pd.DataFrame | None = None, criterion: str = "", code: pd.DataFrame | None = None,
+                     source: str = "") -> Findings:
     """The findings of one campaign's tables (only ``uniform`` and ``variable`` configurations).
 
     ``results``, ``effort``, ``lengths`` as returned by :func:`~tailmorph.campaign.load.load`,
     ``load_effort``, ``load_lengths``; other lengths modes (explicit designs) are left out.
+    ``code`` (optional): the code that solved each row (:func:`provenance_table`); ``source``:
+    a paragraph saying where the rows came from, printed first.
     """
     res = results.loc[results["lengths_mode"].isin(LENGTHS_MODES)].copy()
     res["success"] = res["success"].astype(bool)
@@ -248,18 +326,41 @@ def compute_findings(results: pd.DataFrame, effort: pd.DataFrame | None = None,
         if effort is not None and len(effort) else empty,
         validation=validation_summary(res),
         criterion=criterion,
+        links_tests=links_tests(res),
+        links_tukey=links_tukey(res),
+        effect_sizes=effect_sizes(res),
+        provenance=provenance_table(res, code) if code is not None else empty,
+        source=source,
     )
 
 
 def findings_from_store(store) -> Findings:
-    """:func:`compute_findings` of a results store (path or open store)."""
+    """:func:`compute_findings` of a results store (path or open store), with the code that solved each row."""
     from ..campaign.load import load, load_effort, load_lengths, with_torso_drift
     from ..campaign.store import open_store
+    from ..reference import code_by_task
 
     s = open_store(store)
     try:
         criterion = criterion_text(s.spec().solver)
-        return compute_findings(with_torso_drift(load(s), s), load_effort(s), load_lengths(s), criterion)
+        c = s.counts()
+        source = (f"Store `{s.path.name}`: campaign `{s.meta().get('spec_name')}`, {c['done']} of {c['total']} tasks "
+                  "stored" + ("" if c["pending"] == 0 else f" (INCOMPLETE: {c['pending']} pending)") + ".")
+        return compute_findings(with_torso_drift(load(s), s), load_effort(s), load_lengths(s), criterion,
+                                code=code_by_task(s), source=source)
     finally:
         if s is not store:
             s.close()
+
+
+def findings_from_reference(name: str | None = None, folder=None) -> Findings:
+    """:func:`compute_findings` of a shipped reference table (:func:`tailmorph.reference.load_reference`), no solving.
+
+    Raises :class:`tailmorph.reference.ReferenceNotShipped` when no such table is shipped.
+    """
+    from ..campaign.spec import CampaignSpec
+    from ..reference import load_reference
+
+    ref = load_reference(name, folder)
+    criterion = criterion_text(CampaignSpec.from_dict(ref.meta["spec"]).solver)
+    return compute_findings(ref.results, ref.effort, ref.lengths, criterion, code=ref.code, source=ref.describe())

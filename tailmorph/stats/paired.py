@@ -9,12 +9,16 @@ import pandas as pd
 from ..schema import DF, PVAL, STATISTIC, TEST
 from ._schema import EFFORT_COLUMNS, _require, compared_rows, successful
 from .multiplicity import adjust_pvalues
+from .repeated import signed_rank
 from .ttest import paired_t
 
-__all__ = ["paired_variable_vs_uniform"]
+__all__ = ["paired_variable_vs_uniform", "WILCOXON_STATISTIC", "WILCOXON_PVAL"]
 
 #: ``test`` of every row of :func:`paired_variable_vs_uniform`.
 TTEST_REL = "ttest_rel"
+#: The Wilcoxon signed-rank test beside each paired t-test: its W and its two-sided p.
+WILCOXON_STATISTIC = f"wilcoxon_{STATISTIC}"
+WILCOXON_PVAL = f"wilcoxon_{PVAL}"
 
 def _ttest_row(uni: pd.Series, var: pd.Series, n_universe: int, confidence: float) -> dict:
     """Paired t-test of var − uni on their common index (targets)."""
@@ -34,6 +38,7 @@ def _ttest_row(uni: pd.Series, var: pd.Series, n_universe: int, confidence: floa
         100.0 * row["mean_diff"] / row["mean_uniform"] if m and row["mean_uniform"] != 0 else np.nan
     )
     row.update({k: res[k] for k in ("ci_low", "ci_high", STATISTIC, DF, PVAL, "cohen_dz")})
+    row[WILCOXON_STATISTIC], row[WILCOXON_PVAL] = signed_rank(v, u)
     return row
 
 
@@ -84,6 +89,9 @@ def paired_variable_vs_uniform(
         the mean, not a mean of ratios); ``ci_low, ci_high`` — CI of mean_diff;
         ``statistic`` — t (positive when variable is larger); ``df`` —
         n_pairs − 1; ``pval`` — two-sided; ``cohen_dz`` — mean_diff / sd_diff;
+        ``wilcoxon_statistic, wilcoxon_pval`` — the Wilcoxon signed-rank test
+        on the same pairs (W, the smaller signed-rank sum, and its two-sided p;
+        :func:`~tailmorph.stats.repeated.signed_rank`), since tracking errors are skewed;
         ``pval_adj, p_adjust`` — multiplicity-adjusted p (equals ``pval`` when
         ``p_adjust="none"``).
 
@@ -144,7 +152,7 @@ def paired_variable_vs_uniform(
                 rows.append({TEST: TTEST_REL, "n_links": n, "metric": "effort", "joint": int(j), **r})
     cols = [TEST, "n_links", "metric", "joint", "n_pairs", "n_excluded", "mean_uniform",
             "mean_variable", "mean_diff", "sd_diff", "pct_change", "ci_low", "ci_high",
-            STATISTIC, DF, PVAL, "cohen_dz"]
+            STATISTIC, DF, PVAL, "cohen_dz", WILCOXON_STATISTIC, WILCOXON_PVAL]
     out = pd.DataFrame(rows, columns=cols)
     out["joint"] = out["joint"].astype("Int64")
     out["pval_adj"] = adjust_pvalues(out[PVAL].to_numpy(float), p_adjust, 0.05)

@@ -19,7 +19,26 @@ from statsmodels.stats.anova import AnovaRM
 from ._schema import complete_cases, select_mode, successful
 from .multiplicity import adjust_pvalues
 
-__all__ = ["repeated_measures_by_links", "pairwise_wilcoxon"]
+__all__ = ["repeated_measures_by_links", "pairwise_wilcoxon", "signed_rank"]
+
+
+def signed_rank(a, b) -> tuple[float, float]:
+    """Wilcoxon signed-rank test of the paired differences ``a − b`` (two-sided): ``(W, p)``.
+
+    :func:`scipy.stats.wilcoxon` with its defaults (``zero_method="wilcox"``: zero
+    differences are dropped; exact null distribution for small samples without
+    ties, normal approximation otherwise); ``W`` is the smaller signed-rank sum.
+    With no pairs, or differences that are all zero, both are NaN.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"signed_rank needs paired samples of one length, got {a.shape} and {b.shape}")
+    d = a - b
+    if not d.size or not np.any(d != 0):
+        return np.nan, np.nan
+    w = sps.wilcoxon(a, b)
+    return float(w.statistic), float(w.pvalue)
 
 
 def _gg_epsilon(wide: np.ndarray) -> float:
@@ -196,11 +215,7 @@ def pairwise_wilcoxon(
     for g1, g2 in combinations(ns, 2):
         pair = wide[[g1, g2]].dropna()
         d = (pair[g2] - pair[g1]).to_numpy(float)
-        if d.size and np.any(d != 0):
-            w = sps.wilcoxon(pair[g2].to_numpy(float), pair[g1].to_numpy(float))
-            stat, p = float(w.statistic), float(w.pvalue)
-        else:
-            stat = p = np.nan
+        stat, p = signed_rank(pair[g2].to_numpy(float), pair[g1].to_numpy(float))
         rows.append(
             dict(
                 test="wilcoxon",
