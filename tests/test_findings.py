@@ -117,7 +117,9 @@ def test_to_frame_is_long_and_keeps_every_section():
     f = compute_findings(_results())
     long = f.to_frame()
     assert {"section", "quantity", "value"} <= set(long.columns)
-    assert set(long.section) == {"by_links", "variable_vs_uniform", "validation"}
+    # no lengths, no effort, no code given: those sections are empty and left out of the long table
+    assert set(long.section) == {"by_links", "links_tests", "links_tukey", "variable_vs_uniform", "effect_sizes",
+                                 "validation"}
 
 
 TINY_SENSITIVITY = """
@@ -217,7 +219,9 @@ def test_findings_cli_prints_and_writes_csv(tmp_path):
     long = pd.read_csv(out)
     text = md.read_text()
     assert "Acceptance criterion" in text and "| lengths_mode | n_links |" in text
-    assert {"by_links", "variable_vs_uniform", "length_pattern", "effort_by_joint", "validation"} == set(long.section)
+    assert {"by_links", "links_tests", "links_tukey", "variable_vs_uniform", "effect_sizes", "length_pattern",
+            "effort_by_joint", "validation", "provenance"} == set(long.section)
+    assert "Code that solved these results" in res.output and "tiny.sqlite" in text
     missing = CliRunner().invoke(app, ["findings", "--store", str(tmp_path / "nope.sqlite")])
     assert missing.exit_code != 0 and "nope.sqlite" in missing.output
 
