@@ -8,8 +8,9 @@
   does), installs the wheel into a fresh virtual environment with pip (pip's
   cache may serve the dependencies; nothing is reused from this
   environment), and from an empty folder runs ``tailmorph specimens check`` on
-  the packaged files, ``tailmorph solve --links 1 --target 0`` and
-  ``tailmorph report --preset tiny``.
+  the packaged files, ``tailmorph findings --reference`` (the shipped reference
+  table, or the error that none is shipped yet), ``tailmorph solve --links 1
+  --target 0`` and ``tailmorph report --preset tiny``.
 """
 
 from __future__ import annotations
@@ -165,7 +166,9 @@ def test_wheel_contains_every_notebook_specimen_file_and_preset(installed):
                 + [f"tailmorph/data/specimens/{p.name}" for p in (REPO / "data" / "specimens").glob("*.xlsx")]
                 + [f"tailmorph/presets/{p.relative_to(REPO / 'tailmorph' / 'presets')}"
                    for p in (REPO / "tailmorph" / "presets").rglob("*.toml")]
-                + ["tailmorph/data/targets_default.json"])
+                + [f"tailmorph/data/reference/{p.name}" for p in (REPO / "tailmorph" / "data" / "reference").iterdir()
+                   if p.suffix in (".parquet", ".json", ".md")]
+                + ["tailmorph/data/targets_default.json", "tailmorph/data/reference/README.md"])
     missing = sorted(set(expected) - names)
     assert not missing, f"not in {wheel.name}: {missing}"
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
@@ -200,6 +203,15 @@ def test_installed_wheel_runs_from_an_empty_folder(installed):
     for name in ("synthetic", "real"):
         res = _ok(_run([exe, "specimens", "check", paths[name]], work, env))
         assert f"{paths[name]}: OK — 0 error(s), 0 warning(s)" in res.stdout
+
+    # The shipped reference table loads from the wheel (or, while none is shipped, the error says so).
+    shipped = (REPO / "tailmorph" / "data" / "reference" / "study100.parquet").exists()
+    ref = _run([exe, "findings", "--reference"], work, env)
+    if shipped:
+        _ok(ref)
+        assert "Reference table `study100` (shipped in `tailmorph/data/reference/`)" in ref.stdout
+    else:
+        assert ref.returncode == 2 and "no reference table 'study100' is shipped" in ref.stderr, ref.stdout + ref.stderr
 
     solve = _ok(_run([exe, "solve", "--links", "1", "--target", "0"], work, env))
     assert "converged [Solve_Succeeded]" in solve.stdout

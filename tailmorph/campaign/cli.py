@@ -134,6 +134,37 @@ def format_status(st, failures: int = 20) -> str:
     return "\n".join(lines)
 
 
+@app.command("plan")
+def plan_command(
+    spec: str = typer.Argument(..., help="Spec TOML file, or a preset name: tiny, quick, study, study100, paper."),
+    cores: int = typer.Option(..., "--cores", "-c", help="Cores (worker processes) to run on."),
+    memory: Optional[float] = typer.Option(None, "--memory", help="Memory for the workers, GB: how many fit, from "
+                                           "the stored peak memory of each configuration."),
+    store: Optional[Path] = typer.Option(None, "--store", "-s", help="A results store whose finished tasks time their "
+                                         "configurations (and, if it is this spec's, whose pending tasks are the ones to run)."),
+) -> None:
+    """Project the wall time of a spec on N cores from measured per-configuration medians, and the workers that fit in memory."""
+    from .plan import plan_campaign
+    from .spec import SpecError, load_spec
+    from .store import StoreError
+
+    try:
+        s = load_spec(spec)
+    except SpecError as exc:
+        raise typer.BadParameter(str(exc), param_hint="SPEC")
+    if cores < 1:
+        raise typer.BadParameter(f"must be >= 1, got {cores}", param_hint="--cores")
+    if memory is not None and not memory > 0:
+        raise typer.BadParameter(f"must be > 0 GB, got {memory}", param_hint="--memory")
+    if store is not None and not store.exists():
+        raise typer.BadParameter(f"{store} not found", param_hint="--store")
+    try:
+        typer.echo(str(plan_campaign(s, cores, memory, store)))
+    except StoreError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2)
+
+
 @app.command("export")
 def export_command(
     store: Path = typer.Option(..., "--store", "-s", help="SQLite results store."),
