@@ -101,7 +101,8 @@ def _reference_frame(s) -> pd.DataFrame:
     results = with_torso_drift(load(s), s)
     extra = code_by_task(s)
     raw = s.results_frame()
-    extra["peak_memory_mb"] = pd.to_numeric(raw.get("peak_memory_mb"), errors="coerce").astype(float).to_numpy()
+    peak = raw["peak_memory_mb"] if "peak_memory_mb" in raw else pd.Series(np.nan, index=raw.index)  # older stores
+    extra["peak_memory_mb"] = pd.to_numeric(peak, errors="coerce").astype(float).to_numpy()
     effort = {(c, t): [float(e) for e in m["joint_effort"]] for c, _, _, t, m in s.converged_metrics()}
     extra["joint_effort"] = [effort.get((c, int(t))) for c, t in zip(extra["config"], extra["target"])]
     return results.merge(extra, on=["config", "target"], how="left", validate="one_to_one")
@@ -116,6 +117,14 @@ def _active_hours(start: np.ndarray, end: np.ndarray) -> float:
         total += b - max(a, reach)
         reach = b
     return total / 3600.0
+
+
+def _code_mix(frame: pd.DataFrame) -> list[dict]:
+    """``[{"version", "commit", "sources", "tasks"}]`` of the rows of ``frame``, most tasks first (None: unrecorded)."""
+    cols = list(CODE_COLUMNS.values())
+    counts = frame.groupby(cols, dropna=False, sort=False).size().sort_values(ascending=False, kind="stable")
+    return [{**{k: (None if pd.isna(v) else v) for k, v in zip(CODE_COLUMNS, key)}, "tasks": int(n)}
+            for key, n in counts.items()]
 
 
 def _machine() -> str:
@@ -161,7 +170,7 @@ def store_metadata(s, frame: pd.DataFrame, command: str | None = None, machine: 
         "hosts": sorted({str(w).rsplit(":", 1)[0] for w in raw["worker"].dropna()}),
         "worker_processes": int(raw["worker"].nunique()),
         "max_peak_memory_mb": float(frame["peak_memory_mb"].max()) if frame["peak_memory_mb"].notna().any() else None,
-        "code_mix": [{**(c or {}), "tasks": n} for c, n in s.code_mix()],
+        "code_mix": _code_mix(frame),
         "built": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "built_with": describe(code_provenance()),
         "machine": machine or _machine(),
@@ -171,7 +180,8 @@ def store_metadata(s, frame: pd.DataFrame, command: str | None = None, machine: 
 
 def render_sheet(meta: dict) -> str:
     """The ``<name>.md`` sheet: how the table was made, for a reader."""
-    code = "\n".join(f"  - {c['tasks']} task(s): {describe({k: c.get(k) for k in CODE_COLUMNS})}" for c in meta["code_mix"])
+    code = "\n".join(f"  - {c['tasks']} task(s): {describe({k: c.get(k) for k in CODE_COLUMNS} if c.get('sources') else None)}"
+                     for c in meta["code_mix"])
     return "\n".join([
         f"# Reference table `{meta['name']}`", "",
         f"{meta['tasks']} ({meta['tasks_kept']} kept) of campaign `{meta['spec_name']}` (spec hash "

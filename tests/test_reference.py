@@ -187,3 +187,17 @@ def test_the_readme_tool_rewrites_only_its_block(tiny, tmp_path):
     readme.write_text(original.replace(readme_tool.END, ""))
     with pytest.raises(ValueError, match=r"README\.md: expected the marker .* once, found it 0 times"):
         readme_tool.main(["--store", str(tiny), "--readme", str(readme), "--check"])
+
+
+def test_a_store_from_before_provenance_builds_and_says_its_code_is_unrecorded(tmp_path):
+    import shutil
+
+    old = shutil.copy(REPO / "tests" / "data" / "store_f6e2f8f.sqlite", tmp_path / "old.sqlite")
+    build(old, tmp_path, name="old")
+    ref = load_reference("old", tmp_path)
+    pd.testing.assert_frame_equal(ref.results, with_torso_drift(load(old), old))
+    assert ref.code[["code_version", "code_sources"]].isna().all().all() and ref.meta["max_peak_memory_mb"] is None
+    assert ref.meta["code_mix"] == [{"version": None, "commit": None, "sources": None, "tasks": 2}]
+    assert "unrecorded (stored before provenance was recorded)" in (tmp_path / "old.md").read_text()
+    lines = findings_from_store(old).provenance_lines()
+    assert lines and all("unrecorded" in line for line in lines)
