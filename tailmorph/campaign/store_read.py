@@ -88,8 +88,9 @@ class StoreReader:
 
     def code_mix(self) -> list[tuple[dict | None, int]]:
         """``(provenance dict or None, finished tasks)`` per code that solved this store's results, most first."""
+        column = self._added("code_json").split(" AS ")[0]  # NULL for a store written before the column
         rows = self.con.execute(
-            f"SELECT {self._added('code_json')} AS c, COUNT(*) FROM tasks WHERE state = 'done' GROUP BY c ORDER BY 2 DESC"
+            f"SELECT {column} AS c, COUNT(*) FROM tasks WHERE state = 'done' GROUP BY c ORDER BY 2 DESC"
         ).fetchall()
         return [(from_json(c), int(n)) for c, n in rows]
 
