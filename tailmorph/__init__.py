@@ -1,12 +1,11 @@
 """tailmorph — how well can a tail rotate a body in mid-air?
 
-Architecture (data flows one way):
+Architecture (data flows one way, README "Architecture"; tests/test_layers.py keeps it so):
 
-    model (body plan, limits, designs, URDF)
-      → dynamics (CasADi symbolic, checked against Pinocchio; collision spheres)
-      → transcription (Hermite–Simpson) → trajopt (NLP, multi-start, solve, validation, metrics)
-      → campaign (specs, SQLite store, local pool / Dask) → stats → reports (papermill)
-    specimens (spreadsheets → morphometrics) feed model designs (predict).
+    model (body plan, limits, designs, URDF, joint-space bases) → dynamics (CasADi symbolic, checked
+      against Pinocchio; collision, self-clearance) → transcription (Hermite–Simpson, the layout)
+      → trajopt (settings, NLP, multi-start, solve, validation, metrics) → campaign (specs, SQLite store,
+      local pool / Dask) → stats → specimens → reports (papermill) → predict → cli (typer).
 """
 
 from .model import BodyPlan, DesignError, Limits, TailDesign

@@ -17,7 +17,7 @@ from tailmorph.predict.estimate import MEASURED_S_PER_START, estimate_run
 from tailmorph.predict.run import DEFAULT_STARTS, DEFAULT_TARGETS, PredictionSettings, build_spec, default_settings
 from tailmorph.predict.terminal import format_prediction
 from tailmorph.predict.words import MIN_PAIRS, answer, caution, ci_phrase, improvement_ci, in_words, rank_phrase, verdict
-from tailmorph.trajopt.cli_options import SettingsFlags
+from tailmorph.cli.settings_flags import SettingsFlags
 from tailmorph.trajopt.problem import Grid
 from tailmorph.trajopt.settings import START_KINDS
 

@@ -20,7 +20,7 @@ from tailmorph.model.config import Limits
 from tailmorph.predict.run import PredictionSettings
 from tailmorph.targets import default_targets
 from tailmorph.trajopt import settings as settings_module
-from tailmorph.trajopt.cli_options import settings_flags
+from tailmorph.cli.settings_flags import settings_flags
 from tailmorph.trajopt.problem import Grid, Problem, default_problem
 from tailmorph.trajopt.settings import SETTING_NAMES, ProblemSettings, settings_from_tables
 

@@ -19,7 +19,7 @@ from tailmorph.campaign import CampaignSpec, load, load_spec, run_campaign
 from tailmorph.campaign.spec import spec_from_toml_dict
 from tailmorph.cli import app
 from tailmorph.trajopt.blas import BLAS_THREADS_ENV, worker_blas_threads
-from tailmorph.trajopt.cli_options import NO_FLAG, SettingsFlags, flag_name
+from tailmorph.cli.settings_flags import NO_FLAG, SettingsFlags, flag_name
 from tailmorph.trajopt.ipopt_check import check_ipopt_extra
 from tailmorph.trajopt.option_tables import solver_from_table
 from tailmorph.trajopt.options import (

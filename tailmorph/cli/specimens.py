@@ -25,7 +25,7 @@ SHOWN_METRICS = (
 
 
 def _synthetic_banner(df: pd.DataFrame) -> str:
-    from .read import synthetic_sources
+    from ..specimens.read import synthetic_sources
 
     sources = synthetic_sources(df)
     return "\n".join([
@@ -42,7 +42,7 @@ def check(
     allow_implausible: bool = typer.Option(False, "--allow-implausible", help=ALLOW_HELP),
 ) -> None:
     """Check a specimen spreadsheet; print every error and warning (exit code 1 if there are errors)."""
-    from .read import check_specimens
+    from ..specimens.read import check_specimens
 
     report = check_specimens(file, allow_implausible=allow_implausible)
     typer.echo(report.format())
@@ -52,8 +52,8 @@ def check(
 
 def _group_test(metrics: pd.DataFrame, groups: Optional[str], level: str) -> None:
     """Print the group test: Welch for two groups, ANOVA and Kruskal-Wallis for more (or why there is none)."""
-    from .compare import compare_groups, compare_many_groups, group_labels
-    from .schema import GROUPS
+    from ..specimens.compare import compare_groups, compare_many_groups, group_labels
+    from ..specimens.schema import GROUPS
 
     labels = group_labels(metrics)
     chosen = None
@@ -99,8 +99,8 @@ def summarize(
     allow_implausible: bool = typer.Option(False, "--allow-implausible", help=ALLOW_HELP),
 ) -> None:
     """Per-specimen metrics and the group test (Welch's t-test; ANOVA and Kruskal-Wallis for more groups)."""
-    from .metrics import specimen_metrics
-    from .read import is_synthetic, read_with_report
+    from ..specimens.metrics import specimen_metrics
+    from ..specimens.read import is_synthetic, read_with_report
 
     if level not in ("species", "specimen"):
         raise typer.BadParameter("use 'species' or 'specimen'", param_hint="--level")
@@ -136,7 +136,7 @@ def summarize(
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from .plots import plot_metric_by_group, plot_profiles
+        from ..specimens.plots import plot_metric_by_group, plot_profiles
 
         fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
         plot_profiles(df, ax=axes[0])
@@ -153,7 +153,7 @@ def summarize(
 @app.command()
 def template(output: Path = typer.Argument(..., help="Where to write the blank template (.xlsx).")) -> None:
     """Write the blank specimen template workbook (the three layouts, README, built-in group labels)."""
-    from .template import write_template
+    from ..specimens.template import write_template
 
     typer.echo(f"wrote {write_template(output)}")
 
@@ -165,7 +165,7 @@ def examples(
     """List the specimen files shipped with tailmorph (template, SYNTHETIC example, REAL example) and their paths."""
     import shutil
 
-    from .examples import EXAMPLES, example_path
+    from ..specimens.examples import EXAMPLES, example_path
 
     for name, e in EXAMPLES.items():
         path = example_path(name)

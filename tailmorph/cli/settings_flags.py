@@ -26,10 +26,10 @@ from typing import Optional
 
 import typer
 
-from .blas import check_blas_threads, set_worker_blas_threads
-from .options import GROUPS, SettingError
-from . import settings as settings_module  # read at decoration time: a new settings field is a new flag
-from .settings import RENAMED, ProblemSettings, settings_from_tables
+from ..trajopt.blas import check_blas_threads, set_worker_blas_threads
+from ..trajopt.options import GROUPS, SettingError
+from ..trajopt import settings as settings_module  # read at decoration time: a new settings field is a new flag
+from ..trajopt.settings import RENAMED, ProblemSettings, settings_from_tables
 
 #: Settings without a flag (raw IPOPT options come from ``--settings-file``'s ``[solver.extra]``).
 NO_FLAG = ("extra",)
@@ -75,7 +75,7 @@ def _where(name: str) -> tuple[type, str, str | None]:
     """(dataclass holding setting ``name``, its field name, its help panel key)."""
     section, key = settings_module.SETTING_NAMES[name]
     if section == "solver":
-        from .options import FLAT_NAMES
+        from ..trajopt.options import FLAT_NAMES
 
         group, fname = FLAT_NAMES[key]
         return GROUPS[group], fname, group

@@ -16,10 +16,10 @@ from typing import Optional
 import typer
 
 from ..model.config import BodyPlan, DesignError
-from ..trajopt.cli_options import settings_flags
-from .design import PredictError, animal_body_plan, skeletal_design
-from .interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
-from .run import DEFAULT_STARTS, DEFAULT_TARGETS, default_settings
+from .settings_flags import settings_flags
+from ..predict.design import PredictError, animal_body_plan, skeletal_design
+from ..predict.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
+from ..predict.run import DEFAULT_STARTS, DEFAULT_TARGETS, default_settings
 
 BODY_FIELDS = "torso_mass, torso_box, tail_mass, tail_box (and optionally tail_attachment)"
 
@@ -102,7 +102,7 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
     import warnings
 
     from ..specimens import SpecimenError, is_synthetic, lengths_of, load_specimens
-    from .run import PredictionSettings, build_spec, format_prediction, predict
+    from ..predict.run import PredictionSettings, build_spec, format_prediction, predict
 
     if not file.exists():
         raise typer.BadParameter(f"{file} does not exist", param_hint="FILE")

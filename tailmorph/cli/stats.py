@@ -29,7 +29,7 @@ def findings_command(
     uniform, effect sizes, length pattern, effort, validation, and the code that solved the rows."""
     from ..campaign.store import StoreError
     from ..reference import ReferenceNotShipped
-    from .findings import findings_from_reference, findings_from_store
+    from ..stats.findings import findings_from_reference, findings_from_store
 
     if (store is None) == (not reference and reference_dir is None):
         raise typer.BadParameter("give either --store or --reference (not both, not neither)", param_hint="--store")
@@ -65,7 +65,7 @@ def sensitivity_command(
     run: bool = typer.Option(True, "--run/--no-run", help="Run (or resume) the variants first; --no-run only compares what is stored."),
 ) -> None:
     """Re-run a small subset under each variant of the unstated parameters and say which findings are robust."""
-    from .sensitivity import compare_variants, load_sensitivity, robustness, run_sensitivity
+    from ..stats.sensitivity import compare_variants, load_sensitivity, robustness, run_sensitivity
     from ..campaign.spec import SpecError
 
     try:

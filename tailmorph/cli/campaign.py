@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from .spec_toml import list_presets
+from ..campaign.spec_toml import list_presets
 
 app = typer.Typer(help="Run, watch, resume and export campaigns of many solves.", no_args_is_help=True)
 
@@ -34,9 +34,9 @@ def run_command(
     """
     from ..provenance import MixedCodeError
     from ..trajopt.blas import check_blas_threads
-    from .runner import run_campaign
-    from .spec import SpecError, load_spec
-    from .store import StoreError
+    from ..campaign.runner import run_campaign
+    from ..campaign.spec import SpecError, load_spec
+    from ..campaign.store import StoreError
 
     try:
         s = load_spec(spec)
@@ -68,8 +68,8 @@ def repair_command(
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show the progress bar."),
 ) -> None:
     """Re-solve, from continuation starts, every target where n + 1 links (or variable lengths) did worse."""
-    from .repair import repair_monotonicity
-    from .store import StoreError
+    from ..campaign.repair import repair_monotonicity
+    from ..campaign.store import StoreError
 
     if not rtol >= 0:
         raise typer.BadParameter(f"must be >= 0, got {rtol}", param_hint="--rtol")
@@ -92,7 +92,7 @@ def status_command(
     failures: int = typer.Option(20, "--failures", help="List at most this many failed tasks."),
 ) -> None:
     """Counts per configuration (done, converged, failed, pending) and the failed tasks."""
-    from .store import Store, StoreError
+    from ..campaign.store import Store, StoreError
 
     try:
         st = Store.open(store)
@@ -147,9 +147,9 @@ def plan_command(
                                          "configurations (and, if it is this spec's, whose pending tasks are the ones to run)."),
 ) -> None:
     """Project the wall time of a spec on N cores from measured per-configuration medians, and the workers that fit in memory."""
-    from .plan import plan_campaign
-    from .spec import SpecError, load_spec
-    from .store import StoreError
+    from ..campaign.plan import plan_campaign
+    from ..campaign.spec import SpecError, load_spec
+    from ..campaign.store import StoreError
 
     try:
         s = load_spec(spec)
@@ -176,8 +176,8 @@ def export_command(
     table: str = typer.Option("results", "--table", help="results, starts, effort, lengths, or all."),
 ) -> None:
     """Export the results (one row per configuration and target) or another table."""
-    from .load import TABLES, export
-    from .store import StoreError
+    from ..campaign.load import TABLES, export
+    from ..campaign.store import StoreError
 
     if fmt not in ("parquet", "csv"):
         raise typer.BadParameter(f"choose parquet or csv, got {fmt!r}", param_hint="--format")

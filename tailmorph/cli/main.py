@@ -7,13 +7,13 @@ from typing import Optional
 
 import typer
 
-from .model.config import BodyPlan, DesignError, TailDesign
-from .campaign.cli import app as campaign_app
-from .predict.cli import predict_command
-from .specimens.cli import app as specimens_app
-from .stats.cli import findings_command, sensitivity_command
-from .trajopt.cli_options import flag_name, settings_flags
-from .model.urdf import design_to_urdf
+from ..model.config import BodyPlan, DesignError, TailDesign
+from .campaign import app as campaign_app
+from .predict import predict_command
+from .specimens import app as specimens_app
+from .stats import findings_command, sensitivity_command
+from .settings_flags import flag_name, settings_flags
+from ..model.urdf import design_to_urdf
 
 app = typer.Typer(
     help="tailmorph: score how well a tail morphology can rotate a body in mid-air.",
@@ -29,7 +29,7 @@ app.command("sensitivity")(sensitivity_command)
 
 def _print_version(value: bool) -> None:
     if value:
-        from . import __version__
+        from .. import __version__
 
         typer.echo(f"tailmorph {__version__}")
         raise typer.Exit()
@@ -106,8 +106,8 @@ def model(
     lengths: Optional[str] = typer.Option(None, "--lengths", help="Comma-separated link lengths, m."),
 ) -> None:
     """Print a summary of a tail model (masses, inertias, joints) as Pinocchio loads it."""
-    from .dynamics.reference import PinocchioModel
-    from .model.urdf import joint_names
+    from ..dynamics.reference import PinocchioModel
+    from ..model.urdf import joint_names
 
     design = design_from_options(links if (links is not None or lengths) else 3, lengths)
     pm = PinocchioModel.from_design(design)
@@ -134,9 +134,9 @@ def solve_command(
     """Solve one trajectory optimisation (multi-start IPOPT) and print a summary."""
     import json
 
-    from .targets import TargetError, default_targets, load_targets_csv
-    from .trajopt.problem import Problem
-    from .trajopt.solve import solve
+    from ..targets import TargetError, default_targets, load_targets_csv
+    from ..trajopt.problem import Problem
+    from ..trajopt.solve import solve
 
     design = design_from_options(links, lengths)
     settings = settings_flags.resolve()
@@ -153,14 +153,14 @@ def solve_command(
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint=flag_name(exc.settings[0]) if getattr(exc, "settings", ()) else "--links")
     check_output_path(json_out, "--json")
-    from .trajopt.refine import NOT_REFINABLE, refinable
+    from ..trajopt.refine import NOT_REFINABLE, refinable
 
     if refine and not refinable(problem.solver):
         raise typer.BadParameter(f"{NOT_REFINABLE}; drop --refine or use --dynamics momentum (the default) or implicit", param_hint="--refine")
     settings_flags.apply_blas_threads()
     sol = solve(problem)
     if refine and sol.success:
-        from .trajopt.refine import refine as refine_solution
+        from ..trajopt.refine import refine as refine_solution
 
         sol = sol.with_refinement(refine_solution(sol))
     typer.echo(format_solution(sol))
@@ -232,8 +232,8 @@ def report(
     The campaign of --preset is run (or resumed) into --store first, so with no
     store this produces everything from the shipped data.
     """
-    from .campaign import load_spec, run_campaign
-    from .specimens.examples import example_paths
+    from ..campaign import load_spec, run_campaign
+    from ..specimens.examples import example_paths
 
     specimens = [Path(p) for p in specimens] if specimens else example_paths()
     for p in specimens:
@@ -246,8 +246,8 @@ def report(
         raise typer.BadParameter(str(exc), param_hint="--preset")
     store = store or out / f"{spec.name}.sqlite"
     typer.echo(f"campaign {spec.name!r} -> {store} (resumes; finished tasks are skipped)")
-    from .campaign import StoreError
-    from .predict.interrupt import EXIT_INTERRUPTED, interrupted_message, stored_of
+    from ..campaign import StoreError
+    from ..predict.interrupt import EXIT_INTERRUPTED, interrupted_message, stored_of
 
     unwritten = "No report was written from this partial campaign."
     try:
@@ -271,7 +271,7 @@ def report(
 
 def _run_report_notebooks(store, spec, specimens, out, workers, scheduler, prediction, sensitivity) -> None:
     """The part of ``report`` after its campaign: the sensitivity study if asked, the notebooks, the index."""
-    from .reports.runner import REPORT_NOTEBOOKS, has_study_design, run_reports
+    from ..reports.runner import REPORT_NOTEBOOKS, has_study_design, run_reports
 
     notebooks = list(REPORT_NOTEBOOKS)
     extra = {}
@@ -279,7 +279,7 @@ def _run_report_notebooks(store, spec, specimens, out, workers, scheduler, predi
     if has_study_design(store):  # the findings table needs several link counts and both modes
         notebooks.append("study")
     if sensitivity is not None:
-        from .stats.sensitivity import load_sensitivity, run_sensitivity
+        from ..stats.sensitivity import load_sensitivity, run_sensitivity
 
         run_sensitivity(load_sensitivity("sensitivity"), sensitivity, workers=workers, scheduler=scheduler)
         notebooks.append("sensitivity")
@@ -304,7 +304,7 @@ def demo(
     workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes."),
 ) -> None:
     """The main job on the shipped data: model summary, quick campaign, every report (see README)."""
-    from .model.urdf import joint_names
+    from ..model.urdf import joint_names
 
     design = TailDesign.uniform(3)
     typer.echo(design.summary())
@@ -314,12 +314,12 @@ def demo(
     # A small prediction on a REAL series (the river dolphin of Gillet et al. 2022, whose Ca1 is documented):
     # the same as 'tailmorph predict <real example> --specimen "SMNS 45653" --links 4 --targets 3 --starts zero
     # --min-link-length 0.15' (its distal link is 0.179 m; for measured lengths that bound only guards the lumping).
-    from .model.config import Limits
-    from .predict.design import skeletal_design
-    from .predict.run import PredictionSettings, format_prediction, predict
-    from .specimens import is_synthetic, lengths_of, load_specimens
-    from .specimens.examples import DEMO_MIN_LINK_LENGTH, DEMO_REAL_SPECIMEN, example_path, example_paths
-    from .trajopt.problem import Grid
+    from ..model.config import Limits
+    from ..predict.design import skeletal_design
+    from ..predict.run import PredictionSettings, format_prediction, predict
+    from ..specimens import is_synthetic, lengths_of, load_specimens
+    from ..specimens.examples import DEMO_MIN_LINK_LENGTH, DEMO_REAL_SPECIMEN, example_path, example_paths
+    from ..trajopt.problem import Grid
 
     real = example_path("real")
     df = load_specimens(real)
@@ -330,8 +330,8 @@ def demo(
     sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4, limits=limits)
     settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid(), limits=limits)
     pred_dir = out / "predict"
-    from .predict.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
-    from .predict.run import build_spec
+    from ..predict.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
+    from ..predict.run import build_spec
 
     try:
         doc = predict([(sd, None)], pred_dir / "predict.sqlite", pred_dir, settings, workers=workers,
@@ -355,8 +355,8 @@ def animate(
     fps: int = typer.Option(25, "--fps", help="Frames per second."),
 ) -> None:
     """Animate a solution in 3D (torso box, tail links, target torso as a dashed ghost) as a GIF."""
-    from .reports.animation import animate as _animate
-    from .reports.animation import load_solution_json
+    from ..reports.animation import animate as _animate
+    from ..reports.animation import load_solution_json
 
     if not solution.exists():
         raise typer.BadParameter(f"{solution} does not exist", param_hint="SOLUTION")
