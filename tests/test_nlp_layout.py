@@ -28,7 +28,8 @@ from tailmorph.trajopt.constraints import ConstraintTable
 from tailmorph.trajopt.nlp import build_nlp
 from tailmorph.trajopt.problem import Grid, SolverOptions, default_problem
 from tailmorph.transcription.blocks import Blocks
-from tailmorph.transcription.layout import Layout, ParameterLayout
+from tailmorph.transcription.layout import Layout
+from tailmorph.transcription.parameters import ParameterLayout
 
 TINY = Grid(dt=0.05, duration=0.5)  # 10 intervals, 21 points
 

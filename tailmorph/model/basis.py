@@ -109,6 +109,11 @@ class ChainModel:
             raise DesignError(f"modes = {m} is more than the tail's {n_links} links; use modes <= {n_links}")
         return m
 
+    def n_actuators(self, n_links: int) -> int:
+        """Actuators per point: one per tail joint (2n) with motors or the full model, one per basis column (2m)
+        with synergy."""
+        return 2 * (self.n_modes(n_links) if self.actuation == "synergy" and not self.is_full else n_links)
+
     def plane_matrix(self, lengths) -> np.ndarray:
         """φ, (n, m): joint i's weight in mode j, one plane (see the module docstring)."""
         lengths = np.asarray(lengths, float)

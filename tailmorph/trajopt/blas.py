@@ -45,3 +45,23 @@ def set_worker_blas_threads(n: int | None) -> None:
     if check_blas_threads(n) is None:
         return
     os.environ[BLAS_THREADS_ENV] = str(int(n))
+
+
+def set_blas_threads(n_threads: int) -> bool:
+    """Set the thread count of the OpenBLAS that CasADi's IPOPT/MUMPS loaded (process-wide).
+
+    Returns False when that library is not loaded (nothing to do).
+    """
+    import ctypes
+
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = {line.split().pop() for line in fh if "libcasadi-tp-openblas" in line}  # the mapped file
+    except OSError:
+        return False
+    for path in paths:
+        try:
+            ctypes.CDLL(path).openblas_set_num_threads(int(n_threads))
+        except (OSError, AttributeError):
+            return False
+    return bool(paths)

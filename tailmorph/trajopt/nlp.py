@@ -3,7 +3,7 @@
 Where every value sits — in ``w`` (every form; each point's q, v, a, u, the
 start and the bounds alike) and in ``p`` — is
 :class:`~tailmorph.transcription.layout.Layout`'s and
-:class:`~tailmorph.transcription.layout.ParameterLayout`'s: this module indexes
+:class:`~tailmorph.transcription.parameters.ParameterLayout`'s: this module indexes
 neither by hand (tests/test_nlp_layout.py checks the source). Which values are
 constrained and their bounds are :class:`~tailmorph.trajopt.constraints.ConstraintTable`'s.
 This module chooses how the dynamics enter (``TranscriptionOptions.dynamics``):
@@ -30,7 +30,7 @@ q_0 = v_0 = 0 (rest), the box families of the constraint table, lengths in
 [l_min, Γ − (n−1) l_min].
 
 Parameters ``p = [target (3·(2N+1), point-major roll, pitch, yaw), lengths (n),
-objective weight]`` (:class:`~tailmorph.transcription.layout.ParameterLayout`);
+objective weight]`` (:class:`~tailmorph.transcription.parameters.ParameterLayout`);
 for variable lengths the length parameter is ignored.
 Cost: the objective weight × Simpson quadrature of ‖(roll, pitch, yaw)(q_j) − Θ_j‖²
 (rad²·s), plus the optional torque regulariser; ``tracking_cost`` is the
@@ -48,12 +48,15 @@ import numpy as np
 
 from ..dynamics.collision import CollisionGeometry
 from ..dynamics.symbolic import angular_momentum, forward_dynamics, inverse_dynamics
+from ..model.basis import ChainModel
 from ..model.config import BodyPlan, Limits
-from ..model.urdf import TORSO_SELECT, joint_names, tail_joint_names
+from ..model.urdf import TORSO_SELECT, joint_names
 from ..transcription import hermite_simpson as hs
-from ..transcription.layout import Layout, ParameterLayout
+from ..transcription.layout import Layout
+from ..transcription.parameters import ParameterLayout
 from .constraints import ConstraintTable
-from .blas import worker_blas_threads
+from .blas import set_blas_threads, worker_blas_threads
+from .transcribed import TranscribedNLP
 from .problem import Grid, Problem
 
 
@@ -72,16 +75,20 @@ class NLPKey:
     dynamics: str
     acceleration_scale: float
     torque_regularisation: float
+    chain: ChainModel = ChainModel()
     basis: tuple[tuple[float, ...], ...] | None = None
-    synergy: bool = False
+
+    @property
+    def synergy(self) -> bool:
+        """One actuator per basis column (a basis with synergy actuation)."""
+        return self.basis is not None and self.chain.actuation == "synergy"
 
     @cached_property
     def layout(self) -> Layout:
         """w's layout: every joint (torso, then tail) a coordinate, one torque per tail joint — or, with a
         joint-space basis, the torso's angles and the basis coordinates (and, with synergy, one force per column)."""
         n = self.n_links
-        nu = len(self.basis[0]) if self.synergy else len(tail_joint_names(n))
-        return Layout(len(joint_names(n)), nu, self.grid.intervals, self.grid.dt, self.form,
+        return Layout(len(joint_names(n)), self.chain.n_actuators(n), self.grid.intervals, self.grid.dt, self.form,
                       has_accelerations=self.dynamics != "explicit", acceleration_scale=self.acceleration_scale,
                       n_lengths=self.n_links if self.variable_lengths else 0, basis=self.basis, synergy=self.synergy)
 
@@ -94,95 +101,6 @@ class NLPKey:
     def constraints(self) -> ConstraintTable:
         return ConstraintTable(self.n_links, self.body, self.limits, self.collision, self.collision_pairs, self.grid.dt,
                                self.basis if self.synergy else None)
-
-
-@dataclass
-class TranscribedNLP:
-    """A built NLP: the CasADi IPOPT solver, bounds and the layout of ``w``."""
-
-    key: NLPKey
-    layout: Layout
-    solver: ca.Function
-    lbx: np.ndarray
-    ubx: np.ndarray
-    lbg: np.ndarray
-    ubg: np.ndarray
-    build_seconds: float
-    accelerations: ca.Function | None = None
-    tracking_cost: ca.Function | None = None
-    joint_torques: ca.Function | None = None
-
-    @property
-    def explicit(self) -> bool:
-        return self.key.dynamics == "explicit"
-
-    @property
-    def n_points(self) -> int:
-        return self.layout.n_points
-
-    @property
-    def nq(self) -> int:
-        return self.layout.nq
-
-    @property
-    def nu(self) -> int:
-        return self.layout.nu
-
-    @property
-    def nz(self) -> int:
-        """Decision variables per collocation point: [q, v, a, u] (implicit) or [q, v, u] (explicit)."""
-        return self.layout.nz
-
-    @property
-    def n_links(self) -> int:
-        return self.key.n_links
-
-    @property
-    def n_grid_vars(self) -> int:
-        """Length of ``w`` without the lengths."""
-        return self.layout.n_grid
-
-    def pack(self, q, v, a, u, lengths) -> np.ndarray:
-        """Joint-space arrays q, v, a (2N+1, nq), tail torques u (2N+1, 2n) and lengths (n,) → w (see
-        :class:`~tailmorph.transcription.layout.Layout`); with a basis, their least-squares coordinates (starts)."""
-        lay = self.layout
-        if lay.basis is None:
-            return lay.pack(q, v, a, u, lengths)
-        return lay.pack(lay.from_joint(q), lay.from_joint(v), lay.from_joint(a), lay.forces_from_joint(u), lengths)
-
-    def _accelerations(self, Z: np.ndarray, lengths) -> np.ndarray:
-        """Explicit form: (m, nz) points → (m, nq) accelerations from the articulated-body algorithm."""
-        L, m = np.asarray(lengths, float), len(Z)
-        return np.asarray(self.accelerations.map(m)(Z.T, np.tile(L, (m, 1)).T)).T
-
-    def unpack(self, w, lengths=None) -> dict:
-        """w → dict of q, v, a, u arrays (2N+1, ·) and lengths (n,) or None.
-
-        In the explicit form the accelerations are evaluated from the states and
-        torques; fixed designs must pass their ``lengths`` (m) for that.
-        """
-        lay = self.layout
-        w = np.asarray(w, float).ravel()
-        L = lay.lengths(w) if self.key.variable_lengths else lengths
-        if self.explicit and L is None:
-            raise ValueError("unpack of an explicit-dynamics NLP needs the design's lengths")
-        out = lay.unpack(w, knot_accelerations=(lambda K: self._accelerations(K, L)) if self.explicit else None)
-        if self.explicit:
-            points = lay.stored.place({name: out[name] for name in lay.stored.names}, lay.n_points)
-            out["a"] = self._accelerations(points, L)
-        if lay.basis is not None:  # joint space for every reader; u: the joint torques along the motion
-            out.update({k: lay.to_joint(out[k]) for k in ("q", "v", "a")})
-            if lay.synergy:
-                out["actuator_forces"] = out["u"]
-                L = out["lengths"] if out["lengths"] is not None else lengths
-                m = lay.n_points
-                out["u"] = np.asarray(self.joint_torques.map(m)(out["q"].T, out["v"].T, out["a"].T,
-                                                                np.tile(np.asarray(L, float), (m, 1)).T)).T
-        return out
-
-    def params(self, target_angles: np.ndarray, lengths, objective_weight: float) -> np.ndarray:
-        """(2N+1, 3) target roll/pitch/yaw, (n,) lengths and the objective's scale factor → p (see :class:`ParameterLayout`)."""
-        return self.key.parameters.pack(target_angles, lengths, objective_weight)
 
 
 def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | None = None) -> NLPKey:
@@ -205,8 +123,8 @@ def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | Non
         tr.dynamics,
         float(tr.acceleration_scale),
         float(problem.torque_regularisation),
+        chain,
         basis,
-        basis is not None and chain.actuation == "synergy",
     )
 
 
@@ -219,26 +137,6 @@ def build_nlp(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | N
     nlp = _build(nlp_key(problem, collision_pairs))
     set_blas_threads(worker_blas_threads())
     return nlp
-
-
-def set_blas_threads(n_threads: int) -> bool:
-    """Set the thread count of the OpenBLAS that CasADi's IPOPT/MUMPS loaded (process-wide).
-
-    Returns False when that library is not loaded (nothing to do).
-    """
-    import ctypes
-
-    try:
-        with open("/proc/self/maps") as fh:
-            paths = {line.split().pop() for line in fh if "libcasadi-tp-openblas" in line}  # the mapped file
-    except OSError:
-        return False
-    for path in paths:
-        try:
-            ctypes.CDLL(path).openblas_set_num_threads(int(n_threads))
-        except (OSError, AttributeError):
-            return False
-    return bool(paths)
 
 
 # ---------------------------------------------------------------- the choice of dynamics
