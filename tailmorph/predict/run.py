@@ -103,11 +103,19 @@ DEFAULT_STARTS = ("zero",)
 PER_VERTEBRA_CHAIN = ChainModel("smooth", 3)
 
 
+#: Wall-time limit per start of a per-vertebra prediction unless told otherwise (``--max-wall-time``), s: the
+#: 22-vertebra dolphin in the smooth basis took 8–10 min per start on this shared 2-core machine under load
+#: (2026-12-18), and one of its first three targets hit the default 600 s.
+PER_VERTEBRA_WALL_TIME = 1800.0
+
+
 def default_settings(per_vertebra: bool = False) -> ProblemSettings:
     """The problem settings of a prediction unless told otherwise: the defaults with :data:`DEFAULT_STARTS`, and
-    for ``per_vertebra`` the basis :data:`PER_VERTEBRA_CHAIN`."""
+    for ``per_vertebra`` the basis :data:`PER_VERTEBRA_CHAIN` and :data:`PER_VERTEBRA_WALL_TIME` per start."""
     settings = ProblemSettings(starts=DEFAULT_STARTS)
-    return settings.with_(chain=PER_VERTEBRA_CHAIN) if per_vertebra else settings
+    if not per_vertebra:
+        return settings
+    return settings.with_(chain=PER_VERTEBRA_CHAIN).with_settings(max_wall_time=PER_VERTEBRA_WALL_TIME)
 
 
 @dataclass(frozen=True, init=False)
