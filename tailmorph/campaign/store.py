@@ -214,10 +214,7 @@ class Store(StoreReader):
 
         Returns False (and changes nothing) if the task already has a result.
         """
-        if not self.writable:
-            raise StoreError(f"{self.path} is open read-only")
-        rec = rec.to_row() if isinstance(rec, SolutionRecord) else rec
-        key = (rec["config"], int(rec["target"]))
+        rec, key = self._result_row(rec)
         with self._transaction():
             cur = self.con.execute(
                 f"UPDATE tasks SET state = 'done', {result_assignments(self._duplicated)}, "
@@ -233,9 +230,20 @@ class Store(StoreReader):
                 self.con.execute("ROLLBACK")
                 return False
             self._insert_starts(key, rec.get("starts") or [], first=0)
-            if rec.get("arrays") is not None:
-                self.con.execute("INSERT INTO trajectories(config, target, npz) VALUES (?, ?, ?)", (*key, rec["arrays"]))
+            self._insert_trajectory(key, rec)
         return True
+
+    def _result_row(self, rec: "dict | SolutionRecord") -> tuple[dict, tuple[str, int]]:
+        """``(row, (config, target))`` of a result about to be written; a read-only store refuses it."""
+        if not self.writable:
+            raise StoreError(f"{self.path} is open read-only")
+        rec = rec.to_row() if isinstance(rec, SolutionRecord) else rec
+        return rec, (rec["config"], int(rec["target"]))
+
+    def _insert_trajectory(self, key: tuple, rec: dict) -> None:
+        """Store ``rec["arrays"]`` (the npz bytes) as the task's trajectory, if the result has one."""
+        if rec.get("arrays") is not None:
+            self.con.execute("INSERT INTO trajectories(config, target, npz) VALUES (?, ?, ?)", (*key, rec["arrays"]))
 
     @contextmanager
     def _transaction(self):
@@ -268,10 +276,7 @@ class Store(StoreReader):
         are appended after the task's existing start rows, so every start ever
         tried stays on record. ``rec`` is a :class:`SolutionRecord` or its row, as for :meth:`write_result`.
         """
-        if not self.writable:
-            raise StoreError(f"{self.path} is open read-only")
-        rec = rec.to_row() if isinstance(rec, SolutionRecord) else rec
-        key = (rec["config"], int(rec["target"]))
+        rec, key = self._result_row(rec)
         with self._transaction():
             cur = self.con.execute(
                 f"UPDATE tasks SET {result_assignments(self._duplicated)}, "
@@ -286,8 +291,7 @@ class Store(StoreReader):
             ).fetchone()
             self._insert_starts(key, rec.get("starts") or [], first=first)
             self.con.execute("DELETE FROM trajectories WHERE config = ? AND target = ?", key)
-            if rec.get("arrays") is not None:
-                self.con.execute("INSERT INTO trajectories(config, target, npz) VALUES (?, ?, ?)", (*key, rec["arrays"]))
+            self._insert_trajectory(key, rec)
 
 
 def open_store(store: "str | Path | Store") -> Store:
