@@ -128,6 +128,37 @@ def test_a_new_store_holds_each_value_once(refined, tmp_path):
     assert {"tip_speed_max", "max_total_effort"} <= set(load(path).columns)  # the table keeps its columns
 
 
+
+def test_a_result_is_written_once_and_replaced_with_its_starts_kept(refined, tmp_path):
+    """write_result and replace_result: the shared row/key, SET and trajectory steps (issue 24), real SQLite."""
+    from tailmorph.campaign import StoreError
+
+    path = tmp_path / "replace.sqlite"
+    first = refined.with_(config=TASK.config, worker="test:0", solve_seconds=2.0)
+    better = refined.with_(config=TASK.config, worker="test:1", solve_seconds=3.0)
+    with Store.create_or_open(path, SPEC) as st:
+        with pytest.raises(StoreError, match="no finished result to replace"):
+            st.replace_result(better)  # still pending
+        assert st.write_result(first)
+        assert not st.write_result(better)  # a finished task keeps its result
+        st.replace_result(better)
+        assert st.record(TASK.config, TASK.target).worker == "test:1"
+    row = load(path).iloc[0]
+    assert row["worker"] == "test:1" and row["solve_seconds"] == 5.0  # the seconds of both solves add up
+    con = sqlite3.connect(path)
+    try:
+        idx = [i for (i,) in con.execute("SELECT idx FROM starts ORDER BY idx")]
+        (n_traj,) = con.execute("SELECT COUNT(*) FROM trajectories").fetchone()
+    finally:
+        con.close()
+    assert refined.starts and idx == list(range(2 * len(refined.starts)))  # the replacement's starts come after
+    assert len(load_starts(path)) == 2 * len(refined.starts)  # every start ever tried stays on record
+    assert n_traj == 1  # the old trajectory gave way to the new one
+    with Store.open(path) as st:
+        with pytest.raises(StoreError, match="read-only"):
+            st.replace_result(better)
+
+
 # --------------------------------------------------------------- stores and JSON of the branch point
 def test_solve_json_of_the_branch_point_reads_typed_and_writes_back_the_same(tmp_path):
     old = json.loads((DATA / "solve_3a0243f.json").read_text())

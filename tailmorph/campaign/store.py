@@ -216,17 +216,13 @@ class Store(StoreReader):
         """
         rec, key = self._result_row(rec)
         with self._transaction():
-            cur = self.con.execute(
-                f"UPDATE tasks SET state = 'done', {result_assignments(self._duplicated)}, "
-                "build_seconds = ?, solve_seconds = ?, wall_seconds = ?, worker = ?, error = ?, finished_at = ? "
-                "WHERE config = ? AND target = ? AND state = 'pending'",
-                (
-                    *result_values(rec, self._duplicated),
-                    rec.get("build_seconds"), rec.get("solve_seconds"), rec.get("wall_seconds"), rec.get("worker"),
-                    rec.get("error"), now(), *key,
-                ),
+            written = self._set_result(
+                rec, key, "pending",
+                "state = 'done', build_seconds = ?, solve_seconds = ?, wall_seconds = ?, worker = ?, error = ?, finished_at = ?",
+                (rec.get("build_seconds"), rec.get("solve_seconds"), rec.get("wall_seconds"), rec.get("worker"),
+                 rec.get("error"), now()),
             )
-            if cur.rowcount != 1:
+            if not written:
                 self.con.execute("ROLLBACK")
                 return False
             self._insert_starts(key, rec.get("starts") or [], first=0)
@@ -239,6 +235,16 @@ class Store(StoreReader):
             raise StoreError(f"{self.path} is open read-only")
         rec = rec.to_row() if isinstance(rec, SolutionRecord) else rec
         return rec, (rec["config"], int(rec["target"]))
+
+    def _set_result(self, rec: dict, key: tuple, state: str, assignments: str, values: tuple) -> bool:
+        """Write ``rec``'s result columns, and ``assignments`` (``"col = ?, ..."``, filled by ``values``), into task
+        ``key`` if it is in ``state``; whether it was."""
+        cur = self.con.execute(
+            f"UPDATE tasks SET {result_assignments(self._duplicated)}, {assignments} "
+            "WHERE config = ? AND target = ? AND state = ?",
+            (*result_values(rec, self._duplicated), *values, *key, state),
+        )
+        return cur.rowcount == 1
 
     def _insert_trajectory(self, key: tuple, rec: dict) -> None:
         """Store ``rec["arrays"]`` (the npz bytes) as the task's trajectory, if the result has one."""
@@ -278,13 +284,11 @@ class Store(StoreReader):
         """
         rec, key = self._result_row(rec)
         with self._transaction():
-            cur = self.con.execute(
-                f"UPDATE tasks SET {result_assignments(self._duplicated)}, "
-                "solve_seconds = COALESCE(solve_seconds, 0) + ?, worker = ?, error = NULL, finished_at = ? "
-                "WHERE config = ? AND target = ? AND state = 'done'",
-                (*result_values(rec, self._duplicated), rec.get("solve_seconds") or 0.0, rec.get("worker"), now(), *key),
+            replaced = self._set_result(
+                rec, key, "done", "solve_seconds = COALESCE(solve_seconds, 0) + ?, worker = ?, error = NULL, finished_at = ?",
+                (rec.get("solve_seconds") or 0.0, rec.get("worker"), now()),
             )
-            if cur.rowcount != 1:
+            if not replaced:
                 raise StoreError(f"{self.path}: task {key} has no finished result to replace")
             (first,) = self.con.execute(
                 "SELECT COALESCE(MAX(idx) + 1, 0) FROM starts WHERE config = ? AND target = ?", key
