@@ -233,3 +233,29 @@ def test_missing_species_column_without_metadata(tmp_path):
     with pytest.warns(SpecimenWarning, match="only 1 vertebra"):
         df = load_specimens(write_xlsx(tmp_path / "g2.xlsx", {"s": rows, "meta": meta}))
     assert df["species"].tolist() == ["Genus a"] and df["group"].tolist() == ["inertial_manoeuvrer"]
+
+
+def test_units_rows_that_disagree_are_errors_in_every_layout(tmp_path):
+    """A units row may declare a column's unit; disagreeing with the header, or with an earlier units row, is an error."""
+    long = [["specimen", "species", "group", "vertebra", "length (mm)"],
+            [None, None, None, None, "cm"],  # units row under the header: disagrees with (mm) (E2)
+            ["A", "Genus a", "IM", 1, 2.0]]
+    per = [["specimen", "species", "group", "Ca1 (mm)", "Ca2"],
+           [None, None, None, "cm", "mm"],  # D2 disagrees with the header; E2 declares mm
+           [None, None, None, None, "cm"],  # E3 disagrees with the units row above
+           ["B", "Genus b", "IM", 2.0, 2.5]]
+    wide = [["vertebra", "S1 (mm)", "S2"],
+            ["unit", "cm", "mm"],  # B2 disagrees with the header; C2 declares mm
+            ["Ca1", 4.0, 5.0],
+            ["Ca2", 5.0, 6.0],
+            ["unit", None, "cm"]]  # C5: a labelled units row disagreeing with the one above
+    report = check_specimens(write_xlsx(tmp_path / "u.xlsx", {"long": long, "per": per, "wide": wide}))
+    found = locs(report)
+    in_header = "the units row disagrees with the unit in the header"
+    earlier = "the units row disagrees with the unit of an earlier units row"
+    assert found[("long", 2, "E")] == in_header and found[("per", 2, "D")] == in_header
+    assert found[("per", 3, "E")] == earlier and found[("wide", 5, "C")] == earlier
+    assert found[("wide", 2, "B")] == in_header
+    assert ("per", 2, "E") not in found and ("wide", 2, "C") not in found  # a first declaration is no conflict
+    wide_issue = next(p for p in report.errors if (p.sheet, p.row, p.column) == ("wide", 5, "C"))
+    assert wide_issue.specimen == "S2" and wide_issue.header == "S2"

@@ -8,10 +8,10 @@ from .cells import parse_text, parse_vertebra
 from .columns import accepted_names
 from .headers import Header, column_letter
 from .issues import Collector
-from .observations import ATTRS, AttrObs, Observations, UnitSite, Where
-from .rows import data_rows, read_length
+from .observations import Observations, UnitSite, Where
+from .rows import data_rows, read_attrs, read_length, units_and_data
 from .sheets import RawSheet
-from .units import is_unit_word, unit_from
+from .units import unit_from
 
 #: Columns a long table must have.
 LONG_REQUIRED = ("specimen", "vertebra", "length")
@@ -40,22 +40,10 @@ def read_long(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Coll
         return
     lc, ltext, lunit_text = cols["length"]
     header_factor = unit_from(lunit_text, Where(sheet.name, h.row, column_letter(lc), ltext), log)
-    data = []
-    for r in rows:
-        if r < 0:  # a units row under the header
-            v = sheet.cell(-r, lc)
-            if is_unit_word(v) and (-r, lc) not in sheet.filled:
-                f = unit_from(v, Where(sheet.name, -r, column_letter(lc), ltext), log)
-                if header_factor is not None and f is not None and f != header_factor:
-                    log.error("the units row disagrees with the unit in the header", sheet=sheet.name, row=-r,
-                              column=column_letter(lc), header=ltext)
-                header_factor = header_factor if header_factor is not None else f
-            continue
-        data.append(r)
+    data, factors = units_and_data(sheet, h, rows, {lc: (header_factor, ltext, None)}, log)
     if not data:
-        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)",
-                 sheet=sheet.name, row=h.row)
         return
+    header_factor = factors[lc]
     undeclared = False
 
     def at(r: int, key: str) -> Where:
@@ -72,10 +60,7 @@ def read_long(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Coll
             continue
         obs.first_seen.setdefault(spec, at(r, "specimen"))
         table_specimens.add(spec)
-        for a in ATTRS:
-            text = parse_text(val(r, a))
-            if text is not None:
-                obs.attrs.append(AttrObs(spec, a, text, at(r, a)))
+        read_attrs(sheet, r, cols, spec, obs)
         vert, vproblem = parse_vertebra(val(r, "vertebra"))
         if (r, cols["vertebra"][0]) in sheet.filled:
             vert, vproblem = None, f"vertebra cell is part of merged range {sheet.filled[(r, cols['vertebra'][0])]}; unmerge it"

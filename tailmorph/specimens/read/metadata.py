@@ -5,8 +5,8 @@ from __future__ import annotations
 from .cells import parse_text
 from .headers import Header, column_letter
 from .issues import Collector
-from .observations import ATTRS, AttrObs, Observations, Where
-from .rows import data_rows
+from .observations import Observations
+from .rows import data_rows, read_attrs
 from .sheets import RawSheet
 
 
@@ -32,9 +32,4 @@ def read_metadata(sheet: RawSheet, h: Header, end: int, obs: Observations, log: 
             log.warn(f"specimen listed twice in the metadata table (rows {seen[spec]} and {r})",
                      sheet=sheet.name, row=r, column=column_letter(sc), header=stext, specimen=spec)
         seen.setdefault(spec, r)
-        for a in ATTRS:
-            if a in cols:
-                c, text, _ = cols[a]
-                value = parse_text(sheet.cell(r, c))
-                if value is not None:
-                    obs.attrs.append(AttrObs(spec, a, value, Where(sheet.name, r, column_letter(c), text)))
+        read_attrs(sheet, r, cols, spec, obs)

@@ -13,8 +13,8 @@ from __future__ import annotations
 from .cells import parse_text
 from .headers import Header, column_letter
 from .issues import Collector
-from .observations import ATTRS, AttrObs, Observations, UnitSite, Where
-from .rows import data_rows, read_length
+from .observations import Observations, UnitSite, Where
+from .rows import data_rows, read_attrs, read_length, units_and_data
 from .sheets import RawSheet
 from .units import unit_from
 
@@ -63,24 +63,8 @@ def read_per_specimen(sheet: RawSheet, h: Header, end: int, obs: Observations, l
     row_unit_col = cols.get("unit", (None,))[0]
     used = set(vcols) | {c for c, _, _ in cols.values()}
     rows = data_rows(sheet, h, end, used, log)
-    col_factor = {c: f for c, (_, f) in vcols.items()}
-    data = []
-    for r in rows:
-        if r < 0:  # a units row under the header
-            for c, (hw, f) in vcols.items():
-                v = sheet.cell(-r, c)
-                if v is None or (-r, c) in sheet.filled:
-                    continue
-                nf = unit_from(v, Where(sheet.name, -r, column_letter(c), hw.header), log)
-                if f is not None and nf is not None and nf != f:
-                    log.error("the units row disagrees with the unit in the header", sheet=sheet.name, row=-r,
-                              column=column_letter(c), header=hw.header)
-                col_factor[c] = f if f is not None else nf
-            continue
-        data.append(r)
+    data, col_factor = units_and_data(sheet, h, rows, {c: (f, hw.header, None) for c, (hw, f) in vcols.items()}, log)
     if not data:
-        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)",
-                 sheet=sheet.name, row=h.row)
         return
     sc, stext, _ = cols["specimen"]
     seen: dict[str, int] = {}
@@ -101,12 +85,7 @@ def read_per_specimen(sheet: RawSheet, h: Header, end: int, obs: Observations, l
         table_specimens.add(spec)
         if not numbering_ok:
             obs.numbering_reported.add(spec)
-        for a in ATTRS:
-            if a in cols:
-                c, text, _ = cols[a]
-                value = parse_text(sheet.cell(r, c))
-                if value is not None:
-                    obs.attrs.append(AttrObs(spec, a, value, Where(sheet.name, r, column_letter(c), text)))
+        read_attrs(sheet, r, cols, spec, obs)
         values = [(n, c, sheet.cell(r, c)) for n, c in sorted(by_number.items())]
         measured = [n for n, _, v in values if v is not None]
         if not measured:

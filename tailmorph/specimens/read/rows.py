@@ -1,13 +1,19 @@
-"""Helpers shared by the table readers: the data rows of a table, and reading one length cell."""
+"""Helpers shared by the table readers: the data rows of a table, its units rows, a row's attributes and one length cell."""
 
 from __future__ import annotations
 
-from .cells import parse_length
+from typing import Callable
+
+from .cells import parse_length, parse_text
 from .headers import Header, column_letter, is_blank
 from .issues import Collector
-from .observations import LengthObs, Observations, Where
+from .observations import ATTRS, AttrObs, LengthObs, Observations, Where
 from .sheets import RawSheet
-from .units import is_unit_word, resolve_unit, unit_factor
+from .units import is_unit_word, resolve_unit, unit_factor, unit_from
+
+#: What a length column declares before its units rows: ``(factor to mm from its header or None, header text,
+#: specimen the column belongs to or None)``.
+HeaderUnit = tuple[float | None, str | None, str | None]
 
 
 def data_rows(sheet: RawSheet, h: Header, end: int, used_cols: set[int], log: Collector) -> list[int]:
@@ -42,6 +48,56 @@ def data_rows(sheet: RawSheet, h: Header, end: int, used_cols: set[int], log: Co
         if any(c in used_cols for c, _ in own):
             rows.append(r)
     return rows
+
+
+def units_and_data(sheet: RawSheet, h: Header, rows: list[int], columns: dict[int, HeaderUnit], log: Collector,
+                   is_units_row: Callable[[int], bool] | None = None) -> tuple[list[int], dict[int, float | None]]:
+    """Split the rows of :func:`data_rows` into units rows and data rows: ``(data rows, {column: factor})``.
+
+    A units row is a header continuation (negative in ``rows``) or a row for which
+    ``is_units_row(row)`` is true. Its cell in each of ``columns`` (not merged,
+    not empty) gives that column's unit when the header gives none; a unit that
+    disagrees with the header's, or with an earlier units row's, is an error at
+    that cell. ``factor`` is ``None`` for a column no header or units row
+    declares. A table without data rows is warned about (and ``[]`` returned):
+    it is skipped.
+    """
+    factors = {c: f for c, (f, _, _) in columns.items()}
+    data = []
+    for r in rows:
+        rr = abs(r)
+        if not (r < 0 or (is_units_row is not None and is_units_row(rr))):
+            data.append(rr)
+            continue
+        for c, (header_factor, header, specimen) in columns.items():
+            v = sheet.cell(rr, c)
+            if v is None or (rr, c) in sheet.filled:
+                continue
+            where = Where(sheet.name, rr, column_letter(c), header)
+            f = unit_from(v, where, log, specimen)
+            before = factors[c]
+            if before is not None and f is not None and f != before:
+                log.error("the units row disagrees with the unit in the header" if header_factor is not None
+                          else "the units row disagrees with the unit of an earlier units row", **where.kw(specimen))
+            factors[c] = before if before is not None else f
+    if not data:
+        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)",
+                 sheet=sheet.name, row=h.row)
+    return data, factors
+
+
+def read_attrs(sheet: RawSheet, r: int, cols: dict, spec: str, obs: Observations) -> None:
+    """Record the attributes (:data:`~.observations.ATTRS`) that row ``r`` gives ``spec`` in the columns ``cols``.
+
+    ``cols`` is :attr:`.headers.Header.columns` (``{key: (column, header text, unit text)}``);
+    an attribute without a column, or an empty cell, gives nothing.
+    """
+    for a in ATTRS:
+        if a in cols:
+            c, text, _ = cols[a]
+            value = parse_text(sheet.cell(r, c))
+            if value is not None:
+                obs.attrs.append(AttrObs(spec, a, value, Where(sheet.name, r, column_letter(c), text)))
 
 
 def read_length(sheet: RawSheet, r: int, c: int, spec: str, vert: int, where: Where,

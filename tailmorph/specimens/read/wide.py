@@ -10,7 +10,7 @@ from .columns import split_unit
 from .headers import Header, column_letter
 from .issues import Collector
 from .observations import Observations, UnitSite, Where
-from .rows import data_rows, read_length
+from .rows import data_rows, read_length, units_and_data
 from .sheets import RawSheet
 from .units import unit_from
 
@@ -40,26 +40,13 @@ def read_wide(sheet: RawSheet, h: Header, end: int, obs: Observations, log: Coll
     specs = _specimen_columns(sheet, h, obs, log)
     used = set(specs) | {vc} | ({row_unit_col} if row_unit_col else set())
     rows = data_rows(sheet, h, end, used, log)
-    col_factor: dict[int, float | None] = {c: f for c, (_, _, f) in specs.items()}
-    data = []
-    for r in rows:
-        rr = abs(r)
-        first = sheet.cell(rr, vc)
-        if r < 0 or (first is not None and header_key(first) in {"unit", "units"}):
-            for c, (name, _, f) in specs.items():
-                v = sheet.cell(rr, c)
-                if v is None or (rr, c) in sheet.filled:
-                    continue
-                nf = unit_from(v, Where(sheet.name, rr, column_letter(c), specs[c][1].header), log, name)
-                if f is not None and nf is not None and nf != f:
-                    log.error("the units row disagrees with the unit in the header", sheet=sheet.name, row=rr,
-                              column=column_letter(c), specimen=name)
-                col_factor[c] = f if f is not None else nf
-            continue
-        data.append(rr)
+    def labelled_units(r: int) -> bool:  # a row whose vertebra cell says "unit" also gives the columns' units
+        first = sheet.cell(r, vc)
+        return first is not None and header_key(first) in {"unit", "units"}
+
+    data, col_factor = units_and_data(sheet, h, rows, {c: (f, where.header, name) for c, (name, where, f) in specs.items()},
+                                      log, labelled_units)
     if not data:
-        log.warn("the table has a header but no data rows; it was skipped (an unused layout?)",
-                 sheet=sheet.name, row=h.row)
         return
     seen_rows: dict[int, int] = {}
     cells: dict[int, list[tuple[int, int, Any]]] = {c: [] for c in specs}  # col -> [(vertebra, row, value)]
