@@ -45,20 +45,9 @@ METRIC_COLUMNS = (
     "decrescendo_slope",
 )
 
-#: Numeric metrics summarised per species and usable with ``compare_groups``.
-NUMERIC_METRICS = (
-    "n_vertebrae",
-    "ca1_length_mm",
-    "total_length_mm",
-    "max_length_norm",
-    "max_neighbour_diff",
-    "max_rise",
-    "max_fall",
-    "longest_index",
-    "longest_position",
-    "crescendo_slope",
-    "decrescendo_slope",
-)
+#: Numeric metrics summarised per species and usable with ``compare_groups``: the metrics of
+#: :data:`METRIC_COLUMNS` after the identity columns, except ``max_neighbour_diff_at`` (a position, not a size).
+NUMERIC_METRICS = tuple(c for c in METRIC_COLUMNS[METRIC_COLUMNS.index("n_vertebrae"):] if c != "max_neighbour_diff_at")
 
 #: Columns a specimen frame must have (``group`` is optional: NaN when absent).
 _REQUIRED = ("specimen", "species", "vertebra", "length_mm")

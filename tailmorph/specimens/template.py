@@ -133,6 +133,23 @@ def save_workbook(wb, path: str | Path, creator: str, title: str | None = None) 
     return path
 
 
+def _sheet(wb, title: str, rows, freeze: str | None = None, dropdown=None):
+    """Add sheet ``title`` holding ``rows`` (the first one, the header, in bold), panes frozen at cell ``freeze``
+    and the data validation ``dropdown`` (:func:`_group_dropdown`), if given."""
+    from openpyxl.styles import Font
+
+    ws = wb.create_sheet(title)
+    for row in rows:
+        ws.append(list(row))
+    for cell in ws[1]:
+        cell.font = Font(bold=True)
+    if freeze is not None:
+        ws.freeze_panes = freeze
+    if dropdown is not None:
+        ws.add_data_validation(dropdown)
+    return ws
+
+
 def _group_dropdown(groups_list: str, cells: str):
     """A drop-down offering the built-in group labels that accepts any other label (no error on free text)."""
     from openpyxl.worksheet.datavalidation import DataValidation
@@ -183,40 +200,12 @@ def write_template(path: str | Path) -> Path:
 
     groups_list = f'"{",".join(ALL_GROUPS)}"'
 
-    long = wb.create_sheet(LONG_SHEET)
-    long.append(list(LONG_HEADER))
-    for cell in long[1]:
-        cell.font = bold
-    long.freeze_panes = "A2"
-    long.add_data_validation(_group_dropdown(groups_list, "C2:C5000"))
-
-    per = wb.create_sheet(PER_SPECIMEN_SHEET)
-    per.append(list(PER_SPECIMEN_HEADER))
-    for cell in per[1]:
-        cell.font = bold
-    per.freeze_panes = "C2"
-    per.add_data_validation(_group_dropdown(groups_list, "C2:C1000"))
-
-    wide = wb.create_sheet(WIDE_SHEET)
-    wide.append(["vertebra", "SPECIMEN_ID_1", "SPECIMEN_ID_2", "SPECIMEN_ID_3"])
-    wide.append(["unit", "mm", "mm", "mm"])
-    for i in range(1, WIDE_ROWS + 1):
-        wide.append([f"Ca{i}"])
-    for cell in wide[1]:
-        cell.font = bold
-    wide.freeze_panes = "B3"
-
-    meta = wb.create_sheet(META_SHEET)
-    meta.append(list(META_HEADER))
-    for cell in meta[1]:
-        cell.font = bold
-    meta.add_data_validation(_group_dropdown(groups_list, "C2:C1000"))
-
-    gs = wb.create_sheet(GROUPS_SHEET)
-    gs.append(["label", "accepted spellings", "meaning"])
-    for g in ALL_GROUPS:
-        gs.append([g, ", ".join(GROUP_ALIASES[g]), GROUP_DESCRIPTIONS[g]])
-    for cell in gs[1]:
-        cell.font = bold
+    _sheet(wb, LONG_SHEET, [LONG_HEADER], "A2", _group_dropdown(groups_list, "C2:C5000"))
+    _sheet(wb, PER_SPECIMEN_SHEET, [PER_SPECIMEN_HEADER], "C2", _group_dropdown(groups_list, "C2:C1000"))
+    wide = [["vertebra", "SPECIMEN_ID_1", "SPECIMEN_ID_2", "SPECIMEN_ID_3"], ["unit", "mm", "mm", "mm"]]
+    _sheet(wb, WIDE_SHEET, wide + [[f"Ca{i}"] for i in range(1, WIDE_ROWS + 1)], "B3")
+    _sheet(wb, META_SHEET, [META_HEADER], None, _group_dropdown(groups_list, "C2:C1000"))
+    _sheet(wb, GROUPS_SHEET, [["label", "accepted spellings", "meaning"]]
+           + [[g, ", ".join(GROUP_ALIASES[g]), GROUP_DESCRIPTIONS[g]] for g in ALL_GROUPS])
 
     return save_workbook(wb, path, "tailmorph.specimens.template")
