@@ -40,7 +40,7 @@ def _readme_facts(path: Path) -> tuple[bool, bool]:
         return False, False
     from openpyxl import load_workbook
 
-    from ..specimens.schema import is_documentation_sheet
+    from ..specimens.read.columns import is_documentation_sheet
 
     try:
         wb = load_workbook(path, read_only=True, data_only=True)
