@@ -77,6 +77,7 @@ def test_a_basis_solution_with_perturbed_modes_fails_validation():
     problem = default_problem(4, 0, grid=Grid(dt=0.01), starts=("zero",)).with_(chain=ChainModel("smooth", 2))
     sol = solve(problem)
     assert sol.success, (sol.status, sol.validation)
+    assert sol.validation.min_self_clearance > 0  # measured for basis problems: a 4-link tail cannot curl into itself
     phi = problem.chain.tail_matrix(problem.design.lengths)
     bend = 0.5 * np.sin(np.pi * sol.t / sol.t[-1])[:, None] * np.array([1.0, 0.0, 0.5, 0.0])[None, :]  # c_0, c_1 in pitch
     q = sol.q.copy()

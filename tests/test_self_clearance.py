@@ -34,3 +34,16 @@ def test_a_straight_tail_is_clear_and_a_curled_one_touches_itself():
 def test_short_tails_have_no_far_pairs_to_compare():
     pm = PinocchioModel.from_design(TailDesign.uniform(1, ))
     assert self_clearance(pm, np.zeros((1, 5))) == pytest.approx(1.5 - 2 * CollisionGeometry().tail_sphere_radius(pm.design.body))
+
+
+def test_a_tail_through_itself_fails_validation_and_an_unmeasured_one_is_unchanged():
+    from tailmorph.trajopt.options import AcceptanceOptions
+    from tailmorph.trajopt.validation import Validation
+
+    ok = dict(max_state_error=0.0, max_angle_error=0.0, max_angular_momentum=0.0, max_angular_momentum_simulated=0.0,
+              max_local_angle_error=1e-5, body_angular_momentum=1.0)
+    acc = AcceptanceOptions()
+    assert Validation(**ok).passes(acc)  # the study's chains: not computed (NaN), criterion unchanged
+    assert Validation(**ok, min_self_clearance=0.02).passes(acc)
+    assert not Validation(**ok, min_self_clearance=-0.01).passes(acc)
+    assert Validation.from_dict(Validation(**ok, min_self_clearance=-0.01).to_dict()).min_self_clearance == -0.01

@@ -51,6 +51,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..dynamics.reference import PinocchioModel
+from ..dynamics.self_clearance import self_clearance
 from ..dynamics.simulate import ATOL, RTOL, SimulationError, forward_simulate, simulate_from_rest
 from ..model.config import TailDesign
 from ..transcription import hermite_simpson as hs
@@ -126,6 +127,12 @@ class Validation:
         Tracking error of the open-loop replay against the same target, rad²·s.
     max_torso_drift : float
         max |torso angle implied by the tail motion through h = 0 − collocation torso angle|, rad.
+    min_self_clearance : float
+        Smallest tail self-clearance over the collocation points, m
+        (:func:`~tailmorph.dynamics.self_clearance.self_clearance`; ≤ 0: the tail passes through
+        itself). Computed for problems in a joint-space basis (long chains, docs/model.md §9), where a
+        negative value fails the criterion; NaN otherwise (the study's chains, whose criterion is
+        unchanged).
     refinement : Refinement or None
         The answer re-solved on a finer grid, when asked for (set with :meth:`with_`).
     """
@@ -138,6 +145,7 @@ class Validation:
     body_angular_momentum: float = float("nan")
     open_loop_cost: float = float("nan")
     max_torso_drift: float = float("nan")
+    min_self_clearance: float = float("nan")
     refinement: Refinement | None = None
 
     @property
@@ -156,7 +164,8 @@ class Validation:
             return bool(self.max_angle_error <= acceptance.validation_tol)
         rel = self.relative_angular_momentum
         momentum_ok = rel <= acceptance.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
-        return bool(self.max_local_angle_error <= acceptance.validation_tol and momentum_ok)
+        clear = not self.min_self_clearance <= 0  # NaN (not computed) passes
+        return bool(self.max_local_angle_error <= acceptance.validation_tol and momentum_ok and clear)
 
     def with_(self, **changes) -> "Validation":
         """A copy with ``changes`` (e.g. ``refinement=``)."""
@@ -205,6 +214,7 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
         body_angular_momentum=h_body,
         open_loop_cost=tracking_cost(t, q_sim, target),
         max_torso_drift=torso_drift(pm, data, t, q, v, a) if a is not None else float("nan"),
+        min_self_clearance=float("nan") if problem.chain.is_full else self_clearance(pm, q, problem.collision),
     )
 
 
