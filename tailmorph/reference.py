@@ -78,16 +78,10 @@ def _paths(name: str, folder) -> dict[str, Path]:
 # ------------------------------------------------------------------ from a store
 def code_by_task(store) -> pd.DataFrame:
     """``config, target`` and :data:`CODE_COLUMNS` of every finished task (NaN where unrecorded), spec order."""
-    from .campaign.store import open_store
-    from .campaign.store_schema import from_json
+    from .campaign.load import load_provenance
 
-    s = open_store(store)
-    try:
-        frame = s.results_frame()
-    finally:
-        if s is not store:
-            s.close()
-    codes = [from_json(c) or {} for c in frame.get("code_json", pd.Series([None] * len(frame)))]
+    frame = load_provenance(store)
+    codes = [c or {} for c in frame["code"]]
     out = frame[["config", "target"]].astype({"target": int}).reset_index(drop=True)
     for key, col in CODE_COLUMNS.items():
         out[col] = [c.get(key, np.nan) if c.get(key) is not None else np.nan for c in codes]
@@ -98,12 +92,13 @@ def _reference_frame(s) -> pd.DataFrame:
     """The results of open store ``s`` with :data:`EXTRA_COLUMNS` (torso drift filled where an old record lacks it)."""
     from .campaign.load import load, with_torso_drift
 
+    from .campaign.load import load_effort, load_provenance
+
     results = with_torso_drift(load(s), s)
     extra = code_by_task(s)
-    raw = s.results_frame()
-    peak = raw["peak_memory_mb"] if "peak_memory_mb" in raw else pd.Series(np.nan, index=raw.index)  # older stores
-    extra["peak_memory_mb"] = pd.to_numeric(peak, errors="coerce").astype(float).to_numpy()
-    effort = {(c, t): [float(e) for e in m["joint_effort"]] for c, _, _, t, m in s.converged_metrics()}
+    extra["peak_memory_mb"] = load_provenance(s)["peak_memory_mb"].to_numpy()  # NaN in older stores
+    per_joint = load_effort(s).sort_values(["config", "target", "joint"])
+    effort = {(c, int(t)): [float(e) for e in g["effort"]] for (c, t), g in per_joint.groupby(["config", "target"], sort=False)}
     extra["joint_effort"] = [effort.get((c, int(t))) for c, t in zip(extra["config"], extra["target"])]
     return results.merge(extra, on=["config", "target"], how="left", validate="one_to_one")
 
@@ -138,8 +133,10 @@ def _machine() -> str:
 
 def store_metadata(s, frame: pd.DataFrame, command: str | None = None, machine: str | None = None) -> dict:
     """How a reference table was made, from open store ``s`` and its :func:`_reference_frame` ``frame``."""
+    from .campaign.load import load
+
     meta, counts = s.meta(), s.counts()
-    raw = s.results_frame()
+    raw = load(s)
     end = pd.to_datetime(raw["finished_at"], utc=True, format="ISO8601")
     wall = pd.to_numeric(raw["wall_seconds"], errors="coerce").fillna(0.0)
     start = end - pd.to_timedelta(wall, unit="s")

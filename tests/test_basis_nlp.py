@@ -58,7 +58,7 @@ def test_the_cost_does_not_rise_as_nested_smooth_bases_grow():
         problem = base.with_(chain=ChainModel("smooth", m))
         sol = solve(problem, validate_solution=False)
         if previous is not None and (not sol.success or sol.cost > previous.cost * (1 + 1e-6)):
-            sol = solve(problem.with_(starts=("continuation",)), warm_start=previous.to_record().warm_start(),
+            sol = solve(problem.with_(starts=("continuation",)), warm_start=previous.warm_start(),
                         validate_solution=False)
         assert sol.success, (m, sol.status)
         costs.append(sol.cost)
@@ -67,7 +67,7 @@ def test_the_cost_does_not_rise_as_nested_smooth_bases_grow():
     assert costs[0] > costs[-1] * 1.05  # one mode per plane is a real restriction
     # m = n spans the joint space: its optimum is one of the full model (solved from it, the full model stays there;
     # from the zero start the full model may stop at another local optimum)
-    full = solve(base.with_(starts=("continuation",)), warm_start=previous.to_record().warm_start(), validate_solution=False)
+    full = solve(base.with_(starts=("continuation",)), warm_start=previous.warm_start(), validate_solution=False)
     assert full.success and full.cost == pytest.approx(costs[-1], rel=1e-4)
 
 

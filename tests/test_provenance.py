@@ -38,10 +38,11 @@ def test_every_result_records_the_code_that_solved_it(tiny_store):
     with Store.open(path) as st:
         mix = st.code_mix()
         record = st.record("uniform-1", int(spec.targets[0].target_id))
-    assert mix == [(code_provenance(), 2)]
-    assert record.code["sources"] == sources_fingerprint() and record.peak_memory_mb > 0
+    assert len(mix) == 1 and mix[0][1] == 2
+    assert same_code(mix[0][0], code_provenance())  # the workers ran this code (the commit may move in a checkout)
+    assert record.code == mix[0][0] and record.peak_memory_mb > 0
     out = CliRunner().invoke(app, ["campaign", "status", "--store", str(path)]).output
-    assert "code that solved the stored results" in out and code_provenance()["sources"] in out
+    assert "code that solved the stored results" in out and mix[0][0]["sources"] in out
 
 
 def test_resuming_under_other_code_warns_and_strict_refuses(tiny_store, tmp_path):

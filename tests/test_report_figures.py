@@ -80,7 +80,7 @@ def test_target_ghost_and_tracking_use_torso_select():
     # A real (coarse) solve: the tracked angles drawn are q[:, TORSO_SELECT], in AXES order, against the target.
     problem = default_problem(1, 0, starts=("zero",), grid=Grid(dt=0.05, duration=0.5),
                               solver=SolverOptions.flat(validation_tol=1.0, momentum_tol=1.0))
-    rec = solve(problem).to_record()
+    rec = solve(problem)
     ax = figures.plot_tracking(rec)
     solid = [ln for ln in ax.lines if ln.get_linestyle() == "-"]
     dashed = [ln for ln in ax.lines if ln.get_linestyle() == "--"]

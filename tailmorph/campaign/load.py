@@ -171,6 +171,19 @@ def load_lengths(store: "str | Path | Store") -> pd.DataFrame:
     return pd.DataFrame(rows, columns=[*KEY_COLUMNS, "success", "link", "length"])
 
 
+def load_provenance(store: "str | Path | Store") -> pd.DataFrame:
+    """Who solved each finished task: ``config, target, code`` (the provenance dict, None in stores written
+    before it was recorded) and ``peak_memory_mb`` (NaN likewise), in spec order."""
+
+    def read(s: Store) -> pd.DataFrame:
+        rows = [{"config": t.config, "target": t.target, "code": t.record.code,
+                 "peak_memory_mb": float_or_nan(t.record.peak_memory_mb)} for t in s.tasks()]
+        return pd.DataFrame(rows, columns=["config", "target", "code", "peak_memory_mb"]).astype(
+            {"target": int, "peak_memory_mb": float})
+
+    return _with_store(store, read)
+
+
 def load_solution(store: "str | Path | Store", config: str, target: int) -> SolutionRecord:
     """One task's :class:`~tailmorph.trajopt.record.SolutionRecord`: what was solved and its arrays.
 

@@ -157,11 +157,13 @@ def _schedule(durations: list[tuple[str, float]], builds: dict[str, float], work
 def _store_timings(store, spec: CampaignSpec) -> tuple[dict, dict, set | None, str]:
     """Per configuration of ``spec`` with finished tasks in ``store`` (same definition, grid and solver):
     (median wall s/start, tasks used, median nonzero build s), peak MB; the store's pending tasks if it is this spec's."""
+    from .load import load, load_provenance
     from .store import open_store
 
     s = open_store(store)
     try:
-        stored, frame = s.spec(), s.results_frame()
+        stored, frame = s.spec(), load(s)
+        frame = frame.merge(load_provenance(s)[["config", "target", "peak_memory_mb"]], on=["config", "target"], how="left")
         pending = s.pending() if stored.hash == spec.hash else None  # hashed as this tailmorph reads it
         path = str(s.path)
     finally:

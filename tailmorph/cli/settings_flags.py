@@ -96,7 +96,8 @@ def _flag_specs() -> list[tuple[str, object, object]]:
         shown = "auto (unset)" if default is None else (",".join(default) if isinstance(default, tuple) else default)
         text = f"{field_help(cls).get(fname, '')} [default: {shown}]"
         typ = _TYPES[str(f.type)]
-        decl = [f"{flag_name(name)}/--no-{flag_name(name)[2:]}"] if typ is Optional[bool] else [flag_name(name)]
+        # == (not is): typing caches may be cleared by other code, and then Optional[bool] is a new, equal object
+        decl = [f"{flag_name(name)}/--no-{flag_name(name)[2:]}"] if typ == Optional[bool] else [flag_name(name)]
         specs.append((name, typ, typer.Option(None, *decl, help=_escape(text), show_default=False,
                                               rich_help_panel=PANELS[panel])))
     order = list(dict.fromkeys(PANELS.values()))  # everyday panels first, the solver's last
