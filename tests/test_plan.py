@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+from tailmorph.campaign.load import load, load_provenance
 from tailmorph.campaign import run_campaign
 from tailmorph.campaign.plan import MEASURED, plan_campaign
 from tailmorph.campaign.spec import CampaignSpec, Configuration, load_spec
@@ -66,7 +67,7 @@ def test_a_store_times_its_configurations_and_counts_workers_in_memory(tmp_path)
     spec = load_spec("tiny")
     partial = tmp_path / "partial.sqlite"
     with Store.open(done) as s, Store.create_or_open(partial, spec) as p:
-        frame = s.results_frame()
+        frame = load(s).merge(load_provenance(s), on=["config", "target"])
         for task in spec.tasks()[:3]:
             p.write_result(s.record(task.config, task.target))
     full = plan_campaign(spec, 2, memory_gb=4, store=done)

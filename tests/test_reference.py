@@ -71,7 +71,7 @@ def test_build_and_load_round_trip_the_store_tables(tiny, tmp_path):
     meta = ref.meta
     with Store.open(tiny) as s:
         mix, spec = s.code_mix(), s.spec()
-        wall = s.results_frame()["wall_seconds"].sum()
+        wall = load(s)["wall_seconds"].sum()
     assert meta["complete"] and meta["tasks"] == "complete: 6 of 6 tasks" and meta["spec_hash"] == spec.hash
     assert meta["spec"] == spec.to_dict() and meta["command"].startswith("tailmorph campaign run tiny")
     assert meta["core_hours"] == pytest.approx(wall / 3600, abs=1e-3)
