@@ -40,13 +40,18 @@ def _wait_created(store: Path, timeout: float = 120.0) -> None:
     raise TimeoutError(f"{store} not created in {timeout} s")
 
 
+#: Targets of the interrupted predict run (2 configurations each): enough tasks that a loaded machine cannot finish
+#: them all between the first stored result and the signal.
+TARGETS = 6
+
+
 def _ctrl_c(args: list[str], when) -> tuple[int, str, str]:
     """Run ``tailmorph args``, call ``when()`` (it waits for the moment), send SIGINT to its process group."""
     proc = subprocess.Popen(CMD + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         when()
         os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the client and its workers
-        out, err = proc.communicate(timeout=180)
+        out, err = proc.communicate(timeout=600)
     finally:
         try:
             os.killpg(proc.pid, signal.SIGKILL)  # safety net: this test's own session only
@@ -69,7 +74,7 @@ def _flat(text: str) -> str:
 def test_predict_ctrl_c_with_none_then_some_done_and_the_same_command_resumes(tmp_path):
     out = tmp_path / "pred"
     store = out / "predict.sqlite"
-    args = ["predict", str(SYNTHETIC), "--specimen", "SYN-001", "--links", "2", "--targets", "2", "--dt", "0.05",
+    args = ["predict", str(SYNTHETIC), "--specimen", "SYN-001", "--links", "2", "--targets", str(TARGETS), "--dt", "0.05",
             "--validation-tol", "1", "--momentum-tol", "1", "-o", str(out), "--workers", "1", "--no-report"]
 
     # 1. Ctrl-C before any task is stored (it used to blame the body plan).
@@ -77,7 +82,7 @@ def test_predict_ctrl_c_with_none_then_some_done_and_the_same_command_resumes(tm
     msg = _flat(err)
     assert rc == 130, err
     assert "Traceback" not in err and "body plan" not in err
-    assert f"0 of 4 tasks are stored in {store}" in msg and "Run the same command again to resume" in msg
+    assert f"0 of {2 * TARGETS} tasks are stored in {store}" in msg and "Run the same command again to resume" in msg
     assert not (out / "prediction.json").exists() and not list(out.glob("*.urdf"))
 
     # 2. Ctrl-C once a task is stored (it used to end in an AttributeError traceback).
@@ -86,8 +91,8 @@ def test_predict_ctrl_c_with_none_then_some_done_and_the_same_command_resumes(tm
     assert rc == 130, err
     assert "Traceback" not in err
     before = _rows(store)
-    assert 1 <= len(before) < 4, "the interrupt should land part way"
-    assert f"{len(before)} of 4 tasks are stored in {store}" in msg and "nothing stored is lost" in msg
+    assert 1 <= len(before) < 2 * TARGETS, "the interrupt should land part way"
+    assert f"{len(before)} of {2 * TARGETS} tasks are stored in {store}" in msg and "nothing stored is lost" in msg
     assert "Run the same command again to resume" in msg and "No prediction.json or report was written" in msg
     assert not (out / "prediction.json").exists() and not list(out.glob("*.urdf")) and not list(out.glob(".*.part"))
     assert all(status == "Solve_Succeeded" for status, _ in before.values()), before  # no solve stored as cut short
@@ -97,7 +102,7 @@ def test_predict_ctrl_c_with_none_then_some_done_and_the_same_command_resumes(tm
     assert done.returncode == 0, done.stderr
     assert f"({len(before)} already stored, skipped)" in done.stdout
     after = _rows(store)
-    assert len(after) == 4
+    assert len(after) == 2 * TARGETS
     for key, row in before.items():
         assert after[key] == row  # the results stored before the interrupt are untouched
     assert (out / "prediction.json").exists()
@@ -110,7 +115,7 @@ dt = 0.05
 [configurations]
 uniform = [1, 2]
 [targets]
-ids = [0, 1]
+ids = [0, 1, 2, 3, 4, 5]
 [solver]
 validation_tol = 1.0
 momentum_tol = 1.0
@@ -128,17 +133,17 @@ def test_report_ctrl_c_writes_no_report_and_the_campaign_resumes(tmp_path):
     assert rc == 130, err
     assert "Traceback" not in err
     before = _rows(store)
-    assert 1 <= len(before) < 4
-    assert f"{len(before)} of 4 tasks are stored in {store}" in msg and "Run the same command again to resume" in msg
+    assert 1 <= len(before) < 12
+    assert f"{len(before)} of 12 tasks are stored in {store}" in msg and "Run the same command again to resume" in msg
     assert "No report was written" in msg
     assert not (out / "index.html").exists() and not list(out.glob("*.html")) and not list(out.glob("*.ipynb"))
     # The campaign the report runs first resumes from where it stopped (the notebooks are the reports' tests' job).
     done = subprocess.run(CMD + ["campaign", "run", str(spec), "--store", str(store), "--workers", "1", "--no-progress"],
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    assert f"{len(before)} already stored, {4 - len(before)} run now" in done.stdout and "0 pending" in done.stdout
+    assert f"{len(before)} already stored, {12 - len(before)} run now" in done.stdout and "0 pending" in done.stdout
     after = _rows(store)
-    assert len(after) == 4 and all(after[k] == v for k, v in before.items())
+    assert len(after) == 12 and all(after[k] == v for k, v in before.items())
 
 
 @pytest.mark.parametrize("stored, total, expect", [(0, 4, "0 of 4 tasks are stored in"), (None, 4, "every task finished so far")])
