@@ -131,8 +131,8 @@ class Validation:
         Smallest tail self-clearance over the collocation points, m
         (:func:`~tailmorph.dynamics.self_clearance.self_clearance`; ≤ 0: the tail passes through
         itself). Computed for problems in a joint-space basis (long chains, docs/model.md §9), where a
-        negative value fails the criterion; NaN otherwise (the study's chains, whose criterion is
-        unchanged).
+        value ≤ 0 fails the criterion; None otherwise (the study's chains, whose criterion and records
+        are unchanged).
     refinement : Refinement or None
         The answer re-solved on a finer grid, when asked for (set with :meth:`with_`).
     """
@@ -145,7 +145,7 @@ class Validation:
     body_angular_momentum: float = float("nan")
     open_loop_cost: float = float("nan")
     max_torso_drift: float = float("nan")
-    min_self_clearance: float = float("nan")
+    min_self_clearance: float | None = None
     refinement: Refinement | None = None
 
     @property
@@ -164,7 +164,7 @@ class Validation:
             return bool(self.max_angle_error <= acceptance.validation_tol)
         rel = self.relative_angular_momentum
         momentum_ok = rel <= acceptance.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
-        clear = not self.min_self_clearance <= 0  # NaN (not computed) passes
+        clear = self.min_self_clearance is None or self.min_self_clearance > 0  # None: not computed
         return bool(self.max_local_angle_error <= acceptance.validation_tol and momentum_ok and clear)
 
     def with_(self, **changes) -> "Validation":
@@ -173,7 +173,8 @@ class Validation:
 
     def to_dict(self) -> dict:
         """JSON-ready: the gaps, ``relative_angular_momentum``, and ``refinement`` (a dict) when there is one."""
-        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "refinement"}
+        d = {f.name: getattr(self, f.name) for f in fields(self)
+             if f.name != "refinement" and not (f.name == "min_self_clearance" and self.min_self_clearance is None)}
         d["relative_angular_momentum"] = self.relative_angular_momentum
         if self.refinement is not None:
             d["refinement"] = self.refinement.to_dict()
@@ -214,7 +215,7 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
         body_angular_momentum=h_body,
         open_loop_cost=tracking_cost(t, q_sim, target),
         max_torso_drift=torso_drift(pm, data, t, q, v, a) if a is not None else float("nan"),
-        min_self_clearance=float("nan") if problem.chain.is_full else self_clearance(pm, q, problem.collision),
+        min_self_clearance=None if problem.chain.is_full else self_clearance(pm, q, problem.collision),
     )
 
 
