@@ -27,6 +27,16 @@ Each remaining pair must satisfy ‖c_tail − c_torso‖ ≥ r_tail + r_torso. 
 constraint function is written as ``g = (r₁ + r₂)² − ‖d‖² ≤ 0`` (smooth).
 The tail sphere centres are computed in the torso frame, so ``g`` depends
 only on the tail joint angles and the lengths.
+
+**Tail self-collision** (``self_collision = true``, off by default; long chains,
+docs/model.md §9): two tail points (joints 1…n and the tip) at least ``4 r`` apart
+along the resting tail (:func:`far_pairs`) must stay ``2 r`` apart,
+``g = (2 r)² − ‖p_i − p_j‖² ≤ 0``. Points closer than ``4 r`` in arc length are
+neighbours whose spheres may overlap on a bent but not self-crossing tail, so they are not
+compared; the same pairs are what validation's self-clearance measures
+(:mod:`tailmorph.dynamics.self_clearance`). The pairs depend on where the bones are,
+so the rows apply to fixed-length tails only; a variable-length tail is checked by
+validation's self-clearance instead (:meth:`tailmorph.trajopt.problem.Problem.self_pairs`).
 """
 
 from __future__ import annotations
@@ -54,17 +64,22 @@ class CollisionGeometry:
     enabled : bool
         Constrain tail–torso collision (default true). False drops every collision constraint
         (a sensitivity variant, not a physical tail).
+    self_collision : bool
+        Also keep the tail clear of itself (default false: the study's six links cannot reach
+        themselves; on for per-vertebra predictions). Fixed-length tails only (module docstring).
     """
 
     torso_spheres: int = 5
     tail_radius: float | None = None
     enabled: bool = True
+    self_collision: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.torso_spheres, (int, np.integer)) or isinstance(self.torso_spheres, bool) or self.torso_spheres < 1:
             raise ValueError(f"collision.torso_spheres must be an integer >= 1, got {self.torso_spheres!r}")
-        if not isinstance(self.enabled, bool):
-            raise ValueError(f"collision.enabled must be true or false, got {self.enabled!r}")
+        for name in ("enabled", "self_collision"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"collision.{name} must be true or false, got {getattr(self, name)!r}")
         if self.tail_radius is not None and not (isinstance(self.tail_radius, (int, float)) and self.tail_radius > 0):
             raise ValueError(f"collision.tail_radius must be a number > 0 (or unset), got {self.tail_radius!r}")
 
@@ -108,7 +123,28 @@ class CollisionGeometry:
         d = {"torso_spheres": self.torso_spheres, "tail_radius": self.tail_radius}
         if not self.enabled:  # written only when off: the default layout keeps its spec hash
             d["enabled"] = False
+        if self.self_collision:  # written only when on, for the same reason
+            d["self_collision"] = True
         return d
+
+    def self_pairs(self, lengths, body: BodyPlan) -> tuple[tuple[int, int], ...]:
+        """(tail point i, tail point j) pairs kept apart when ``self_collision`` (else empty); points 0…n as in
+        :func:`~tailmorph.dynamics.symbolic.tail_points` (0: tail joint 1 at the attachment, n: the tip)."""
+        if not (self.enabled and self.self_collision):
+            return ()
+        return far_pairs(lengths, self.tail_sphere_radius(body))
+
+
+def far_pairs(lengths, radius: float) -> tuple[tuple[int, int], ...]:
+    """(i, j), i < j, of tail points 0…n (joints and tip) at least ``4 radius`` apart along the resting tail.
+
+    ``lengths`` (n,) m, ``radius`` m (the tail-point sphere radius). The one pair rule of tail self-collision,
+    for the NLP's rows and for validation's self-clearance.
+    """
+    arcs = np.concatenate([[0.0], np.cumsum(np.asarray(lengths, dtype=float))])
+    i, j = np.triu_indices(len(arcs), k=1)
+    far = (arcs[j] - arcs[i]) >= 4 * radius
+    return tuple(zip(i[far].tolist(), j[far].tolist()))
 
 
 def min_arc_lengths(lengths, variable_lengths: bool = False, min_link_length: float = 0.2, tail_length: float | None = None) -> np.ndarray:
@@ -146,3 +182,17 @@ def collision_function(
     g = [rr - ca.sumsqr(P[:, j] - ca.DM(centres[c])) for j, c in pairs]
     g = ca.vertcat(*g) if g else ca.SX.zeros(0, 1)
     return ca.Function("collision", [qt, L], [g], ["q_tail", "lengths"], ["g"])
+
+
+def self_collision_function(n_links: int, pairs, body: BodyPlan = BodyPlan(),
+                            geometry: CollisionGeometry = CollisionGeometry()) -> ca.Function:
+    """``self_collision(q_tail, lengths) -> g``: (n_pairs,) values ``(2 r)² − ‖p_i − p_j‖²``, m²; clear iff every
+    g ≤ 0. ``pairs``: (i, j) tail points (:meth:`CollisionGeometry.self_pairs`)."""
+    pts_fn = tail_points(n_links, body)
+    qt = ca.SX.sym("q_tail", 2 * n_links)
+    L = ca.SX.sym("lengths", n_links)
+    P = pts_fn(qt, L)
+    rr = (2 * geometry.tail_sphere_radius(body)) ** 2
+    g = [rr - ca.sumsqr(P[:, i] - P[:, j]) for i, j in pairs]
+    g = ca.vertcat(*g) if g else ca.SX.zeros(0, 1)
+    return ca.Function("self_collision", [qt, L], [g], ["q_tail", "lengths"], ["g"])

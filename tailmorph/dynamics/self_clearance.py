@@ -8,26 +8,32 @@ radius, :meth:`~tailmorph.dynamics.collision.CollisionGeometry.tail_sphere_radiu
 two points closer than ``4 r`` in arc length are neighbours whose spheres may overlap
 on a straight tail, so they are not compared. A straight tail has clearance ≥ 2 r; a
 tail whose two far parts touch has clearance ≤ 0 (m).
+
+A result whose clearance is below ``−SELF_CLEARANCE_TOL`` fails validation. The
+tolerance is there for answers *with* self-collision rows, whose pairs sit exactly at
+touching (clearance 0 up to IPOPT's constraint tolerance) when the rows are active; 1 mm
+is 1.4 % of the default sphere radius, and the spheres over-approximate the bones anyway.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .collision import CollisionGeometry
+from .collision import CollisionGeometry, far_pairs
 from .reference import PinocchioModel
+
+#: Largest tolerated overlap of two far tail spheres, m (module docstring).
+SELF_CLEARANCE_TOL = 1e-3
 
 
 def self_clearance(pm: PinocchioModel, q: np.ndarray, collision: CollisionGeometry | None = None) -> float:
     """Smallest tail self-clearance over the configurations ``q`` (m, nq), m (``inf`` when no pair is far enough apart)."""
     collision = collision or CollisionGeometry()
     r = collision.tail_sphere_radius(pm.design.body)
-    arcs = np.concatenate([[0.0], np.cumsum(pm.design.lengths)])  # arc length of each joint and the tip
-    i, j = np.triu_indices(len(arcs), k=1)
-    far = (arcs[j] - arcs[i]) >= 4 * r
-    if not far.any():
+    pairs = far_pairs(pm.design.lengths, r)
+    if not pairs:
         return float("inf")
-    i, j = i[far], j[far]
+    i, j = (np.array(side) for side in zip(*pairs))
     data = pm.create_data()
     worst = np.inf
     for qk in np.atleast_2d(q):

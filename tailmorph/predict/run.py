@@ -111,11 +111,14 @@ PER_VERTEBRA_WALL_TIME = 1800.0
 
 def default_settings(per_vertebra: bool = False) -> ProblemSettings:
     """The problem settings of a prediction unless told otherwise: the defaults with :data:`DEFAULT_STARTS`, and
-    for ``per_vertebra`` the basis :data:`PER_VERTEBRA_CHAIN` and :data:`PER_VERTEBRA_WALL_TIME` per start."""
+    for ``per_vertebra`` the basis :data:`PER_VERTEBRA_CHAIN`, the tail kept clear of itself (``self_collision``:
+    20–40 joints of ±60° can curl a tail through itself, and the first dolphin answer without the rows did) and
+    :data:`PER_VERTEBRA_WALL_TIME` per start."""
     settings = ProblemSettings(starts=DEFAULT_STARTS)
     if not per_vertebra:
         return settings
-    return settings.with_(chain=PER_VERTEBRA_CHAIN).with_settings(max_wall_time=PER_VERTEBRA_WALL_TIME)
+    return settings.with_(chain=PER_VERTEBRA_CHAIN, collision=replace(settings.collision, self_collision=True)).with_settings(
+        max_wall_time=PER_VERTEBRA_WALL_TIME)
 
 
 @dataclass(frozen=True, init=False)

@@ -10,12 +10,13 @@ points where a usage is within ``ACTIVE_TOL`` of 1. Three kinds:
 * ``box`` — a bound on a decision variable: torso and tail angles and rates
   (rad, rad/s) and the tail torques (N·m), |x| ≤ bound;
 * ``point`` — a function of one collocation point, ≤ its upper bound: the
-  total effort uᵀu ≤ E ((N·m)²) and the collision values g ≤ 0 (m²);
+  total effort uᵀu ≤ E ((N·m)²), the collision values g ≤ 0 (m²) and, when
+  the tail is kept clear of itself, the self-collision values (m²);
 * ``interval`` — the torque rate at both ends of each interval's quadratic
   control, |u̇| ≤ R (N·m/s).
 
 Usage: |value| / bound for two-sided families, value / E for the effort and
-1 + g / (r₁ + r₂)² for collision (1 = touching).
+1 + g / (r₁ + r₂)² for collision and 1 + g / (2 r)² for self-collision (1 = touching).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ..dynamics.collision import CollisionGeometry, collision_function
+from ..dynamics.collision import CollisionGeometry, collision_function, self_collision_function
 from ..model.config import BodyPlan, Limits
 from ..transcription import hermite_simpson as hs
 
@@ -66,7 +67,9 @@ class ConstraintTable:
     the interval width the torque rate is measured over. ``synergy_basis``: Φ
     (2n × 2m, rows as tuples) when one actuator drives each basis column
     (:mod:`tailmorph.model.basis`): the torque bound, the rate limit and the effort
-    limit then hold for the actuator forces f = Φᵀ τ, not for the joint torques τ.
+    limit then hold for the actuator forces f = Φᵀ τ, not for the joint torques τ. ``self_pairs``: the
+    (tail point, tail point) pairs kept apart (:meth:`tailmorph.trajopt.problem.Problem.self_pairs`; empty: no
+    self-collision rows, and no ``self_collision`` family in the values and usages).
     """
 
     n_links: int
@@ -76,6 +79,7 @@ class ConstraintTable:
     pairs: tuple[tuple[int, int], ...]
     dt: float
     synergy_basis: tuple[tuple[float, ...], ...] | None = None
+    self_pairs: tuple[tuple[int, int], ...] = ()
 
     @classmethod
     def for_problem(cls, problem) -> "ConstraintTable":
@@ -84,7 +88,7 @@ class ConstraintTable:
         if not chain.is_full and chain.actuation == "synergy":
             synergy = tuple(map(tuple, chain.tail_matrix(problem.design.lengths).tolist()))
         return cls(problem.n_links, problem.design.body, problem.limits, problem.collision,
-                   problem.collision_pairs(), problem.grid.dt, synergy)
+                   problem.collision_pairs(), problem.grid.dt, synergy, problem.self_pairs())
 
     @property
     def n_actuators(self) -> int:
@@ -111,6 +115,7 @@ class ConstraintTable:
             two_sided("torque", "box", lim.torque),
             Family("total_effort", "point", lim.total_effort, -np.inf, lim.total_effort, lim.total_effort),
             Family("collision", "point", 0.0, -np.inf, 0.0, self.collision_scale),
+            Family("self_collision", "point", 0.0, -np.inf, 0.0, (2 * self.collision.tail_sphere_radius(self.body)) ** 2),
             two_sided("torque_rate", "interval", lim.torque_rate),
         ]
         return {f.name: f for f in fams}
@@ -119,6 +124,11 @@ class ConstraintTable:
     def collision_function(self) -> ca.Function:
         """``g(q_tail (2n,), lengths (n,)) -> (n_pairs,)``, ≤ 0 when clear, m²."""
         return collision_function(self.n_links, self.body, self.collision, pairs=self.pairs)
+
+    @cached_property
+    def self_collision_function(self) -> ca.Function:
+        """``g(q_tail (2n,), lengths (n,)) -> (n_self_pairs,)``, ≤ 0 when the tail is clear of itself, m²."""
+        return self_collision_function(self.n_links, self.self_pairs, self.body, self.collision)
 
     @property
     def n_collision(self) -> int:
@@ -149,7 +159,10 @@ class ConstraintTable:
     # ------------------------------------------------------------ values (CasADi or NumPy)
     def point_values(self, q, u, lengths) -> dict:
         """Symbolic values of the ``point`` families at one point (CasADi columns)."""
-        return {"total_effort": ca.dot(u, u), "collision": self.collision_function(q[3:], lengths)}
+        values = {"total_effort": ca.dot(u, u), "collision": self.collision_function(q[3:], lengths)}
+        if self.self_pairs:
+            values["self_collision"] = self.self_collision_function(q[3:], lengths)
+        return values
 
     def interval_values(self, u_k, u_m, u_k1):
         """Torque rates (start, end) of an interval's quadratic control (CasADi or NumPy, shaped like the controls)."""
@@ -184,6 +197,10 @@ class ConstraintTable:
             out["collision"] = f["collision"].usage(self.collision_values(q, lengths).max(axis=0))
         else:
             out["collision"] = np.full(m, np.nan)
+        if self.self_pairs:
+            L = np.tile(np.asarray(lengths, float)[:, None], m)
+            g = np.array(self.self_collision_function.map(m)(q[:, 3:].T, L))
+            out["self_collision"] = f["self_collision"].usage(g.max(axis=0))
         return out
 
     def collision_values(self, q: np.ndarray, lengths) -> np.ndarray:

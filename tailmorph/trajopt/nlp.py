@@ -77,6 +77,7 @@ class NLPKey:
     torque_regularisation: float
     chain: ChainModel = ChainModel()
     basis: tuple[tuple[float, ...], ...] | None = None
+    self_pairs: tuple[tuple[int, int], ...] = ()
 
     @property
     def synergy(self) -> bool:
@@ -100,7 +101,7 @@ class NLPKey:
     @cached_property
     def constraints(self) -> ConstraintTable:
         return ConstraintTable(self.n_links, self.body, self.limits, self.collision, self.collision_pairs, self.grid.dt,
-                               self.basis if self.synergy else None)
+                               self.basis if self.synergy else None, self.self_pairs)
 
 
 def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | None = None) -> NLPKey:
@@ -125,6 +126,7 @@ def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | Non
         float(problem.torque_regularisation),
         chain,
         basis,
+        problem.self_pairs(),
     )
 
 
@@ -264,7 +266,9 @@ def _build(key: NLPKey) -> TranscribedNLP:
     groups = []
     if "dynamics" in out:
         groups.append((out["dynamics"], 0.0, 0.0))
-    for name in ("total_effort", "collision"):
+    for name in ("total_effort", "collision", "self_collision"):
+        if name not in out:  # self-collision rows only when the tail is kept clear of itself
+            continue
         fam = table.families[name]
         groups.append((out[name], fam.lower, fam.upper))
     groups.append((defects, 0.0, 0.0))

@@ -95,6 +95,14 @@ class Problem(CarriesSettings):
                                self.design.body.tail_length)
         return self.collision.checked_pairs(arcs, self.design.body)
 
+    def self_pairs(self) -> tuple[tuple[int, int], ...]:
+        """The (tail point, tail point) pairs this problem keeps apart (``collision.self_collision``; fixed lengths
+        only — a variable-length tail's pairs move with its bones, so it is checked by validation's self-clearance;
+        see :mod:`tailmorph.dynamics.collision`)."""
+        if self.variable_lengths:
+            return ()
+        return self.collision.self_pairs(self.design.lengths, self.design.body)
+
     def to_dict(self) -> dict:
         return {
             "design": self.design.to_dict(),

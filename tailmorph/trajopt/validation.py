@@ -51,7 +51,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..dynamics.reference import PinocchioModel
-from ..dynamics.self_clearance import self_clearance
+from ..dynamics.self_clearance import SELF_CLEARANCE_TOL, self_clearance
 from ..dynamics.simulate import ATOL, RTOL, SimulationError, forward_simulate, simulate_from_rest
 from ..model.config import TailDesign
 from ..transcription import hermite_simpson as hs
@@ -129,10 +129,10 @@ class Validation:
         max |torso angle implied by the tail motion through h = 0 − collocation torso angle|, rad.
     min_self_clearance : float
         Smallest tail self-clearance over the collocation points, m
-        (:func:`~tailmorph.dynamics.self_clearance.self_clearance`; ≤ 0: the tail passes through
-        itself). Computed for problems in a joint-space basis (long chains, docs/model.md §9), where a
-        value ≤ 0 fails the criterion; None otherwise (the study's chains, whose criterion and records
-        are unchanged).
+        (:func:`~tailmorph.dynamics.self_clearance.self_clearance`; < 0: the tail passes through
+        itself). Computed for problems in a joint-space basis (long chains, docs/model.md §9) and for
+        problems with self-collision rows, where a value below −``SELF_CLEARANCE_TOL`` (1 mm) fails the
+        criterion; None otherwise (the study's chains, whose criterion and records are unchanged).
     refinement : Refinement or None
         The answer re-solved on a finer grid, when asked for (set with :meth:`with_`).
     """
@@ -164,7 +164,7 @@ class Validation:
             return bool(self.max_angle_error <= acceptance.validation_tol)
         rel = self.relative_angular_momentum
         momentum_ok = rel <= acceptance.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
-        clear = self.min_self_clearance is None or self.min_self_clearance > 0  # None: not computed
+        clear = self.min_self_clearance is None or self.min_self_clearance >= -SELF_CLEARANCE_TOL  # None: not computed
         return bool(self.max_local_angle_error <= acceptance.validation_tol and momentum_ok and clear)
 
     def with_(self, **changes) -> "Validation":
@@ -215,7 +215,8 @@ def validate(problem: Problem, t: np.ndarray, q: np.ndarray, v: np.ndarray, u: n
         body_angular_momentum=h_body,
         open_loop_cost=tracking_cost(t, q_sim, target),
         max_torso_drift=torso_drift(pm, data, t, q, v, a) if a is not None else float("nan"),
-        min_self_clearance=None if problem.chain.is_full else self_clearance(pm, q, problem.collision),
+        min_self_clearance=(self_clearance(pm, q, problem.collision)
+                            if not problem.chain.is_full or problem.collision.self_collision else None),
     )
 
 
