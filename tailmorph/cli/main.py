@@ -199,6 +199,11 @@ def format_solution(sol) -> str:
             + ("" if local else f" (limit {acc.validation_tol:g}: the criterion)")
             + f", tracking error {val.open_loop_cost:.6g} rad²·s" + (" (sensitivity, not a criterion)" if local else ""),
         ]
+        if val.min_self_clearance is not None:
+            from ..dynamics.self_clearance import SELF_CLEARANCE_TOL
+
+            lines.append(f"  self-clearance      {val.min_self_clearance:.4g} m between far tail points "
+                         f"(below −{SELF_CLEARANCE_TOL:g} m: the tail passes through itself, a failed result)")
     r = val.refinement if val is not None else None
     if r is not None:
         lines.append(f"  refined (dt {r.dt:g})  [{r.status}] tracking error {r.cost:.6g} rad²·s, "
