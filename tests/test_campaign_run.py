@@ -38,6 +38,7 @@ from tailmorph.cli import app
 from tailmorph.targets import default_targets
 from tailmorph.trajopt.problem import Grid, Problem, SolverOptions
 from tailmorph.trajopt.solve import solve
+from _store_rows import stored_rows
 
 pytestmark = pytest.mark.slow  # minutes of end-to-end runs: scheduled first (tests/conftest.py)
 
@@ -49,20 +50,6 @@ def local_store(tmp_path_factory):
     path = tmp_path_factory.mktemp("local") / "tiny.sqlite"
     summary = run_campaign("tiny", path, workers=2, progress=False)
     return path, summary
-
-
-def snapshot(path: Path) -> dict:
-    """Every stored row of every table (bytes included), keyed by (config, target)."""
-    con = sqlite3.connect(path)
-    try:
-        tasks = {(r[0], r[1]): r for r in con.execute("SELECT * FROM tasks WHERE state = 'done'")}
-        starts = {}
-        for r in con.execute("SELECT * FROM starts ORDER BY config, target, idx"):
-            starts.setdefault((r[0], r[1]), []).append(r)
-        traj = {(r[0], r[1]): r[2] for r in con.execute("SELECT config, target, npz FROM trajectories")}
-    finally:
-        con.close()
-    return {k: (tasks[k], starts.get(k), traj.get(k)) for k in tasks}
 
 
 def test_local_pool_stores_every_task_once(local_store):
@@ -134,10 +121,10 @@ def test_export_round_trips(local_store, tmp_path, fmt):
 
 def test_rerun_skips_finished_tasks_and_status_reports(local_store):
     path, _ = local_store
-    before = snapshot(path)
+    before = stored_rows(path)
     summary = run_campaign(TINY.with_(name="same spec, new name"), path, workers=1, progress=False)
     assert (summary.ran, summary.skipped, summary.pending) == (0, 6, 0)
-    assert snapshot(path) == before
+    assert stored_rows(path) == before
     out = CliRunner().invoke(app, ["campaign", "status", "--store", str(path)])
     assert out.exit_code == 0, out.output
     assert "6/6 tasks done: 6 converged, 0 failed, 0 pending" in out.output
@@ -175,11 +162,11 @@ def test_store_from_before_new_solver_options_still_resumes(local_store, tmp_pat
         con.execute("UPDATE meta SET value = ? WHERE key = 'spec_json'", (json.dumps(spec),))
         con.execute("UPDATE meta SET value = ? WHERE key = 'spec_hash'", (old_hash,))
     con.close()
-    before = snapshot(path)
+    before = stored_rows(path)
     as_stored = TINY.with_(solver=TINY.solver.with_(dynamics="implicit", validation_mode="open_loop"))
     summary = run_campaign(as_stored, path, workers=1, progress=False)
     assert (summary.ran, summary.skipped) == (0, 6)
-    assert snapshot(path) == before
+    assert stored_rows(path) == before
     with pytest.raises(SpecMismatch, match=r"(?s)dynamics.*validation_mode|validation_mode.*dynamics"):
         run_campaign(TINY, path, progress=False)
     # A real difference in the new options is still refused.
@@ -269,12 +256,12 @@ def test_sigkill_then_resume(local_store, tmp_path):
     con = sqlite3.connect(path)
     assert con.execute("PRAGMA integrity_check").fetchone() == ("ok",)
     con.close()
-    before = snapshot(path)
+    before = stored_rows(path)
     assert 1 <= len(before) < 6, "the kill should land part way"
 
     summary = run_campaign("tiny", path, workers=2, progress=False)
     assert summary.skipped == len(before) and summary.ran == 6 - len(before) and summary.pending == 0
-    after = snapshot(path)
+    after = stored_rows(path)
     assert sorted(after) == sorted((t.config, t.target) for t in TINY.tasks())
     for key, rows in before.items():
         assert after[key] == rows  # finished results are untouched, bytes included
@@ -391,5 +378,5 @@ def test_a_killed_worker_is_replaced_and_its_task_rerun_on_fewer_workers(tmp_pat
             pass
     assert proc.returncode == 0, err
     assert "0 pending" in out
-    rows = snapshot(path)
+    rows = stored_rows(path)
     assert sorted(rows) == sorted((t.config, t.target) for t in TINY.tasks())

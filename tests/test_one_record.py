@@ -34,6 +34,7 @@ from tailmorph.trajopt.record import SolutionRecord
 from tailmorph.trajopt.refine import refine
 from tailmorph.trajopt.solve import solve
 from tailmorph.trajopt.validation import Refinement, Validation
+from _store_rows import stored_rows
 
 DATA = Path(__file__).parent / "data"
 PACKAGE = Path(__file__).resolve().parents[1] / "tailmorph"
@@ -215,21 +216,6 @@ def test_a_schema_1_store_reads_its_duplicated_columns_from_metrics(name, tmp_pa
         assert Validation.from_dict(json.loads(vj)).relative_angular_momentum == json.loads(vj)["relative_angular_momentum"]
 
 
-def _task_rows(path: Path) -> dict:
-    """Every stored row of the finished tasks, bytes included: (task row, start rows, npz) by (config, target)."""
-    con = sqlite3.connect(path)
-    try:
-        tasks = {(r[0], r[1]): r for r in con.execute("SELECT * FROM tasks WHERE state = 'done'")}
-        starts = {}
-        for r in con.execute("SELECT * FROM starts ORDER BY config, target, idx"):
-            starts.setdefault((r[0], r[1]), []).append(r)
-        traj = {(r[0], r[1]): r[2] for r in con.execute("SELECT config, target, npz FROM trajectories")}
-        columns = [r[1] for r in con.execute("PRAGMA table_info(tasks)")]
-    finally:
-        con.close()
-    return {k: (dict(zip(columns, tasks[k])), starts.get(k), traj.get(k)) for k in tasks}
-
-
 def test_a_store_being_written_by_the_branch_point_code_reads_the_same_and_resumes(tmp_path):
     path = _copy("store_3a0243f.sqlite", tmp_path)
     exported = {name: read_table(DATA / "store_3a0243f" / f"{name}.parquet") for name in TABLES}
@@ -241,13 +227,13 @@ def test_a_store_being_written_by_the_branch_point_code_reads_the_same_and_resum
     assert (pending["status"] == status.PENDING).sum() == 2
 
     # resume with this code: the two pending tasks are solved, nothing finished is touched
-    before = _task_rows(path)
+    before = stored_rows(path, named=True)
     with Store.open(path) as st:
         spec = st.spec()
     with pytest.warns(UserWarning, match="results of other code"):  # the provenance of the stored results differs
         summary = run_campaign(spec, path, workers=1, progress=False)
     assert (summary.ran, summary.skipped, summary.pending) == (2, 6, 0)
-    after = _task_rows(path)
+    after = stored_rows(path, named=True)
     assert sorted(after) == sorted((t.config, t.target) for t in spec.tasks())
     for key, rows in before.items():
         assert after[key] == rows  # bytes included
