@@ -77,6 +77,27 @@ def test_store_can_be_extended_but_not_changed(tmp_path):
         run_campaign(c, store, workers=1, progress=False, extend=True)
 
 
+def test_a_store_grows_to_more_targets_and_solves_only_the_new_ones(tmp_path):
+    """--targets 1 then --targets 2 in one store: the new target of every configuration is solved, the stored
+    results stay as they were; a store is not shrunk or reordered (other targets first are refused)."""
+    base = dict(starts=("zero",), grid=Grid(dt=0.05), solver=LOOSE, configurations=(Configuration.uniform(1),))
+    store = tmp_path / "s.sqlite"
+    one = CampaignSpec(name="p", targets=tuple(default_targets([0])), **base)
+    run_campaign(one, store, workers=1, progress=False, extend=True)
+    first = load(store)
+    two = CampaignSpec(name="p", targets=tuple(default_targets([0, 1])), **base)
+    with pytest.raises(SpecMismatch):  # without extend: refused as before
+        run_campaign(two, store, workers=1, progress=False)
+    s = run_campaign(two, store, workers=1, progress=False, extend=True)
+    assert (s.total, s.skipped, s.ran) == (2, 1, 1)
+    both = load(store)
+    assert sorted(both.target) == [0, 1]
+    assert both.loc[both.target == 0, "cost"].iloc[0] == first["cost"].iloc[0]
+    other = CampaignSpec(name="p", targets=tuple(default_targets([1, 2])), **base)
+    with pytest.raises(SpecMismatch, match="targets"):
+        run_campaign(other, store, workers=1, progress=False, extend=True)
+
+
 runner = CliRunner()
 
 

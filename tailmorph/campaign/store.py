@@ -72,11 +72,12 @@ class Store(StoreReader):
         """Open ``path`` for writing results of ``spec``, creating it (with every task pending) if new.
 
         With ``extend=True`` a store made for another spec is accepted when the
-        two differ only by *added* configurations (same targets, starts, seed,
-        grid, limits, solver and collision options, and identical definitions of
-        the configurations they share): the stored spec becomes the union and the
-        new configurations' tasks are added as pending. ``tailmorph predict`` uses
-        this so that several specimens share one store.
+        two differ only by *added* configurations or *added* targets (same starts, seed,
+        grid, limits, solver and collision options, identical definitions of the
+        configurations they share, the stored targets first among the given ones):
+        the stored spec becomes the union and the new tasks are added as pending.
+        ``tailmorph predict`` uses this so that several specimens share one store,
+        and so that ``--targets 3`` can be grown to ``--targets 10``.
 
         Raises
         ------
@@ -162,11 +163,19 @@ class Store(StoreReader):
         )
 
     def _extend(self, stored: dict, spec: CampaignSpec) -> bool:
-        """Merge ``spec``'s new configurations into the stored spec; False if it is not a pure extension."""
+        """Merge ``spec``'s new configurations and targets into the stored spec; False if it is not a pure extension.
+
+        A pure extension has the same settings, the stored configurations unchanged, and the stored targets as
+        the first of its own (``--targets 3`` grown to ``--targets 10``); every new (configuration, target) pair
+        becomes a pending task, and nothing stored changes.
+        """
         new = spec.solve_dict()
         for key in new:
-            if key != "configurations" and stored.get(key) != new[key]:
+            if key not in ("configurations", "targets") and stored.get(key) != new[key]:
                 return False
+        old_targets, new_targets = stored.get("targets", []), new.get("targets", [])
+        if new_targets[:len(old_targets)] != old_targets:
+            return False
         have = {c["name"]: {k: v for k, v in c.items() if k != "labels"} for c in stored["configurations"]}
         added = []
         for c in new["configurations"]:  # solve_dict: without labels
@@ -175,17 +184,20 @@ class Store(StoreReader):
                     return False
             else:
                 added.append(c["name"])
-        if not added:
+        added_targets = spec.targets[len(old_targets):]
+        if not added and not added_targets:
             return False
         merged = CampaignSpec.from_dict(stored)
-        merged = merged.with_(configurations=merged.configurations + tuple(spec.configuration(n) for n in added))
+        merged = merged.with_(configurations=merged.configurations + tuple(spec.configuration(n) for n in added),
+                              targets=spec.targets)
         start = self.con.execute("SELECT COALESCE(MAX(position), -1) + 1 FROM tasks").fetchone()[0]
+        pairs = [(c.name, t) for c in merged.configurations for t in added_targets]  # new targets, every configuration
+        pairs += [(name, t) for name in added for t in spec.targets[:len(old_targets)]]  # new configurations, old targets
         rows = []
-        for name in added:
-            c = spec.configuration(name)
-            for t in spec.targets:
-                rows.append((name, int(t.target_id), start + len(rows), c.n_links, c.lengths_mode, int(c.variable_lengths),
-                             json.dumps(spec.problem_for(c, t).to_dict())))
+        for name, t in pairs:
+            c = merged.configuration(name)
+            rows.append((name, int(t.target_id), start + len(rows), c.n_links, c.lengths_mode, int(c.variable_lengths),
+                         json.dumps(merged.problem_for(c, t).to_dict())))
         self.con.executemany(INSERT_TASK, rows)
         self.con.execute("UPDATE meta SET value = ? WHERE key = 'spec_hash'", (merged.hash,))
         self.con.execute("UPDATE meta SET value = ? WHERE key = 'spec_json'", (json.dumps(merged.to_dict()),))

@@ -4,8 +4,10 @@ For each specimen: its skeletal design (:mod:`.design`) and an equal-length
 tail with the same number of links, body plan and limits are solved over the
 target set as a campaign (resumable store, same engines as
 :mod:`tailmorph.campaign`). Predictions of several specimens can share one
-store: the store's spec is **extended** with the new configurations (targets,
-grid, starts, limits and solver must be the same as the store's).
+store: the store's spec is **extended** with the new configurations (grid,
+starts, limits and solver must be the same as the store's), and a prediction
+can be grown to more targets in the same store (``--targets 3``, then
+``--targets 10`` solves only the 7 new targets of every tail).
 
 Reported per specimen (:func:`summarise`):
 
