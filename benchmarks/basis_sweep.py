@@ -15,7 +15,10 @@ study's grid (``--dt`` 0.004 s) with the default solver and validation on. One r
   cost / cost of the full model (when ``full`` is in the run) or of the largest m.
 
 ``--basis smooth|lumped`` (smooth), ``--actuation motors|synergy`` (motors),
-``--max-wall-time`` s per start (600). The machine is shared and noisy: quote medians.
+``--max-wall-time`` s per start (600), ``--self-collision`` (tail self-collision rows,
+as ``predict --per-vertebra`` solves; the rows' count is in ``self_pairs``),
+``--first-target`` (0: resume a sweep at a later target). The machine is shared and
+noisy: quote medians. ``min_clearance`` is validation's self-clearance, m.
 
 How long: per start about 9–17 s at n = 6 (m = 2–4) and 2.6 min at n = 20 (m = 3) on one core
 of an idle machine (the prototype's figures, issue 23); the full model at n = 20 does not
@@ -38,32 +41,38 @@ from pathlib import Path
 
 import numpy as np
 
+from tailmorph.dynamics.collision import CollisionGeometry
 from tailmorph.model.basis import ChainModel
 from tailmorph.trajopt.problem import Grid, default_problem
 from tailmorph.trajopt.settings import ProblemSettings
 from tailmorph.trajopt.solve import solve
 
 COLUMNS = ("n", "modes", "basis", "actuation", "target", "status", "success", "cost", "iterations", "seconds",
-           "build_seconds", "peak_mb", "max_local_angle_error")
+           "build_seconds", "peak_mb", "max_local_angle_error", "self_collision", "self_pairs", "min_clearance")
 
 
 def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path):
+def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, self_collision=False, first_target=0):
     rows = []
     for n in links:
         for m in modes:
             chain = ChainModel() if m == "full" else ChainModel(basis, int(m), actuation)
-            settings = ProblemSettings(grid=Grid(dt=dt), starts=("zero",), chain=chain).with_settings(max_wall_time=max_wall_time)
-            for t in range(targets):
+            settings = ProblemSettings(grid=Grid(dt=dt), starts=("zero",), chain=chain,
+                                       collision=CollisionGeometry(self_collision=self_collision)
+                                       ).with_settings(max_wall_time=max_wall_time)
+            for t in range(first_target, targets):
                 t0 = time.perf_counter()
-                sol = solve(default_problem(n, t, settings=settings))
+                problem = default_problem(n, t, settings=settings)
+                sol = solve(problem)
                 row = {"n": n, "modes": m, "basis": chain.basis, "actuation": chain.actuation, "target": t,
                        "status": sol.status, "success": sol.success, "cost": sol.cost, "iterations": sol.iterations,
                        "seconds": sol.starts[0].seconds, "build_seconds": sol.build_seconds, "peak_mb": _peak_mb(),
-                       "max_local_angle_error": None if sol.validation is None else sol.validation.max_local_angle_error}
+                       "max_local_angle_error": None if sol.validation is None else sol.validation.max_local_angle_error,
+                       "self_collision": self_collision, "self_pairs": len(problem.self_pairs()),
+                       "min_clearance": None if sol.validation is None else sol.validation.min_self_clearance}
                 rows.append(row)
                 print(f"n={n} m={m} target {t}: {sol.status} cost {sol.cost:.6g} {row['iterations']} it "
                       f"{row['seconds']:.1f} s (build {sol.build_seconds:.1f} s, wall {time.perf_counter() - t0:.1f} s)",
@@ -105,9 +114,12 @@ def main(argv=None) -> None:
     ap.add_argument("--actuation", default="motors", choices=("motors", "synergy"))
     ap.add_argument("--max-wall-time", type=float, default=600.0, help="IPOPT wall limit per start, s (default 600)")
     ap.add_argument("--csv", default=None, help="append one row per solve to this CSV")
+    ap.add_argument("--self-collision", action="store_true", help="tail self-collision rows (predict --per-vertebra's default)")
+    ap.add_argument("--first-target", type=int, default=0, help="start at this target (resume a sweep; default 0)")
     a = ap.parse_args(argv)
     modes = [m if m == "full" else int(m) for m in a.modes.split(",")]
-    rows = run([int(x) for x in a.links.split(",")], modes, a.targets, a.dt, a.basis, a.actuation, a.max_wall_time, a.csv)
+    rows = run([int(x) for x in a.links.split(",")], modes, a.targets, a.dt, a.basis, a.actuation, a.max_wall_time, a.csv,
+               a.self_collision, a.first_target)
     print(table(rows))
 
 
