@@ -160,3 +160,18 @@ def test_with_takes_a_whole_settings_object_and_attributes_together():
     assert q.settings == other.with_(starts=("zero",))
     spec = load_spec("tiny")
     assert spec.with_(settings=other, name="x").settings == other
+
+
+def test_a_commands_own_solver_defaults_survive_files_and_flags_that_do_not_name_them():
+    """predict --per-vertebra's 1800 s per start (its base settings) was lost to the plain defaults when the settings
+    were read (the solver table was parsed from scratch): the base stays, a named setting still wins."""
+    from tailmorph.predict.run import PER_VERTEBRA_WALL_TIME, default_settings
+
+    base = default_settings(per_vertebra=True)
+    assert base.solver.ipopt.max_wall_time == PER_VERTEBRA_WALL_TIME
+    assert settings_from_tables({}, base=base).solver.ipopt.max_wall_time == PER_VERTEBRA_WALL_TIME
+    kept = settings_from_tables({"solver": {"tol": 1e-5}}, base=base)
+    assert (kept.solver.ipopt.tol, kept.solver.ipopt.max_wall_time) == (1e-5, PER_VERTEBRA_WALL_TIME)
+    assert kept.collision.self_collision and kept.chain == base.chain
+    flagged = settings_from_tables({}, overrides={"max_wall_time": 99.0}, base=base)
+    assert flagged.solver.ipopt.max_wall_time == 99.0
