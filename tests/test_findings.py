@@ -241,3 +241,30 @@ def test_study_and_sensitivity_notebooks_execute(tiny_sensitivity, tmp_path):
     assert all(r.ok for r in runs), [r.error for r in runs]
     assert (tmp_path / "out" / "study_by_links.png").exists() and (tmp_path / "out" / "sensitivity_gains.png").exists()
     assert "findings" in (tmp_path / "out" / "study.html").read_text().lower()
+
+
+def test_ctrl_c_stops_the_whole_sensitivity_study_and_names_the_store(tmp_path):
+    """A real SIGINT to this process part way through the first variant: the study stops there (it used to go on
+    to the next variant), the error names that variant's store, its stored results are kept, no later variant ran."""
+    import os
+    import signal
+    import threading
+
+    from tailmorph.campaign.interrupt import CampaignInterrupted, stored_of
+    from tailmorph.stats.sensitivity import load_sensitivity, run_sensitivity
+
+    path = tmp_path / "s.toml"
+    path.write_text(TINY_SENSITIVITY.replace("targets = { ids = [0, 1] }", "targets = { count = 40 }")
+                    .replace("dt = 0.02", "dt = 0.01"))  # 120 tasks: minutes, so the signal lands part way
+    study = load_sensitivity(path)
+    timer = threading.Timer(20.0, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(CampaignInterrupted) as info:
+            run_sensitivity(study, tmp_path / "sens", workers=1, progress=False)
+    finally:
+        timer.cancel()
+    first = study.store_path(tmp_path / "sens", "base")
+    assert info.value.store == first and info.value.total == 120 and info.value.done < 120
+    assert stored_of(first, study.specs()["base"]) == (info.value.done, 120)  # what the message says is stored is
+    assert not study.store_path(tmp_path / "sens", "E25").exists()

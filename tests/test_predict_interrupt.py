@@ -148,7 +148,7 @@ def test_report_ctrl_c_writes_no_report_and_the_campaign_resumes(tmp_path):
 
 @pytest.mark.parametrize("stored, total, expect", [(0, 4, "0 of 4 tasks are stored in"), (None, 4, "every task finished so far")])
 def test_interrupt_message_names_the_store_and_the_resume(tmp_path, stored, total, expect):
-    from tailmorph.predict.interrupt import interrupted_message
+    from tailmorph.campaign.interrupt import interrupted_message
 
     store = tmp_path / "s.sqlite"
     store.touch()

@@ -252,7 +252,7 @@ def report(
     store = store or out / f"{spec.name}.sqlite"
     typer.echo(f"campaign {spec.name!r} -> {store} (resumes; finished tasks are skipped)")
     from ..campaign import StoreError
-    from ..predict.interrupt import EXIT_INTERRUPTED, interrupted_message, stored_of
+    from ..campaign.interrupt import EXIT_INTERRUPTED, interrupted_message, stored_of
 
     unwritten = "No report was written from this partial campaign."
     try:
@@ -335,7 +335,7 @@ def demo(
     sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4, limits=limits)
     settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid(), limits=limits)
     pred_dir = out / "predict"
-    from ..predict.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
+    from ..campaign.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
     from ..predict.run import build_spec
 
     try:

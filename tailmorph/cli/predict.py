@@ -18,7 +18,7 @@ import typer
 from ..model.config import BodyPlan, DesignError
 from .settings_flags import settings_flags
 from ..predict.design import PredictError, animal_body_plan, skeletal_design
-from ..predict.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
+from ..campaign.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
 from ..predict.run import DEFAULT_STARTS, DEFAULT_TARGETS, default_settings
 
 BODY_FIELDS = "torso_mass, torso_box, tail_mass, tail_box (and optionally tail_attachment)"

@@ -73,7 +73,14 @@ def sensitivity_command(
     except SpecError as exc:
         raise typer.BadParameter(str(exc), param_hint="--study")
     if run:
-        stores = run_sensitivity(s, out, workers=workers, scheduler=scheduler)
+        from ..campaign.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message
+
+        try:
+            stores = run_sensitivity(s, out, workers=workers, scheduler=scheduler)
+        except CampaignInterrupted as exc:
+            typer.echo(interrupted_message(exc.store, exc.done, exc.total,
+                                           "No comparison was written; the variants after this one were not run."), err=True)
+            raise typer.Exit(code=EXIT_INTERRUPTED)
     else:
         stores = {v.name: s.store_path(out, v.name) for v in s.variants}
     table = compare_variants(stores, s)

@@ -59,7 +59,7 @@ from ..trajopt.settings import CarriesSettings, ProblemSettings, merge_settings
 from ..model.urdf import design_to_urdf
 from .design import PredictError, SkeletalDesign
 from .estimate import RunEstimate, estimate_run
-from .interrupt import CampaignInterrupted, stored_keys
+from ..campaign.interrupt import CampaignInterrupted, stored_keys
 from .terminal import format_prediction
 from .words import CI_LEVEL, CI_METHOD, DEFINITION, UNITS, improvement_ci, in_words, verdict
 

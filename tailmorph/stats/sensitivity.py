@@ -152,7 +152,12 @@ def load_sensitivity(source: "str | Path" = "sensitivity") -> SensitivityStudy:
 
 def run_sensitivity(study: SensitivityStudy, folder: "str | Path", workers: int | None = None, scheduler=None,
                     progress: bool = True) -> dict[str, Path]:
-    """Run (or resume) every variant's campaign into ``folder``; returns ``{variant: store path}``."""
+    """Run (or resume) every variant's campaign into ``folder``; returns ``{variant: store path}``.
+
+    Ctrl-C stops the whole study, not just the variant being solved: :class:`~tailmorph.campaign.interrupt.CampaignInterrupted`
+    names that variant's store (every stored result is kept; the same call resumes).
+    """
+    from ..campaign.interrupt import CampaignInterrupted
     from ..campaign.runner import run_campaign
 
     folder = Path(folder)
@@ -160,7 +165,9 @@ def run_sensitivity(study: SensitivityStudy, folder: "str | Path", workers: int 
     out = {}
     for name, spec in study.specs().items():
         path = study.store_path(folder, name)
-        run_campaign(spec, path, workers=workers, scheduler=scheduler, progress=progress)
+        summary = run_campaign(spec, path, workers=workers, scheduler=scheduler, progress=progress)
+        if summary.interrupted:
+            raise CampaignInterrupted(path, summary.skipped + summary.ran, summary.total)
         out[name] = path
     return out
 

@@ -1,4 +1,4 @@
-"""Ctrl-C in a command that runs a campaign (``predict``, ``report``, ``demo``): the contract of ``campaign run``.
+"""Ctrl-C in a command that runs campaigns (``predict``, ``report``, ``demo``, ``sensitivity``): the contract of ``campaign run``.
 
 Return code :data:`EXIT_INTERRUPTED` (130, what a shell reports for SIGINT), one plain
 message that names the store, says how much of the campaign it holds and that the same
@@ -27,7 +27,7 @@ class CampaignInterrupted(KeyboardInterrupt):
 def stored_keys(store: str | Path) -> set[tuple[str, int]] | None:
     """(config, target) of every result in ``store``: empty without a store, None when it cannot be read
     (not a store: the run itself refuses it with a plain error)."""
-    from ..campaign.store import Store, StoreError
+    from .store import Store, StoreError
 
     if not Path(store).exists():
         return set()
