@@ -307,6 +307,8 @@ def _run_report_notebooks(store, spec, specimens, out, workers, scheduler, predi
 def demo(
     out: Path = typer.Option(Path("reports"), "--out", "-o", help="Output folder."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes."),
+    per_vertebra: bool = typer.Option(True, "--per-vertebra/--no-per-vertebra",
+                                      help="Also the short per-vertebra prediction (a smoke test of a few minutes)."),
 ) -> None:
     """The main job on the shipped data: model summary, quick campaign, every report (see README)."""
     from ..model.urdf import joint_names
@@ -347,9 +349,46 @@ def demo(
         typer.echo(interrupted_message(*where, "No prediction.json or report was written from this partial run."), err=True)
         raise typer.Exit(code=EXIT_INTERRUPTED)
     typer.echo(format_prediction(doc))
+    if per_vertebra:
+        _demo_per_vertebra(df, out, workers, is_synthetic(df))
     # Called as a function, so every option is given (an omitted one would be its typer.Option object).
     report(store=None, specimens=example_paths(), out=out, preset="quick", workers=workers, scheduler=None,
            prediction=pred_dir / "prediction.json", sensitivity=None)
+
+
+#: The demo's short per-vertebra prediction: the real dolphin with every vertebra a joint, on one target and the
+#: coarse dt = 0.02 s grid, whose per-interval gaps (2.3e-3 rad for this tail, measured 2026-12-18) exceed the
+#: study's 1e-3 rad: so the acceptance is loosened to 5e-3 rad and the output says SMOKE TEST. The real run is
+#: ``tailmorph predict <real example> --specimen "SMNS 45653" --per-vertebra`` (README, "Long chains").
+DEMO_PER_VERTEBRA = {"targets": 1, "dt": 0.02, "validation_tol": 5e-3}
+
+
+def _demo_per_vertebra(df, out: Path, workers, synthetic: bool) -> None:
+    """The demo's per-vertebra prediction (:data:`DEMO_PER_VERTEBRA`) into ``out/predict_per_vertebra``."""
+    from ..campaign.interrupt import EXIT_INTERRUPTED, interrupted_message
+    from ..predict.design import skeletal_design
+    from ..predict.run import PredictionSettings, default_settings, format_prediction, predict
+    from ..specimens import lengths_of
+    from ..specimens.examples import DEMO_REAL_SPECIMEN
+    from ..trajopt.problem import Grid
+
+    sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), per_vertebra=True)
+    base = default_settings(per_vertebra=True)
+    settings = base.with_(grid=Grid(dt=DEMO_PER_VERTEBRA["dt"])).with_settings(validation_tol=DEMO_PER_VERTEBRA["validation_tol"])
+    typer.echo(f"SMOKE TEST per-vertebra prediction: {DEMO_REAL_SPECIMEN}, {sd.n_links} vertebrae = {sd.n_links} joints, "
+               f"{base.chain.basis} basis with {base.chain.modes} modes per plane, tail kept clear of itself; "
+               f"{DEMO_PER_VERTEBRA['targets']} target, dt {DEMO_PER_VERTEBRA['dt']} s, acceptance loosened to "
+               f"{DEMO_PER_VERTEBRA['validation_tol']} rad (machinery, not a finding)")
+    pv_dir = out / "predict_per_vertebra"
+    try:
+        doc = predict([(sd, None)], pv_dir / "predict.sqlite", pv_dir,
+                      PredictionSettings(targets=DEMO_PER_VERTEBRA["targets"], settings=settings), workers=workers,
+                      synthetic=synthetic, announce=lambda estimate: typer.echo(estimate.text()))
+    except KeyboardInterrupt as exc:
+        typer.echo(interrupted_message(getattr(exc, "store", pv_dir / "predict.sqlite"), getattr(exc, "done", None),
+                                       getattr(exc, "total", None), "No per-vertebra prediction.json was written."), err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
+    typer.echo(format_prediction(doc))
 
 
 @app.command()

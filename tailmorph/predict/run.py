@@ -260,7 +260,7 @@ def predict(
     """Run the prediction campaign for ``designs`` and write URDFs and ``prediction.json`` to ``out_dir``.
 
     ``announce(estimate)`` is called with the :class:`~.estimate.RunEstimate` before any solve (the CLI
-    prints it). Ctrl-C raises :class:`~.interrupt.CampaignInterrupted` and writes nothing; the stored
+    prints it). Ctrl-C raises :class:`~tailmorph.campaign.interrupt.CampaignInterrupted` and writes nothing; the stored
     results stay and the same call resumes.
     """
     from ..campaign.runner import default_workers
