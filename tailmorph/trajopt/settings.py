@@ -34,8 +34,7 @@ from dataclasses import dataclass, field, fields, replace
 from ..dynamics.collision import CollisionGeometry
 from ..model.basis import ChainModel
 from ..model.config import Limits
-from .legacy import RENAMED_SETTINGS
-from .options import FLAT_NAMES, GROUPS, SettingError, SolverOptions, split_legacy
+from .options import FLAT_NAMES, SettingError, SolverOptions, split_legacy
 
 #: Initial-guess kinds of docs/model.md §4, in the order they are tried.
 START_KINDS = ("zero", "feasible", "line", "random1", "random2", "random3")
@@ -343,18 +342,6 @@ TABLES = (*SECTIONS, "objective")
 TOML_KEYS = (*TABLES, "starts", "seed")
 
 
-def _over_base(base: SolverOptions, read: SolverOptions, table: dict, overrides: dict) -> SolverOptions:
-    """``base`` with the solver settings a user table and its overrides *gave* (as ``read`` parsed them): a
-    command's own solver defaults (``predict --per-vertebra``'s wall time) survive a file or flags that do not
-    name them. A nested table (a store's shape) is whole: ``read`` as it is."""
-    if base == SolverOptions():
-        return read
-    if any(isinstance(table.get(g), dict) for g in GROUPS):
-        return read
-    given = {RENAMED_SETTINGS.get(k, k) for k in (*table, *overrides)} & set(FLAT_NAMES)
-    return base.with_(**{k: getattr(getattr(read, FLAT_NAMES[k][0]), FLAT_NAMES[k][1]) for k in given})
-
-
 def settings_from_tables(doc: dict, overrides: dict | None = None, base: "ProblemSettings | None" = None) -> "ProblemSettings":
     """Settings from user TOML tables: ``[limits]``, ``[grid]``, ``[solver]``, ``[collision]``, ``[objective]``
     and the top-level ``starts`` and ``seed`` (other keys of ``doc`` are ignored: the caller owns them).
@@ -366,7 +353,7 @@ def settings_from_tables(doc: dict, overrides: dict | None = None, base: "Proble
     (:func:`~tailmorph.trajopt.options.check_ipopt_extra`). Errors are ``ValueError`` naming the table
     and key (a :class:`~tailmorph.trajopt.options.SettingError` for solver settings).
     """
-    from .option_tables import solver_from_table
+    from .option_tables import solver_from_table, solver_over_base
 
     overrides = dict(overrides or {})
     base = base or ProblemSettings()
@@ -378,7 +365,7 @@ def settings_from_tables(doc: dict, overrides: dict | None = None, base: "Proble
         tables[name] = dict(t)
     solver_over = {k: overrides.pop(k) for k in list(overrides) if SETTING_NAMES.get(k, (None,))[0] == "solver"}
     solver, old_reg = solver_from_table(tables["solver"], overrides=solver_over)
-    changes: dict = {"solver": _over_base(base.solver, solver, tables["solver"], solver_over)}
+    changes: dict = {"solver": solver_over_base(base.solver, solver, tables["solver"], solver_over)}
     for section in ("limits", "grid", "collision", "chain"):
         cls = SECTIONS[section]
         table = tables[section]
