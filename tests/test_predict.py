@@ -235,3 +235,39 @@ def test_prediction_configurations_carry_their_grouping_as_labels():
     assert legacy_labels(old).labels == measured.labels
     own = configurations(sd, "SYN-001")[0]
     assert legacy_labels(Configuration(own.name, own.design, False, "explicit")).labels == own.labels
+
+
+@pytest.mark.slow
+def test_per_vertebra_prediction_is_set_beside_the_same_series_lumped(tmp_path):
+    """--per-vertebra on an 8-vertebra series (user CSV), 2 targets on the coarse grid: the per-vertebra prediction
+    (smooth basis, tail kept clear of itself) and, in its own store, the same series lumped into 2 links exactly as
+    --links 2 solves it; prediction.json's comparison is the paired % computed here from the two stores."""
+    csv = tmp_path / "eight.csv"
+    mm = [9.0, 11.0, 12.0, 12.5, 11.0, 9.0, 7.0, 5.0]  # a crescendo–decrescendo
+    csv.write_text("specimen,species,vertebra,length_mm\n" + "".join(f"E1,Genus e,Ca{i + 1},{x}\n" for i, x in enumerate(mm)))
+    out = tmp_path / "pv"
+    common = ["--targets", "2", "--dt", "0.05", "--validation-tol", "1", "--momentum-tol", "1", "--workers", "1", "--no-report"]
+    res = runner.invoke(app, ["predict", str(csv), "--specimen", "E1", "--per-vertebra", "--compare-links", "2",
+                              "-o", str(out), *common])
+    assert res.exit_code == 0, res.output
+    doc = json.loads((out / "prediction.json").read_text())
+    assert doc["chain"]["basis"] == "smooth" and doc["predictions"][0]["n_links"] == 8
+    store = out / "predict.sqlite"
+    problem = json.loads(__import__("sqlite3").connect(store).execute("SELECT problem_json FROM tasks LIMIT 1").fetchone()[0])
+    assert problem["collision"]["self_collision"] is True and problem["solver"]["ipopt"]["max_wall_time"] == 1800.0
+    lumped = doc["lumped"]
+    assert lumped["links"] == 2 and Path(lumped["store"]) == tmp_path / "pv" / "predict-links2.sqlite"
+    # the lumped prediction is the --links 2 one: the same problems, so the same stored costs
+    alone = tmp_path / "k2"
+    res2 = runner.invoke(app, ["predict", str(csv), "--specimen", "E1", "--links", "2", "-o", str(alone), *common])
+    assert res2.exit_code == 0, res2.output
+    a, b = load(lumped["store"]), load(alone / "predict.sqlite")
+    assert a.set_index(["config", "target"])["cost"].to_dict() == b.set_index(["config", "target"])["cost"].to_dict()
+    # the comparison, recomputed from the two stores
+    r = lumped["comparison"][0]
+    pv = load(store).set_index(["config", "target"])["cost"]
+    k2 = a.set_index(["config", "target"])["cost"]
+    pct = [100 * (k2[(r["lumped_config"], t)] - pv[(r["per_vertebra_config"], t)]) / k2[(r["lumped_config"], t)]
+           for t in r["targets"]]
+    assert r["pairs"] == len(pct) == 2 and r["pct_mean"] == pytest.approx(np.mean(pct))
+    assert lumped["in_words"][0] in " ".join(res.output.split()) and "lumped into 2 rigid links" in lumped["in_words"][0]

@@ -272,6 +272,22 @@ for p in pred["predictions"]:
 ax.set_xlabel("link (1 = base)"); ax.set_ylabel("link length [m]"); ax.legend(fontsize=8)
 ax.set_xticks(range(1, max(len(p["lengths"]) for p in pred["predictions"]) + 1))  # links are counted
 fig.savefig(out / "prediction_lengths.png", dpi=120)'''),
+    ("code", '''# Per-vertebra predictions: beside the same series lumped into k rigid links (prediction.json "lumped")
+lumped = pred.get("lumped")
+if lumped:
+    display(Markdown(f"## Every vertebra a joint, or {lumped['links']} rigid links?\\n" + "\\n".join(f"- {w}" for w in lumped["in_words"])
+                     + f"\\n\\nThe lumped prediction is a complete `--links {lumped['links']}` prediction in its own store "
+                       f"(`{lumped['store']}`); + % = the per-vertebra tail tracks better, paired over the targets both solved."))
+    display(pd.DataFrame(lumped["comparison"]).drop(columns=["targets"]))
+    both = pd.concat([load(pred["store"]).assign(model="per vertebra"), load(lumped["store"]).assign(model=f"{lumped['links']} links")])
+    names = {c: r["specimen"] for r in lumped["comparison"] for c in (r["per_vertebra_config"], r["lumped_config"])}
+    both = both[both.success & both.config.isin(list(names))].assign(specimen=lambda d: d.config.map(names))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    sns.stripplot(data=both, x="specimen", y="cost", hue="model", dodge=True, ax=ax, size=5)
+    ax.set_ylabel("tracking error [rad²·s]"); ax.set_xlabel("specimen")
+    fig.savefig(out / "prediction_vs_lumped.png", dpi=120)
+else:
+    display(Markdown("(No per-vertebra prediction here, so no comparison with lumped links.)"))'''),
 ])
 
 STUDY = nb([

@@ -19,6 +19,7 @@ from ..model.config import BodyPlan, DesignError
 from .settings_flags import settings_flags
 from ..predict.design import PredictError, animal_body_plan, skeletal_design
 from ..campaign.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
+from ..predict.lumped import LUMPED_LINKS
 from ..predict.run import DEFAULT_STARTS, DEFAULT_TARGETS, default_settings
 
 BODY_FIELDS = "torso_mass, torso_box, tail_mass, tail_box (and optionally tail_attachment)"
@@ -32,6 +33,9 @@ def predict_command(
     per_vertebra: bool = typer.Option(False, "--per-vertebra", help="One link per vertebra (the real morphology), "
                                       "solved in a joint-space basis: --basis smooth --modes 3 unless given."),
     links: Optional[int] = typer.Option(None, "--links", "-k", help="Lump the series into k contiguous links (equal vertebra counts)."),
+    compare_links: Optional[int] = typer.Option(None, "--compare-links", help="With --per-vertebra: also predict the "
+                                                "series lumped into K links (as --links K does; default 4, 0: not) "
+                                                "and compare the two, target by target."),
     targets: int = typer.Option(DEFAULT_TARGETS, "--targets", help="Use the first K default targets (1-100); "
                                 "--targets 100 --starts all is the study-scale run."),
     store: Optional[Path] = typer.Option(None, "--store", help="Results store (default: OUT/predict.sqlite); shared stores rank specimens."),
@@ -57,7 +61,7 @@ def predict_command(
     where = {}  # what the interrupt message needs once known: the store and the campaign
     try:
         _predict(file, specimen, all_specimens, per_vertebra, links, targets, store, out, workers, scheduler, body_mass,
-                 tail_mass, torso, tail_width, body_file, report, settings_flags, where, allow_implausible)
+                 tail_mass, torso, tail_width, body_file, report, settings_flags, where, allow_implausible, compare_links)
     except CampaignInterrupted as exc:
         _stop(exc.store, exc.done, exc.total, out)
     except KeyboardInterrupt:
@@ -98,7 +102,7 @@ def read_body_file(path: Path) -> BodyPlan:
 
 
 def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store, out, workers, scheduler, body_mass,
-             tail_mass, torso, tail_width, body_file, report, settings_flags, where, allow_implausible) -> None:
+             tail_mass, torso, tail_width, body_file, report, settings_flags, where, allow_implausible, compare_links) -> None:
     import warnings
 
     from ..specimens import SpecimenError, is_synthetic, lengths_of, load_specimens
@@ -108,6 +112,9 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         raise typer.BadParameter(f"{file} does not exist", param_hint="FILE")
     if per_vertebra == (links is not None):
         raise typer.BadParameter("give exactly one of --per-vertebra or --links k", param_hint="--links")
+    if compare_links is not None and (not per_vertebra or compare_links < 0):
+        raise typer.BadParameter("--compare-links K needs --per-vertebra and K >= 0 (0: no comparison)",
+                                 param_hint="--compare-links")
     if not 1 <= targets <= 100:
         raise typer.BadParameter(f"--targets must be between 1 and 100, got {targets}", param_hint="--targets")
     settings = settings_flags.resolve(base=default_settings(per_vertebra))  # the small files first: they fail fast
@@ -133,7 +140,7 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         raise typer.BadParameter(f"give --specimen ID or --all; available: {', '.join(available)}", param_hint="--specimen")
     limits = settings.limits
     own_body = any(v is not None for v in (body_mass, tail_mass, torso)) or file_body is not None
-    designs = []
+    designs, series = [], []  # series: (specimen, lengths mm, body, tag) of each design, for the lumped comparison
     for sid in ids:
         mm = lengths_of(df, sid)
         body, tag = BodyPlan(), None
@@ -146,6 +153,7 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
                 box = tuple(float(x) for x in torso.split(","))
                 body, tag = animal_body_plan(mm, body_mass, tail_mass, box, tail_width), sid
             designs.append((skeletal_design(sid, mm, links=links, per_vertebra=per_vertebra, body=body, limits=limits), tag))
+            series.append((sid, mm, body, tag))
         except (PredictError, DesignError, ValueError) as exc:
             raise typer.BadParameter(str(exc), param_hint="--links" if "link" in str(exc) else "--body-mass")
     store = store or out / "predict.sqlite"
@@ -166,9 +174,44 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2)
     typer.echo(format_prediction(doc))
+    k = (LUMPED_LINKS if compare_links is None else compare_links) if per_vertebra else 0
+    if k:
+        _beside_lumped(doc, series, k, store, out, prediction, workers, scheduler, is_synthetic(df), where)
     typer.echo(f"wrote {out / 'prediction.json'}")
     if report:
         _report(file, store, out)
+
+
+def _beside_lumped(doc, series, k, store, out, prediction, workers, scheduler, synthetic, where) -> None:
+    """The per-vertebra prediction ``doc`` beside the same series lumped into ``k`` links (:mod:`tailmorph.predict.lumped`):
+    run that prediction in its own store, add the comparison to ``doc`` and rewrite ``prediction.json``."""
+    from ..campaign import load
+    from ..predict.lumped import compare_with_lumped, in_words, lumped_paths, lumped_settings
+    from ..predict.run import PredictionSettings, build_spec, config_names, predict, write_prediction
+
+    designs, pv_names = [], []
+    for (sid, mm, body, tag), p in zip(series, doc["predictions"]):
+        try:
+            designs.append((skeletal_design(sid, mm, links=k, body=body, limits=prediction.limits), tag))
+            pv_names.append((sid, p["config"]))
+        except PredictError as exc:  # e.g. a lumped link under --min-link-length: the per-vertebra answer stands
+            typer.echo(f"warning: no comparison of {sid} with {k} lumped links: {exc}", err=True)
+    if not designs:
+        return
+    lumped_store, lumped_out = lumped_paths(store, out, k)
+    settings = PredictionSettings(targets=prediction.targets, settings=lumped_settings(prediction.settings),
+                                  blas_threads=prediction.blas_threads)
+    where.update(store=lumped_store, spec=build_spec(designs, settings))
+    typer.echo(f"the same series lumped into {k} links (as --links {k}: no basis, no self-collision rows) -> {lumped_store}")
+    lumped = predict(designs, lumped_store, lumped_out, settings, workers=workers, scheduler=scheduler, synthetic=synthetic,
+                     announce=lambda estimate: typer.echo(estimate.text()))
+    pairs = [(sid, name, config_names(sd, tag)[0]) for (sid, name), (sd, tag) in zip(pv_names, designs)]
+    comparison = compare_with_lumped(load(store), load(lumped_store), pairs)
+    doc["lumped"] = {"links": k, "store": str(lumped_store), "prediction": str(lumped_out / "prediction.json"),
+                     "comparison": comparison, "in_words": [in_words(r, k) for r in comparison]}
+    for line in doc["lumped"]["in_words"]:
+        typer.echo(line + ".")
+    write_prediction(doc, out)
 
 
 def _report(file: Path, store: Path, out: Path) -> None:

@@ -307,8 +307,15 @@ def predict(
     for (sd, tag), p in zip(designs, preds):
         _write(Path(p["urdf"]), design_to_urdf(sd.design, name=p["config"]))
         _write(Path(p["uniform_urdf"]), design_to_urdf(TailDesign.uniform(sd.n_links, body=sd.design.body), name=p["uniform_config"]))
-    _write(out_dir / "prediction.json", json.dumps(doc, indent=1, default=_json_default))
+    write_prediction(doc, out_dir)
     return doc
+
+
+def write_prediction(doc: dict, out_dir: Path) -> Path:
+    """Write ``doc`` as ``out_dir/prediction.json`` (whole or not at all); its path."""
+    path = Path(out_dir) / "prediction.json"
+    _write(path, json.dumps(doc, indent=1, default=_json_default))
+    return path
 
 
 def _write(path: Path, text: str) -> None:
