@@ -17,7 +17,9 @@ study's grid (``--dt`` 0.004 s) with the default solver and validation on. One r
 ``--basis smooth|lumped`` (smooth), ``--actuation motors|synergy`` (motors),
 ``--max-wall-time`` s per start (600), ``--self-collision`` (tail self-collision rows,
 as ``predict --per-vertebra`` solves; the rows' count is in ``self_pairs``),
-``--first-target`` (0: resume a sweep at a later target). The machine is shared and
+``--first-target`` (0: resume a sweep at a later target), ``--chain-range-links K`` (the
+per-joint range 60° · K / n, which keeps the total range of a K-link study chain: the
+sensitivity row of the per-joint range; default: the study's 60° per joint). The machine is shared and
 noisy: quote medians. ``min_clearance`` is validation's self-clearance, m.
 
 How long: per start about 9–17 s at n = 6 (m = 2–4) and 2.6 min at n = 20 (m = 3) on one core
@@ -43,19 +45,22 @@ import numpy as np
 
 from tailmorph.dynamics.collision import CollisionGeometry
 from tailmorph.model.basis import ChainModel
+from tailmorph.model.config import Limits
 from tailmorph.trajopt.problem import Grid, default_problem
 from tailmorph.trajopt.settings import ProblemSettings
 from tailmorph.trajopt.solve import solve
 
 COLUMNS = ("n", "modes", "basis", "actuation", "target", "status", "success", "cost", "iterations", "seconds",
-           "build_seconds", "peak_mb", "max_local_angle_error", "self_collision", "self_pairs", "min_clearance")
+           "build_seconds", "peak_mb", "max_local_angle_error", "self_collision", "self_pairs", "min_clearance",
+           "joint_range_deg")
 
 
 def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, self_collision=False, first_target=0):
+def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, self_collision=False, first_target=0,
+        chain_range_links=None):
     rows = []
     for n in links:
         for m in modes:
@@ -63,6 +68,8 @@ def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, se
             settings = ProblemSettings(grid=Grid(dt=dt), starts=("zero",), chain=chain,
                                        collision=CollisionGeometry(self_collision=self_collision)
                                        ).with_settings(max_wall_time=max_wall_time)
+            if chain_range_links:
+                settings = settings.with_settings(joint_range=Limits().joint_range * chain_range_links / n)
             for t in range(first_target, targets):
                 t0 = time.perf_counter()
                 problem = default_problem(n, t, settings=settings)
@@ -72,6 +79,7 @@ def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, se
                        "seconds": sol.starts[0].seconds, "build_seconds": sol.build_seconds, "peak_mb": _peak_mb(),
                        "max_local_angle_error": None if sol.validation is None else sol.validation.max_local_angle_error,
                        "self_collision": self_collision, "self_pairs": len(problem.self_pairs()),
+                       "joint_range_deg": float(np.degrees(problem.limits.joint_range)),
                        "min_clearance": None if sol.validation is None else sol.validation.min_self_clearance}
                 rows.append(row)
                 print(f"n={n} m={m} target {t}: {sol.status} cost {sol.cost:.6g} {row['iterations']} it "
@@ -116,10 +124,12 @@ def main(argv=None) -> None:
     ap.add_argument("--csv", default=None, help="append one row per solve to this CSV")
     ap.add_argument("--self-collision", action="store_true", help="tail self-collision rows (predict --per-vertebra's default)")
     ap.add_argument("--first-target", type=int, default=0, help="start at this target (resume a sweep; default 0)")
+    ap.add_argument("--chain-range-links", type=int, default=None,
+                    help="per-joint range 60 deg * K / n (the total range of a K-link chain); default: 60 deg per joint")
     a = ap.parse_args(argv)
     modes = [m if m == "full" else int(m) for m in a.modes.split(",")]
     rows = run([int(x) for x in a.links.split(",")], modes, a.targets, a.dt, a.basis, a.actuation, a.max_wall_time, a.csv,
-               a.self_collision, a.first_target)
+               a.self_collision, a.first_target, a.chain_range_links)
     print(table(rows))
 
 
