@@ -203,8 +203,12 @@ def _beside_lumped(doc, series, k, store, out, prediction, workers, scheduler, s
                                   blas_threads=prediction.blas_threads)
     where.update(store=lumped_store, spec=build_spec(designs, settings))
     typer.echo(f"the same series lumped into {k} links (as --links {k}: no basis, no self-collision rows) -> {lumped_store}")
-    lumped = predict(designs, lumped_store, lumped_out, settings, workers=workers, scheduler=scheduler, synthetic=synthetic,
-                     announce=lambda estimate: typer.echo(estimate.text()))
+    try:
+        predict(designs, lumped_store, lumped_out, settings, workers=workers, scheduler=scheduler, synthetic=synthetic,
+                announce=lambda estimate: typer.echo(estimate.text()))
+    except PredictError as exc:  # the lumped tail found no answer: the per-vertebra one stands, said so
+        typer.echo(f"warning: no comparison with {k} lumped links: {exc}", err=True)
+        return
     pairs = [(sid, name, config_names(sd, tag)[0]) for (sid, name), (sd, tag) in zip(pv_names, designs)]
     comparison = compare_with_lumped(load(store), load(lumped_store), pairs)
     doc["lumped"] = {"links": k, "store": str(lumped_store), "prediction": str(lumped_out / "prediction.json"),
