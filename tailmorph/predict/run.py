@@ -281,6 +281,9 @@ def predict(
         s = summarise(results, effort, name, uni)
         if s["converged"] == 0:
             statuses = sorted(set(results.loc[results.config == name, "status"]))
+            if not statuses:  # nothing stored: the workers did not run (their error is above), not an infeasible body
+                raise PredictError(f"specimen {sd.specimen}: no result was stored ({summary.lost} task(s) lost by the "
+                                   "workers; see the messages above). Run the same command again to retry them.")
             raise PredictError(
                 f"specimen {sd.specimen}: no target converged ({statuses}). The body plan may make the problem "
                 "infeasible: check --body-mass, --tail-mass, the torso dimensions and --tail-width, or use --links with fewer links"
