@@ -22,6 +22,12 @@ from ..provenance import code_provenance
 from ..trajopt.record import SolutionRecord
 from ..trajopt.status import error_status
 
+# The provenance of the code this worker runs, taken when this module is loaded (with the solver's modules: the
+# local pool's forkserver preloads both, runner.PRELOAD; a Dask worker loads the solver on its first task), not
+# when a result is written: an edit to the checkout during a solve was credited with it (measured: a per-vertebra
+# solve recorded the commit made 8 minutes after its worker had loaded the code).
+code_provenance()
+
 
 def watch_client(pid: int, interval: float = 1.0) -> None:
     """Pool-worker initializer: exit this process as soon as the client ``pid`` is gone.
