@@ -27,6 +27,9 @@ MEASURED_S_PER_START = {1: 1.20, 2: 3.50, 3: 8.74, 4: 17.58, 5: 30.98, 6: 52.01}
 MEASURED_DT = 0.004
 #: Where and when.
 MEASURED_SOURCE = "benchmarks/README.md, medians measured 2026-12-17 at uniform n = 1–6, default solver, dt = 0.004 s"
+#: What is known of a long chain's time per start (no median: single measurements), said when the estimate is unknown.
+LONG_CHAIN_MEASURED = ("measured once: 22 vertebrae in the smooth basis with 3 modes and self-collision rows, "
+                       "10.5 min per start at dt = 0.004 s (2026-12-18, one core of a loaded machine; README, 'Long chains')")
 
 
 @dataclass(frozen=True)
@@ -82,7 +85,8 @@ class RunEstimate:
         if self.serial_seconds is None:
             n = ", ".join(map(str, self.unknown_links))
             return (f"{head}: time unknown (no measured median above n = {max(MEASURED_S_PER_START)} links; "
-                    f"this run has n = {n}; long chains may not converge within --max-wall-time per start)")
+                    f"this run has n = {n}; long chains may not converge within --max-wall-time per start; "
+                    f"{LONG_CHAIN_MEASURED})")
         where = (f"≈ {duration(self.seconds)} with {self.workers} worker(s)" if self.workers
                  else f"≈ {duration(self.serial_seconds)} of solving on one core (divide by the cluster's workers)")
         rule = (f"per start: {', '.join(f'{MEASURED_S_PER_START[n]:g} s at n = {n}' for n in sorted(self.tasks_by_links))}"
