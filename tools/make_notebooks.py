@@ -254,7 +254,8 @@ display(summary[first + [c for c in summary.columns if c not in first]])'''),
 display(Markdown(prediction_headline(pred)))'''),
     ("code", '''for p in pred["predictions"]:
     grouping = pd.DataFrame({"link": range(1, len(p["lengths"]) + 1), "vertebrae": p["grouping"], "length_m": p["lengths"]})
-    display(Markdown(f"**{p['specimen']}** ({marks[p['specimen']]['data']}): vertebrae lumped into links")); display(grouping)'''),
+    how = "one link per vertebra" if p.get("mode") == "per-vertebra" else "vertebrae lumped into links"
+    display(Markdown(f"**{p['specimen']}** ({marks[p['specimen']]['data']}): {how}")); display(grouping)'''),
     ("code", '''results = load(pred["store"])
 ok = results[results.success & results.config.isin([c for p in pred["predictions"] for c in (p["config"], p["uniform_config"])])]
 fig, axes = plt.subplots(1, 2, figsize=(12, 4), constrained_layout=True)
