@@ -7,6 +7,8 @@ colours (:data:`GROUP_PALETTE`); user labels get :data:`USER_COLOURS` in order.
 
 from __future__ import annotations
 
+import textwrap
+
 import pandas as pd
 
 from .compare import group_labels
@@ -132,7 +134,8 @@ def plot_metric_by_group(metrics: pd.DataFrame, metric: str, ax=None):
                 palette=palette, showfliers=False, legend=False, ax=ax, boxprops={"alpha": 0.5})
     sns.stripplot(data=data, x="group", y=metric, order=order, color="black", size=4, jitter=0.15, ax=ax)
     ax.set_xlabel("")
-    ax.set_ylabel(METRIC_LABELS.get(metric, metric))
+    # wrapped: side by side in a row of panels, a long label would run into its neighbour
+    ax.set_ylabel(textwrap.fill(METRIC_LABELS.get(metric, metric), 30))
     if metric in COUNT_METRICS:
         from matplotlib.ticker import MaxNLocator
 
