@@ -235,12 +235,16 @@ def test_study_and_sensitivity_notebooks_execute(tiny_sensitivity, tmp_path):
     store = tmp_path / "tiny.sqlite"
     run_campaign(load_spec("tiny"), store, workers=1, progress=False)
     assert has_study_design(store)
+    # long_chain_links = 2: section 3b (long chains) runs on the tiny store's 2-link variable tails
     runs = run_reports(store, [], tmp_path / "out", preset="tiny", notebooks=("study", "sensitivity"),
-                       extra_parameters={"sens_dir": str(next(iter(stores.values())).parent), "study": str(path)},
+                       extra_parameters={"sens_dir": str(next(iter(stores.values())).parent), "study": str(path),
+                                         "long_chain_links": 2},
                        progress=False)
     assert all(r.ok for r in runs), [r.error for r in runs]
     assert (tmp_path / "out" / "study_by_links.png").exists() and (tmp_path / "out" / "sensitivity_gains.png").exists()
     assert "findings" in (tmp_path / "out" / "study.html").read_text().lower()
+    assert (tmp_path / "out" / "study_long_chains.png").exists()
+    assert "rise_and_fall" in (tmp_path / "out" / "study.html").read_text()
 
 
 def test_ctrl_c_stops_the_whole_sensitivity_study_and_names_the_store(tmp_path):

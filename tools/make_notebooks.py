@@ -293,7 +293,7 @@ else:
 
 STUDY = nb([
     ("md", "# The study's findings\nOne table per question of the study: how much each added link helps, how much optimised lengths help, which length pattern is optimal, where the effort goes. Only results that passed validation (converged, every interval accurate to 1e-3 rad, angular momentum conserved) enter; each table says how many were left out. The model and every choice behind these numbers are described in the repository's `docs/model.md`."),
-    ("params", PARAMS),
+    ("params", PARAMS + "long_chain_links = 7                  # section 3b: variable tails of this many links or more\n"),
     ("code", SETUP),
     ("code", '''from tailmorph.campaign import load, load_effort, load_lengths, load_starts
 from tailmorph.campaign.load import with_torso_drift
@@ -337,6 +337,31 @@ if len(f.length_pattern):
     for ax in axes:
         ax.legend(fontsize=8); ax.set_xticks(sorted(f.length_pattern.position.unique()))  # positions are counted
     fig.savefig(out / "study_length_pattern.png", dpi=120)'''),
+    ("md", "## 3b. Long chains: does the optimised profile rise and fall?\nFor variable tails of `long_chain_links` links or more (one link per vertebra, the `vertebrae` preset): each optimised profile is measured as a specimen's vertebrae are (`tailmorph.specimens.metrics.profile_metrics`, normalised by the first link). *Rise and fall* (crescendo–decrescendo): the longest link is neither the first nor the last, lengths rise towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0). The gain of optimised over equal lengths at each n is the variable-vs-uniform table of section 2."),
+    ("code", '''from tailmorph.specimens.metrics import profile_metrics
+long = lengths[(lengths.lengths_mode == "variable") & (lengths.n_links >= long_chain_links) & lengths.success]
+if len(long):
+    rows = []
+    for (n, t), g in long.groupby(["n_links", "target"]):
+        m = profile_metrics(g.sort_values("link").length.to_numpy())
+        rows.append({"n_links": n, "target": t, **{k: m[k] for k in ("longest_position", "crescendo_slope", "decrescendo_slope", "max_length_norm")}})
+    prof = pd.DataFrame(rows)
+    prof["rise_and_fall"] = ((prof.longest_position > 0) & (prof.longest_position < 1)
+                             & (prof.crescendo_slope > 0) & (prof.decrescendo_slope < 0))
+    summary = prof.groupby("n_links").agg(targets=("target", "size"), rise_and_fall=("rise_and_fall", "sum"),
+                                          longest_position_median=("longest_position", "median"),
+                                          max_length_norm_median=("max_length_norm", "median")).reset_index()
+    display(summary)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for n, g in long.groupby("n_links"):
+        mean = g.groupby("link").length.mean()
+        ax.plot((mean.index - 1) / max(n - 1, 1), mean / mean.iloc[0], "o-", ms=3, label=f"n = {n} ({g.target.nunique()} targets)")
+    ax.axhline(1.0, color="0.5", ls="--", lw=1, label="equal lengths")
+    ax.set_xlabel("position along the tail (0 = base, 1 = tip)"); ax.set_ylabel("mean optimised length / first link")
+    ax.legend(fontsize=8)
+    fig.savefig(out / "study_long_chains.png", dpi=120)
+else:
+    display(Markdown(f"(No variable tail of {long_chain_links} links or more in this store: run the `vertebrae` preset.)"))'''),
     ("md", "## 4. Effort by joint\nMean per-joint effort ∫(u_pitch² + u_yaw²) dt (N²·m²·s) and its mean share of the chain's total."),
     ("code", '''display(f.effort_by_joint.round(3))
 g = sns.catplot(data=f.effort_by_joint, x="joint", y="mean_share", hue="lengths_mode", col="n_links", kind="bar",
