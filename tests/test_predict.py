@@ -96,6 +96,13 @@ def test_a_store_grows_to_more_targets_and_solves_only_the_new_ones(tmp_path):
     other = CampaignSpec(name="p", targets=tuple(default_targets([1, 2])), **base)
     with pytest.raises(SpecMismatch, match="targets"):
         run_campaign(other, store, workers=1, progress=False, extend=True)
+    # a store shared with another configuration grows only with all of them (none is left pending)
+    shared = {**base, "configurations": (Configuration.uniform(1), Configuration.uniform(2))}
+    run_campaign(CampaignSpec(name="p", targets=tuple(default_targets([0, 1])), **shared), store, workers=1,
+                 progress=False, extend=True)
+    with pytest.raises(SpecMismatch):
+        run_campaign(CampaignSpec(name="p", targets=tuple(default_targets([0, 1, 2])), **base), store, workers=1,
+                     progress=False, extend=True)
 
 
 runner = CliRunner()
@@ -263,6 +270,10 @@ def test_per_vertebra_prediction_is_set_beside_the_same_series_lumped(tmp_path):
     assert res2.exit_code == 0, res2.output
     a, b = load(lumped["store"]), load(alone / "predict.sqlite")
     assert a.set_index(["config", "target"])["cost"].to_dict() == b.set_index(["config", "target"])["cost"].to_dict()
+    from tailmorph.campaign.store import Store
+
+    with Store.open(lumped["store"]) as s1, Store.open(alone / "predict.sqlite") as s2:
+        assert s1.meta()["spec_hash"] == s2.meta()["spec_hash"]  # the same campaign, not just the same costs
     # the comparison, recomputed from the two stores
     r = lumped["comparison"][0]
     pv = load(store).set_index(["config", "target"])["cost"]

@@ -175,3 +175,5 @@ def test_a_commands_own_solver_defaults_survive_files_and_flags_that_do_not_name
     assert kept.collision.self_collision and kept.chain == base.chain
     flagged = settings_from_tables({}, overrides={"max_wall_time": 99.0}, base=base)
     assert flagged.solver.ipopt.max_wall_time == 99.0
+    nested = settings_from_tables({"solver": {"ipopt": {"tol": 1e-5}}}, base=base)  # a table in the stored (nested) shape
+    assert (nested.solver.ipopt.tol, nested.solver.ipopt.max_wall_time) == (1e-5, PER_VERTEBRA_WALL_TIME)

@@ -342,20 +342,20 @@ if len(f.length_pattern):
 long = lengths[(lengths.lengths_mode == "variable") & (lengths.n_links >= long_chain_links) & lengths.success]
 if len(long):
     rows = []
-    for (n, t), g in long.groupby(["n_links", "target"]):
+    for (config, n, t), g in long.groupby(["config", "n_links", "target"]):
         m = profile_metrics(g.sort_values("link").length.to_numpy())
-        rows.append({"n_links": n, "target": t, **{k: m[k] for k in ("longest_position", "crescendo_slope", "decrescendo_slope", "max_length_norm")}})
+        rows.append({"config": config, "n_links": n, "target": t, **{k: m[k] for k in ("longest_position", "crescendo_slope", "decrescendo_slope", "max_length_norm")}})
     prof = pd.DataFrame(rows)
     prof["rise_and_fall"] = ((prof.longest_position > 0) & (prof.longest_position < 1)
                              & (prof.crescendo_slope > 0) & (prof.decrescendo_slope < 0))
-    summary = prof.groupby("n_links").agg(targets=("target", "size"), rise_and_fall=("rise_and_fall", "sum"),
+    summary = prof.groupby(["config", "n_links"]).agg(targets=("target", "size"), rise_and_fall=("rise_and_fall", "sum"),
                                           longest_position_median=("longest_position", "median"),
                                           max_length_norm_median=("max_length_norm", "median")).reset_index()
     display(summary)
     fig, ax = plt.subplots(figsize=(7, 4))
-    for n, g in long.groupby("n_links"):
+    for (config, n), g in long.groupby(["config", "n_links"]):
         mean = g.groupby("link").length.mean()
-        ax.plot((mean.index - 1) / max(n - 1, 1), mean / mean.iloc[0], "o-", ms=3, label=f"n = {n} ({g.target.nunique()} targets)")
+        ax.plot((mean.index - 1) / max(n - 1, 1), mean / mean.iloc[0], "o-", ms=3, label=f"{config} ({g.target.nunique()} targets)")
     ax.axhline(1.0, color="0.5", ls="--", lw=1, label="equal lengths")
     ax.set_xlabel("position along the tail (0 = base, 1 = tip)"); ax.set_ylabel("mean optimised length / first link")
     ax.legend(fontsize=8)

@@ -167,7 +167,8 @@ class Store(StoreReader):
 
         A pure extension has the same settings, the stored configurations unchanged, and the stored targets as
         the first of its own (``--targets 3`` grown to ``--targets 10``); every new (configuration, target) pair
-        becomes a pending task, and nothing stored changes.
+        becomes a pending task, and nothing stored changes. Targets are added only by a spec that holds every stored
+        configuration (in a store shared by several specimens, grow them all at once), so that none is left pending.
         """
         new = spec.solve_dict()
         for key in new:
@@ -187,6 +188,8 @@ class Store(StoreReader):
         added_targets = spec.targets[len(old_targets):]
         if not added and not added_targets:
             return False
+        if added_targets and set(have) - {c["name"] for c in new["configurations"]}:
+            return False  # new targets for configurations this spec would not run: they would stay pending
         merged = CampaignSpec.from_dict(stored)
         merged = merged.with_(configurations=merged.configurations + tuple(spec.configuration(n) for n in added),
                               targets=spec.targets)

@@ -176,16 +176,17 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
     typer.echo(format_prediction(doc))
     k = (LUMPED_LINKS if compare_links is None else compare_links) if per_vertebra else 0
     if k:
-        _beside_lumped(doc, series, k, store, out, prediction, workers, scheduler, is_synthetic(df), where)
+        _beside_lumped(doc, series, k, store, out, prediction, settings_flags.resolve, workers, scheduler,
+                       is_synthetic(df))
     typer.echo(f"wrote {out / 'prediction.json'}")
     if report:
         _report(file, store, out)
 
 
-def _beside_lumped(doc, series, k, store, out, prediction, workers, scheduler, synthetic, where) -> None:
+def _beside_lumped(doc, series, k, store, out, prediction, resolve, workers, scheduler, synthetic) -> None:
     """The per-vertebra prediction ``doc`` beside the same series lumped into ``k`` links (:mod:`tailmorph.predict.lumped`):
     run that prediction in its own store, add the comparison to ``doc`` and rewrite ``prediction.json``."""
-    from ..campaign import load
+    from ..campaign import SpecMismatch, StoreError, load
     from ..predict.lumped import compare_with_lumped, in_words, lumped_paths, lumped_settings
     from ..predict.run import PredictionSettings, build_spec, config_names, predict, write_prediction
 
@@ -194,21 +195,25 @@ def _beside_lumped(doc, series, k, store, out, prediction, workers, scheduler, s
         try:
             designs.append((skeletal_design(sid, mm, links=k, body=body, limits=prediction.limits), tag))
             pv_names.append((sid, p["config"]))
-        except PredictError as exc:  # e.g. a lumped link under --min-link-length: the per-vertebra answer stands
+        except (PredictError, DesignError, ValueError) as exc:  # e.g. a lumped link under --min-link-length
             typer.echo(f"warning: no comparison of {sid} with {k} lumped links: {exc}", err=True)
     if not designs:
         return
     lumped_store, lumped_out = lumped_paths(store, out, k)
-    settings = PredictionSettings(targets=prediction.targets, settings=lumped_settings(prediction.settings),
+    settings = PredictionSettings(targets=prediction.targets, settings=lumped_settings(resolve),
                                   blas_threads=prediction.blas_threads)
-    where.update(store=lumped_store, spec=build_spec(designs, settings))
-    typer.echo(f"the same series lumped into {k} links (as --links {k}: no basis, no self-collision rows) -> {lumped_store}")
+    typer.echo(f"the same series lumped into {k} links (as --links {k} with the same flags) -> {lumped_store}")
     try:
         predict(designs, lumped_store, lumped_out, settings, workers=workers, scheduler=scheduler, synthetic=synthetic,
                 announce=lambda estimate: typer.echo(estimate.text()))
-    except PredictError as exc:  # the lumped tail found no answer: the per-vertebra one stands, said so
-        typer.echo(f"warning: no comparison with {k} lumped links: {exc}", err=True)
+    except (PredictError, SpecMismatch, StoreError) as exc:  # the per-vertebra answer stands, written; said so
+        typer.echo(f"warning: no comparison with {k} lumped links ({lumped_store}): {exc}", err=True)
         return
+    except KeyboardInterrupt as exc:  # the per-vertebra prediction.json is written (without the comparison)
+        done = (exc.done, exc.total) if isinstance(exc, CampaignInterrupted) else stored_of(lumped_store, build_spec(designs, settings))
+        typer.echo(interrupted_message(lumped_store, *done, f"The per-vertebra prediction is written ({out / 'prediction.json'}), "
+                                       "without the comparison with lumped links: run the same command again to add it."), err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
     pairs = [(sid, name, config_names(sd, tag)[0]) for (sid, name), (sd, tag) in zip(pv_names, designs)]
     comparison = compare_with_lumped(load(store), load(lumped_store), pairs)
     doc["lumped"] = {"links": k, "store": str(lumped_store), "prediction": str(lumped_out / "prediction.json"),

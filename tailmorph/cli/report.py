@@ -59,8 +59,14 @@ def report_command(
     if summary.interrupted:
         typer.echo(interrupted_message(store, summary.skipped + summary.ran, summary.total, unwritten), err=True)
         raise typer.Exit(code=EXIT_INTERRUPTED)
+    from ..campaign.interrupt import CampaignInterrupted
+
     try:
         _run_report_notebooks(store, spec, specimens, out, workers, scheduler, prediction, sensitivity)
+    except CampaignInterrupted as exc:  # in the sensitivity study's campaigns
+        typer.echo(interrupted_message(exc.store, exc.done, exc.total, "No report was written; the sensitivity "
+                                       "variants after this one were not run."), err=True)
+        raise typer.Exit(code=EXIT_INTERRUPTED)
     except KeyboardInterrupt:
         typer.echo(f"interrupted (Ctrl-C) while writing the reports: the campaign in {store} is complete and kept; "
                    f"the pages in {out} may be incomplete. Run the same command again to redo them "
@@ -159,7 +165,7 @@ DEMO_PER_VERTEBRA = {"targets": 1, "dt": 0.02, "validation_tol": 1e-2}
 def _demo_per_vertebra(df, out: Path, workers, synthetic: bool) -> None:
     """The demo's per-vertebra prediction (:data:`DEMO_PER_VERTEBRA`) into ``out/predict_per_vertebra``."""
     from ..campaign.interrupt import EXIT_INTERRUPTED, interrupted_message
-    from ..predict.design import skeletal_design
+    from ..predict.design import PredictError, skeletal_design
     from ..predict.run import PredictionSettings, default_settings, format_prediction, predict
     from ..specimens import lengths_of
     from ..specimens.examples import DEMO_REAL_SPECIMEN
@@ -181,4 +187,7 @@ def _demo_per_vertebra(df, out: Path, workers, synthetic: bool) -> None:
         typer.echo(interrupted_message(getattr(exc, "store", pv_dir / "predict.sqlite"), getattr(exc, "done", None),
                                        getattr(exc, "total", None), "No per-vertebra prediction.json was written."), err=True)
         raise typer.Exit(code=EXIT_INTERRUPTED)
+    except PredictError as exc:  # a smoke test that found no answer: said, and the demo goes on to the reports
+        typer.echo(f"warning: the per-vertebra smoke test gave no prediction: {exc}", err=True)
+        return
     typer.echo(format_prediction(doc))

@@ -4,8 +4,10 @@ What does the skeletal detail buy? Each specimen's per-vertebra answer (one join
 vertebra, in the joint-space basis, tail kept clear of itself) is paired, target by
 target, with the answer of the *same* series lumped into ``k`` links
 (:data:`LUMPED_LINKS` by default, ``--compare-links``), solved exactly as
-``predict --links k`` solves it: the full model (no basis), no self-collision rows and
-the command's other settings (grid, limits, starts, targets). The two are separate
+``predict --links k`` solves it with the same flags (:func:`lumped_settings`: the full
+model, the lumped defaults — 600 s per start, no self-collision rows unless the flags ask
+for them — and the command's other settings: grid, limits, starts, targets; tested by
+the two stores' spec hashes). The two are separate
 prediction campaigns with their own stores, so the lumped one is also a complete
 ``--links k`` prediction.
 
@@ -17,8 +19,8 @@ with the t interval and p-value of :func:`~.words.improvement_ci`, and both medi
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import pandas as pd
@@ -31,9 +33,14 @@ from .words import CI_LEVEL, improvement_ci
 LUMPED_LINKS = 4
 
 
-def lumped_settings(settings: ProblemSettings) -> ProblemSettings:
-    """``settings`` of a per-vertebra prediction as ``predict --links k`` uses them: no basis, no self-collision rows."""
-    return settings.with_(chain=ChainModel(), collision=replace(settings.collision, self_collision=False))
+def lumped_settings(resolve: Callable[[ProblemSettings], ProblemSettings]) -> ProblemSettings:
+    """The settings ``predict --links k`` would solve with, given the same flags: ``resolve(base)`` applies the
+    command's settings file and flags over ``base`` (:meth:`~tailmorph.cli.settings_flags.SettingsFlags.resolve`);
+    the base is the lumped defaults (:func:`~.run.default_settings`), and the chain is the full model whatever
+    ``--basis`` said (those flags are the per-vertebra tail's)."""
+    from .run import default_settings
+
+    return resolve(default_settings(per_vertebra=False)).with_(chain=ChainModel())
 
 
 def lumped_paths(store: Path, out: Path, links: int) -> tuple[Path, Path]:
@@ -56,9 +63,9 @@ def compare_with_lumped(per_vertebra: pd.DataFrame, lumped: pd.DataFrame, pairs:
         common = sorted(set(a.index) & set(b.index))
         pct = 100.0 * (b[common].to_numpy() - a[common].to_numpy()) / b[common].to_numpy()
         record = {"specimen": specimen, "per_vertebra_config": pv_config, "lumped_config": lumped_config,
-                  "pairs": len(common), "targets": [int(t) for t in common],
-                  "per_vertebra_cost_median": float(a.median()) if len(a) else math.nan,
-                  "lumped_cost_median": float(b.median()) if len(b) else math.nan,
+                  "pairs": len(common), "targets": [int(t) for t in common],  # medians: over these paired targets
+                  "per_vertebra_cost_median": float(a[common].median()) if common else math.nan,
+                  "lumped_cost_median": float(b[common].median()) if common else math.nan,
                   "pct_mean": float(pct.mean()) if len(pct) else math.nan}
         ci = improvement_ci(pct, CI_LEVEL) if len(pct) >= 2 else {}
         record.update({"pct_ci_low": ci.get("improvement_pct_ci_low", math.nan),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .ipopt_check import check_ipopt_extra
 from .legacy import RENAMED_SETTINGS, split_legacy
-from .options import FLAT_NAMES, GROUPS, SolverOptions
+from .options import FIELD_NAMES, FLAT_NAMES, GROUPS, SolverOptions
 
 
 def solver_from_table(table: dict, stored: bool = False, overrides: dict | None = None) -> tuple[SolverOptions, float | None]:
@@ -34,10 +34,10 @@ def solver_from_table(table: dict, stored: bool = False, overrides: dict | None 
 def solver_over_base(base: SolverOptions, read: SolverOptions, table: dict, overrides: dict) -> SolverOptions:
     """``base`` with the solver settings a user table and its overrides *gave* (as ``read`` parsed them): a
     command's own solver defaults (``predict --per-vertebra``'s wall time) survive a file or flags that do not
-    name them. A nested table (a store's shape) is whole: ``read`` as it is."""
+    name them (flat or nested tables alike)."""
     if base == SolverOptions():
         return read
-    if any(isinstance(table.get(g), dict) for g in GROUPS):
-        return read
-    given = {RENAMED_SETTINGS.get(k, k) for k in (*table, *overrides)} & set(FLAT_NAMES)
+    nested = {FIELD_NAMES.get((g, RENAMED_SETTINGS.get(k, k))) for g in GROUPS if isinstance(table.get(g), dict) for k in table[g]}
+    flat = {RENAMED_SETTINGS.get(k, k) for k in (*table, *overrides) if k not in GROUPS}
+    given = (nested | flat) & set(FLAT_NAMES)
     return base.with_(**{k: getattr(getattr(read, FLAT_NAMES[k][0]), FLAT_NAMES[k][1]) for k in given})

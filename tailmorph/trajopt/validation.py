@@ -160,11 +160,11 @@ class Validation:
 
     def passes(self, acceptance) -> bool:
         """The criterion of ``acceptance`` (:class:`~tailmorph.trajopt.options.AcceptanceOptions`); NaN gaps fail."""
+        clear = self.min_self_clearance is None or self.min_self_clearance >= -SELF_CLEARANCE_TOL  # None: not computed
         if acceptance.validation_mode == "open_loop":
-            return bool(self.max_angle_error <= acceptance.validation_tol)
+            return bool(self.max_angle_error <= acceptance.validation_tol and clear)
         rel = self.relative_angular_momentum
         momentum_ok = rel <= acceptance.momentum_tol or (np.isnan(rel) and self.max_angular_momentum == 0)
-        clear = self.min_self_clearance is None or self.min_self_clearance >= -SELF_CLEARANCE_TOL  # None: not computed
         return bool(self.max_local_angle_error <= acceptance.validation_tol and momentum_ok and clear)
 
     def with_(self, **changes) -> "Validation":
