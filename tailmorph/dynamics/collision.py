@@ -127,6 +127,10 @@ class CollisionGeometry:
             d["self_collision"] = True
         return d
 
+    def self_distance(self, body: BodyPlan) -> float:
+        """2 r, m: how far apart two far tail points must stay (two tail spheres touching)."""
+        return 2 * self.tail_sphere_radius(body)
+
     def self_pairs(self, lengths, body: BodyPlan) -> tuple[tuple[int, int], ...]:
         """(tail point i, tail point j) pairs kept apart when ``self_collision`` (else empty); points 0…n as in
         :func:`~tailmorph.dynamics.symbolic.tail_points` (0: tail joint 1 at the attachment, n: the tip)."""
@@ -192,7 +196,7 @@ def self_collision_function(n_links: int, pairs, body: BodyPlan = BodyPlan(),
     qt = ca.SX.sym("q_tail", 2 * n_links)
     L = ca.SX.sym("lengths", n_links)
     P = pts_fn(qt, L)
-    rr = (2 * geometry.tail_sphere_radius(body)) ** 2
+    rr = geometry.self_distance(body) ** 2
     g = [rr - ca.sumsqr(P[:, i] - P[:, j]) for i, j in pairs]
     g = ca.vertcat(*g) if g else ca.SX.zeros(0, 1)
     return ca.Function("self_collision", [qt, L], [g], ["q_tail", "lengths"], ["g"])

@@ -38,5 +38,5 @@ def self_clearance(pm: PinocchioModel, q: np.ndarray, collision: CollisionGeomet
     worst = np.inf
     for qk in np.atleast_2d(q):
         p = pm.tail_points(data, qk)
-        worst = min(worst, float(np.min(np.linalg.norm(p[i] - p[j], axis=1))) - 2 * r)
+        worst = min(worst, float(np.min(np.linalg.norm(p[i] - p[j], axis=1))) - collision.self_distance(pm.design.body))
     return worst

@@ -115,7 +115,7 @@ class ConstraintTable:
             two_sided("torque", "box", lim.torque),
             Family("total_effort", "point", lim.total_effort, -np.inf, lim.total_effort, lim.total_effort),
             Family("collision", "point", 0.0, -np.inf, 0.0, self.collision_scale),
-            Family("self_collision", "point", 0.0, -np.inf, 0.0, (2 * self.collision.tail_sphere_radius(self.body)) ** 2),
+            Family("self_collision", "point", 0.0, -np.inf, 0.0, self.collision.self_distance(self.body) ** 2),
             two_sided("torque_rate", "interval", lim.torque_rate),
         ]
         return {f.name: f for f in fams}
