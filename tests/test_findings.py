@@ -261,6 +261,8 @@ def test_ctrl_c_stops_the_whole_sensitivity_study_and_names_the_store(tmp_path):
     path.write_text(TINY_SENSITIVITY.replace("targets = { ids = [0, 1] }", "targets = { count = 40 }")
                     .replace("dt = 0.02", "dt = 0.01"))  # 120 tasks: minutes, so the signal lands part way
     study = load_sensitivity(path)
+    # Python's own Ctrl-C handler, as in a terminal: a pytest-xdist worker process ignores SIGINT
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(20.0, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
@@ -268,6 +270,7 @@ def test_ctrl_c_stops_the_whole_sensitivity_study_and_names_the_store(tmp_path):
             run_sensitivity(study, tmp_path / "sens", workers=1, progress=False)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     first = study.store_path(tmp_path / "sens", "base")
     assert info.value.store == first and info.value.total == 120 and info.value.done < 120
     assert stored_of(first, study.specs()["base"]) == (info.value.done, 120)  # what the message says is stored is
