@@ -47,7 +47,10 @@ TARGETS = 6
 
 def _ctrl_c(args: list[str], when) -> tuple[int, str, str]:
     """Run ``tailmorph args``, call ``when()`` (it waits for the moment), send SIGINT to its process group."""
-    proc = subprocess.Popen(CMD + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # SIGINT as a terminal's shell leaves it (a suite started in the background, or a pytest-xdist worker, ignores
+    # SIGINT, and an ignored signal is inherited: the command would never see the Ctrl-C)
+    proc = subprocess.Popen(CMD + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         when()
         os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the client and its workers
