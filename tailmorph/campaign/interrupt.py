@@ -53,3 +53,72 @@ def interrupted_message(store: str | Path, done: int | None, total: int | None, 
     held = f"{done} of {total} tasks" if done is not None else "every task finished so far"
     return (f"interrupted (Ctrl-C): {held} are stored in {store}, and nothing stored is lost. "
             f"Run the same command again to resume: stored tasks are skipped. {unwritten}").strip()
+
+
+class SigintLatch:
+    """Ctrl-C inside a campaign run, caught where it is safe to act on it.
+
+    Python raises :class:`KeyboardInterrupt` wherever the main thread happens to be
+    when SIGINT arrives: inside an import, a finaliser or a weakref callback (where it
+    is printed as "Exception ignored …" and lost), or while the pool's forkserver is
+    being started (which kills it). While the latch is active (``with SigintLatch() as
+    latch:``) SIGINT only sets :attr:`fired`; the runner's wait loops call
+    :meth:`check` every :data:`POLL_SECONDS` and raise there. A process that ignores
+    SIGINT (started in the background, ``nohup``) keeps ignoring it, and off the main
+    thread (where no handler can be installed) the latch does nothing.
+    """
+
+    #: Seconds between two looks at the latch in the runner's wait loops.
+    POLL_SECONDS = 0.25
+
+    def __init__(self) -> None:
+        self.fired = False
+        self._previous = None
+
+    def _handler(self, signum, frame) -> None:
+        self.fired = True
+
+    def __enter__(self) -> "SigintLatch":
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+
+    def check(self) -> None:
+        """Raise :class:`KeyboardInterrupt` if a Ctrl-C arrived since the latch was set."""
+        if self.fired:
+            raise KeyboardInterrupt
+
+    @staticmethod
+    def ignored():
+        """Context in which SIGINT is ignored (SIG_IGN), for starting processes that must not die of a Ctrl-C.
+
+        SIG_IGN, unlike a Python handler, is inherited through ``exec``: a forkserver started inside
+        this block (and every worker it forks) ignores Ctrl-C; the client alone acts on it and
+        terminates them. A Ctrl-C during the block (milliseconds) is lost.
+        """
+        import contextlib
+        import signal
+        import threading
+
+        @contextlib.contextmanager
+        def block():
+            if threading.current_thread() is not threading.main_thread():
+                yield
+                return
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            try:
+                yield
+            finally:
+                signal.signal(signal.SIGINT, previous)
+
+        return block()

@@ -27,29 +27,29 @@ Outcomes
   killer, and fewer solves in parallel need less memory (measured: two
   workers building the explicit-dynamics uniform-6 NLP at once, ≈ 12 GB each,
   do not fit in 24 GB; one does).
-* Ctrl-C (KeyboardInterrupt) or SIGKILL of the client loses at most the tasks
-  in flight; running the same spec on the same store resumes. Local workers
-  watch the client's pid and exit within a second of its death.
+* Ctrl-C or SIGKILL of the client loses at most the tasks in flight; running
+  the same spec on the same store resumes. A Ctrl-C is latched
+  (:class:`~tailmorph.campaign.interrupt.SigintLatch`) and acted on at the
+  engines' next poll (:mod:`.engines`, within 0.25 s), never in the middle of an
+  import, a finaliser or the forkserver's start: the run returns with
+  ``interrupted=True`` and the workers are terminated. Local workers ignore
+  SIGINT (the client alone handles it) and watch the client's pid, exiting
+  within a second of its death.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..trajopt.blas import check_blas_threads
 from ..provenance import MixedCodeError, code_provenance, mixed_code_message
 from .spec import CampaignSpec, load_spec
+from .engines import default_workers, run_dask, run_local, start_forkserver
+from .interrupt import SigintLatch
 from .store import Store
-from .worker import run_task, watch_client
-
-PRELOAD = ["tailmorph.campaign.worker", "tailmorph.trajopt.solve"]
 
 
 @dataclass
@@ -130,22 +130,6 @@ class CampaignSummary:
         return "\n".join(lines)
 
 
-def default_workers() -> int:
-    """CPUs available to this process."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - macOS/Windows
-        return os.cpu_count() or 1
-
-
-def _mp_context():
-    if "forkserver" in mp.get_all_start_methods():
-        ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(PRELOAD)
-        return ctx
-    return mp.get_context("spawn")  # pragma: no cover - Windows
-
-
 def _payload(spec: CampaignSpec, task, blas_threads: int | None = None) -> dict:
     payload = {"config": task.config, "target": task.target, "problem": spec.problem(task).to_dict()}
     if blas_threads is not None:  # a worker setting: in the payload, not in the spec or its hash
@@ -170,66 +154,6 @@ def _progress(spec: CampaignSpec, done: int, failed: int, enabled: bool):
         bar_format="{desc}: {n_fmt}/{total_fmt} done{postfix} |{bar}| [{elapsed}<{remaining}, {rate_fmt}]",
     )
     return bar
-
-
-def _terminate(executor: ProcessPoolExecutor) -> None:
-    """Kill a pool's worker processes (Ctrl-C: do not wait for the solves in flight)."""
-    procs = list(getattr(executor, "_processes", {}).values())  # no public API before Python 3.14
-    executor.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        if p.is_alive():
-            p.terminate()
-
-
-def _run_local(payloads: list[dict], workers: int, handle, max_restarts: int) -> list[dict]:
-    """Run ``payloads`` on a process pool; ``handle(rec)`` per result; returns lost payloads."""
-    todo = payloads
-    for attempt in range(max_restarts + 1):
-        if not todo:
-            break
-        if attempt:  # a broken pool (usually out of memory): retry its lost tasks on fewer workers
-            workers = max(1, workers // 2)
-        lost = []
-        ex = ProcessPoolExecutor(
-            max_workers=min(workers, len(todo)), mp_context=_mp_context(), initializer=watch_client, initargs=(os.getpid(),)
-        )
-        try:
-            futures = {ex.submit(run_task, p): p for p in todo}
-            for fut in as_completed(futures):
-                try:
-                    rec = fut.result()
-                except BrokenProcessPool:
-                    lost.append(futures[fut])
-                    continue
-                handle(rec)
-        except BaseException:
-            _terminate(ex)
-            raise
-        ex.shutdown(wait=True)
-        todo = lost
-    return todo
-
-
-def _run_dask(payloads: list[dict], client, spec_hash: str, handle) -> list[dict]:
-    from distributed import as_completed as dask_as_completed
-
-    futures = {}
-    for p in payloads:
-        key = f"tailmorph-{spec_hash[:12]}-{p['config']}-{p['target']}"
-        futures[client.submit(run_task, p, key=key, pure=False)] = p
-    lost = []
-    try:
-        for fut in dask_as_completed(list(futures)):
-            if fut.status != "finished":  # KilledWorker, cancelled, ...: not a result of the solve
-                lost.append(futures[fut])
-                fut.release()
-                continue
-            handle(fut.result())
-            fut.release()
-    except BaseException:
-        client.cancel(list(futures))
-        raise
-    return lost
 
 
 def run_campaign(
@@ -278,6 +202,15 @@ def run_campaign(
     spec = load_spec(spec)
     check_blas_threads(blas_threads)
     t0 = time.perf_counter()
+    if scheduler is None:
+        start_forkserver()  # before anything can be interrupted (engines.start_forkserver says why)
+    with SigintLatch() as latch:  # a Ctrl-C from here on is acted on at the wait loops' polls
+        return _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict,
+                    latch, t0)
+
+
+def _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict, latch,
+         t0) -> CampaignSummary:
     store = Store.create_or_open(store_path, spec, extend=extend)
     try:
         pending = store.pending()
@@ -316,6 +249,7 @@ def run_campaign(
 
         lost: list[dict] = []
         try:
+            latch.check()  # a Ctrl-C while the store was opened
             if not todo:
                 pass
             elif scheduler is None:
@@ -323,7 +257,7 @@ def run_campaign(
                 if n < 1:
                     raise ValueError(f"workers must be >= 1, got {workers}")
                 summary.workers = n
-                lost = _run_local(todo, n, handle, max_pool_restarts)
+                lost = run_local(todo, n, handle, max_pool_restarts, latch)
             else:
                 from distributed import Client
 
@@ -331,10 +265,11 @@ def run_campaign(
                 client = Client(scheduler) if own else scheduler
                 try:
                     summary.workers = len(client.scheduler_info().get("workers", {}))
-                    lost = _run_dask(todo, client, spec.hash, handle)
+                    lost = run_dask(todo, client, spec.hash, handle, latch)
                 finally:
                     if own:
                         client.close()
+            latch.check()  # one that came after the last poll counts too
         except KeyboardInterrupt:
             summary.interrupted = True
         finally:

@@ -23,7 +23,7 @@ from ..trajopt.record import SolutionRecord
 from ..trajopt.status import error_status
 
 # The provenance of the code this worker runs, taken when this module is loaded (with the solver's modules: the
-# local pool's forkserver preloads both, runner.PRELOAD; a Dask worker loads the solver on its first task), not
+# local pool's forkserver preloads both, engines.PRELOAD; a Dask worker loads the solver on its first task), not
 # when a result is written: an edit to the checkout during a solve was credited with it (measured: a per-vertebra
 # solve recorded the commit made 8 minutes after its worker had loaded the code).
 code_provenance()
