@@ -313,10 +313,21 @@ def test_repair_replaces_a_failed_larger_chain_by_a_continuation_solve(local_sto
     (v,) = find_violations(path)
     assert (v.target, v.source, v.config, v.cost) == (0, "uniform-1", "uniform-2", None)
     n_starts_before = len(load_starts(path).query("config == 'uniform-2' and target == 0"))
+    from tailmorph.campaign.load import load_provenance
+    from tailmorph.provenance import code_provenance
+
+    # A large stored peak (as of a first solve that needed more memory than the repair's): the larger one is kept.
+    con = sqlite3.connect(path)
+    with con:
+        con.execute("UPDATE tasks SET peak_memory_mb = 1e7, code_json = NULL WHERE config = 'uniform-2' AND target = 0")
+    con.close()
 
     result = CliRunner().invoke(app, ["campaign", "repair", "--store", str(path), "--no-progress"])
     assert result.exit_code == 0, result.output
     assert "1 of 1 results replaced by a lower continuation optimum; 1 of 1 violations resolved" in result.output
+    who = load_provenance(path).set_index(["config", "target"]).loc[("uniform-2", 0)]
+    assert who["code"] == code_provenance()  # the repair records the code that solved the replacement
+    assert who["peak_memory_mb"] == 1e7
     df = load(path).set_index(["config", "target"])
     row = df.loc[("uniform-2", 0)]
     assert bool(row["success"]) and row["best_start"] == "continuation(uniform-1)"

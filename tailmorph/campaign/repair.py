@@ -138,7 +138,8 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
     from tqdm.auto import tqdm
 
     from ..trajopt.solve import solve
-    from .worker import worker_id
+    from ..provenance import code_provenance
+    from .worker import peak_memory_mb, worker_id
 
     path = Path(store)
     records = []
@@ -168,7 +169,8 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
             if better:
                 name = f"continuation({v.source})"  # the start that won, named after its source
                 starts = tuple(dataclasses.replace(r, kind=name) if r.kind == "continuation" else r for r in sol.starts)
-                record = sol.with_(config=v.config, best_start=name, starts=starts, worker=worker_id())
+                record = sol.with_(config=v.config, best_start=name, starts=starts, worker=worker_id(),
+                                   code=code_provenance(), peak_memory_mb=peak_memory_mb())
                 with Store.create_or_open(path, spec) as w:
                     w.replace_result(record)
             records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": sol.status,

@@ -296,9 +296,14 @@ class Store(StoreReader):
         The task's columns and trajectory take ``rec``'s values; ``rec["starts"]``
         are appended after the task's existing start rows, so every start ever
         tried stays on record. ``rec`` is a :class:`SolutionRecord` or its row, as for :meth:`write_result`.
+        The task's ``peak_memory_mb`` becomes the larger of the stored and ``rec``'s (the task needed both solves).
         """
         rec, key = self._result_row(rec)
         with self._transaction():
+            stored_peak = self.con.execute("SELECT peak_memory_mb FROM tasks WHERE config = ? AND target = ?",
+                                           key).fetchone()
+            peaks = [p for p in (stored_peak[0] if stored_peak else None, rec.get("peak_memory_mb")) if p is not None]
+            rec = {**rec, "peak_memory_mb": max(peaks) if peaks else None}
             replaced = self._set_result(
                 rec, key, "done", "solve_seconds = COALESCE(solve_seconds, 0) + ?, worker = ?, error = NULL, finished_at = ?",
                 (rec.get("solve_seconds") or 0.0, rec.get("worker"), now()),
