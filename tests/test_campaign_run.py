@@ -131,6 +131,35 @@ def test_rerun_skips_finished_tasks_and_status_reports(local_store):
     assert "variable-2" in out.output
 
 
+def test_only_runs_the_named_configurations_and_the_rest_stays_pending(local_store, tmp_path):
+    path = tmp_path / "only.sqlite"
+    res = CliRunner().invoke(app, ["campaign", "run", "tiny", "--store", str(path), "--only", "uniform-1", "--workers", "1",
+                                   "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "2 tasks: 0 already stored, 2 run now (2 converged, 0 failed), 0 pending" in res.output
+    assert "4 more pending task(s) outside this run's selection" in res.output
+    answers = ["config", "target", "status", "cost", "iterations"]
+    stored = load(path)[answers]
+    assert set(zip(stored.config, stored.target)) == {("uniform-1", 0), ("uniform-1", 1)}
+    full = load(local_store[0])[answers]
+    pd.testing.assert_frame_equal(stored, full[full.config == "uniform-1"])  # as in the run of every configuration
+    # the rest, by comma-separated names, then nothing is left
+    res = CliRunner().invoke(app, ["campaign", "run", "tiny", "--store", str(path), "--only", "uniform-2,variable-2",
+                                   "--workers", "1", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "4 tasks: 0 already stored, 4 run now" in res.output and "outside this run's selection" not in res.output
+    pd.testing.assert_frame_equal(load(path)[answers], full)
+
+
+def test_only_with_an_unknown_configuration_names_those_the_spec_has(tmp_path):
+    path = tmp_path / "x.sqlite"
+    res = CliRunner().invoke(app, ["campaign", "run", "tiny", "--store", str(path), "--only", "uniform-3"])
+    assert res.exit_code == 2
+    flat = " ".join(res.output.split())
+    assert "'uniform-3'" in flat and "uniform-1, uniform-2, variable-2" in flat and "--only" in flat
+    assert not path.exists()  # refused before anything was created
+
+
 def test_mismatched_spec_is_refused(local_store):
     path, _ = local_store
     other = TINY.with_(grid=Grid(0.025, 0.5))

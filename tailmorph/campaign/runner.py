@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -74,7 +75,9 @@ class CampaignSummary:
     lost : int
         Tasks whose worker died (still pending; rerun to retry).
     pending : int
-        Tasks without a result after this run.
+        Tasks of this run's selection without a result after it.
+    pending_elsewhere : int
+        Tasks of the store outside the selection still without a result (``only``; other specs' under ``extend``).
     starts_solved : int
         IPOPT solves (starts) of the results written by this run.
     seconds : float
@@ -95,6 +98,7 @@ class CampaignSummary:
     failed: int = 0
     lost: int = 0
     pending: int = 0
+    pending_elsewhere: int = 0
     starts_solved: int = 0
     seconds: float = 0.0
     interrupted: bool = False
@@ -123,6 +127,8 @@ class CampaignSummary:
             f"  {self.engine} engine, {self.workers} worker(s), {self.seconds:.1f} s, "
             f"{self.tasks_per_minute:.1f} tasks/min, {self.solves_per_minute:.1f} solves/min",
         ]
+        if self.pending_elsewhere:
+            lines.append(f"  the store has {self.pending_elsewhere} more pending task(s) outside this run's selection")
         if self.lost:
             lines.append(f"  {self.lost} task(s) lost to dead workers: run again to retry them")
         if self.interrupted:
@@ -139,13 +145,13 @@ def _payload(spec: CampaignSpec, task, blas_threads: int | None = None) -> dict:
     return payload
 
 
-def _progress(spec: CampaignSpec, done: int, failed: int, enabled: bool):
+def _progress(name: str, total: int, done: int, failed: int, enabled: bool):
     from tqdm.auto import tqdm
 
     bar = tqdm(
-        total=spec.n_tasks,
+        total=total,
         initial=done,
-        desc=spec.name,
+        desc=name,
         unit="task",
         disable=not enabled,
         dynamic_ncols=True,
@@ -166,6 +172,7 @@ def run_campaign(
     extend: bool = False,
     blas_threads: int | None = None,
     strict: bool = False,
+    only: "Sequence[str] | None" = None,
 ) -> CampaignSummary:
     """Run (or resume) a campaign into a results store.
 
@@ -194,6 +201,9 @@ def run_campaign(
         Refuse (:class:`~tailmorph.provenance.MixedCodeError`) to resume a store whose stored results were
         solved by other code (another version or other solver sources, :mod:`tailmorph.provenance`);
         without it that case is a :class:`UserWarning` and the run goes on.
+    only : sequence of str, optional
+        Run only these configurations (names as in the spec, e.g. ``["variable-2"]``); the others stay
+        pending for a later run. A name the spec does not have raises :class:`ValueError` naming those it has.
 
     Returns
     -------
@@ -201,16 +211,35 @@ def run_campaign(
     """
     spec = load_spec(spec)
     check_blas_threads(blas_threads)
+    selected = selected_tasks(spec, only)
     t0 = time.perf_counter()
     if scheduler is None:
         start_forkserver()  # before anything can be interrupted (engines.start_forkserver says why)
     with SigintLatch() as latch:  # a Ctrl-C from here on is acted on at the wait loops' polls
         return _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict,
-                    latch, t0)
+                    latch, t0, selected, only is not None)
+
+
+def selected_tasks(spec: CampaignSpec, only: "Sequence[str] | None") -> list:
+    """The tasks of ``spec`` (spec order) whose configuration is in ``only`` (all without it).
+
+    Raises
+    ------
+    ValueError
+        A name in ``only`` that is not a configuration of the spec (the message lists those it has).
+    """
+    if only is None:
+        return spec.tasks()
+    names = [c.name for c in spec.configurations]
+    unknown = [o for o in only if o not in names]
+    if unknown or not only:
+        raise ValueError(f"no configuration {', '.join(map(repr, unknown)) or '(none given)'} in spec {spec.name!r}; "
+                         f"it has: {', '.join(names)}")
+    return [t for t in spec.tasks() if t.config in set(only)]
 
 
 def _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict, latch,
-         t0) -> CampaignSummary:
+         t0, selected, partial) -> CampaignSummary:
     store = Store.create_or_open(store_path, spec, extend=extend)
     try:
         pending = store.pending()
@@ -219,19 +248,19 @@ def _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, exte
             raise MixedCodeError(f"{store_path}: {mixed}\nrefusing to resume with --strict")
         if mixed:
             warnings.warn(f"{store_path}: {mixed}", UserWarning, stacklevel=2)
-        todo = [_payload(spec, t, blas_threads) for t in spec.tasks() if (t.config, t.target) in pending]
+        todo = [_payload(spec, t, blas_threads) for t in selected if (t.config, t.target) in pending]
         before = store.counts()
-        if extend:  # the store may hold other configurations: count only this spec's tasks
-            mine = {(t.config, t.target) for t in spec.tasks()}
+        mine = {(t.config, t.target) for t in selected}
+        if extend or partial:  # the store holds other tasks (other configurations, or those not selected): count ours
             done_mine = len(mine - pending)
             failed_mine = sum(1 for key, ok in store.outcomes().items() if key in mine and not ok)
             before = {**before, "done": done_mine, "failed": failed_mine}
         engine = "local" if scheduler is None else "dask"
         summary = CampaignSummary(
             store=Path(store_path), spec_name=spec.name, spec_hash=spec.hash, engine=engine, workers=0,
-            total=spec.n_tasks, skipped=before["done"],
+            total=len(selected), skipped=before["done"],
         )
-        bar = _progress(spec, before["done"], before["failed"], progress)
+        bar = _progress(spec.name, len(selected), before["done"], before["failed"], progress)
         failed_total = [before["failed"]]
 
         def handle(rec: dict) -> None:
@@ -275,7 +304,8 @@ def _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, exte
         finally:
             bar.close()
         summary.lost = len(lost)
-        summary.pending = store.counts()["pending"]
+        summary.pending = len(mine & store.pending())
+        summary.pending_elsewhere = store.counts()["pending"] - summary.pending
         summary.seconds = time.perf_counter() - t0
     finally:
         store.close()

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
@@ -26,6 +26,9 @@ def run_command(
         "\\[default: $TAILMORPH_BLAS_THREADS or 1].", show_default=False),
     strict: bool = typer.Option(False, "--strict", help="Refuse to resume a store whose results were solved by other "
                                 "code (another version or other solver sources); without it that is a warning."),
+    only: Optional[List[str]] = typer.Option(
+        None, "--only", help="Run only these configurations (names as 'campaign status' shows them: repeat the flag or "
+        "separate by commas, e.g. --only variable-2,variable-3); the others stay pending for a later run."),
 ) -> None:
     r"""Run a campaign into a store; rerun the same command to resume it.
 
@@ -34,7 +37,7 @@ def run_command(
     """
     from ..provenance import MixedCodeError
     from ..trajopt.blas import check_blas_threads
-    from ..campaign.runner import run_campaign
+    from ..campaign.runner import run_campaign, selected_tasks
     from ..campaign.spec import SpecError, load_spec
     from ..campaign.store import StoreError
 
@@ -42,6 +45,12 @@ def run_command(
         s = load_spec(spec)
     except SpecError as exc:
         raise typer.BadParameter(str(exc), param_hint="SPEC")
+    names = [n.strip() for item in only for n in item.split(",") if n.strip()] if only else None
+    if only is not None:
+        try:
+            selected_tasks(s, names)
+        except ValueError as exc:
+            raise typer.BadParameter(str(exc), param_hint="--only")
     if workers is not None and workers < 1:
         raise typer.BadParameter(f"must be >= 1, got {workers}", param_hint="--workers")
     try:
@@ -52,7 +61,7 @@ def run_command(
         typer.echo("note: --workers is ignored with --scheduler (the cluster's workers are used)", err=True)
     try:
         summary = run_campaign(s, store, workers=workers, scheduler=scheduler, progress=progress, blas_threads=blas_threads,
-                               strict=strict)
+                               strict=strict, only=names)
     except (StoreError, MixedCodeError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2)
