@@ -142,3 +142,9 @@ def test_predict_defaults_are_cheap_and_the_study_scale_is_one_flag_pair_away(tm
     assert "[default here: zero; the study's: all]" in help_text and "[default: 10]" in help_text
     solve_help = " ".join(CliRunner().invoke(app, ["solve", "--help"], terminal_width=200).output.split())
     assert "default here" not in solve_help  # solve keeps ProblemSettings' default
+
+
+def test_paired_pct_is_positive_when_the_cost_is_lower_than_the_reference():
+    from tailmorph.predict.words import paired_pct
+
+    np.testing.assert_allclose(paired_pct([2.0, 4.0, 0.5], [1.0, 5.0, 0.5]), [50.0, -25.0, 0.0])

@@ -27,7 +27,7 @@ import pandas as pd
 
 from ..model.basis import ChainModel
 from ..trajopt.settings import ProblemSettings
-from .words import CI_LEVEL, improvement_ci
+from .words import CI_LEVEL, improvement_ci, paired_pct
 
 #: Links of the lumped series a per-vertebra prediction is set beside, unless told otherwise (``--compare-links``).
 LUMPED_LINKS = 4
@@ -61,7 +61,7 @@ def compare_with_lumped(per_vertebra: pd.DataFrame, lumped: pd.DataFrame, pairs:
         a = per_vertebra[(per_vertebra.config == pv_config) & per_vertebra.success].set_index("target")["cost"]
         b = lumped[(lumped.config == lumped_config) & lumped.success].set_index("target")["cost"]
         common = sorted(set(a.index) & set(b.index))
-        pct = 100.0 * (b[common].to_numpy() - a[common].to_numpy()) / b[common].to_numpy()
+        pct = paired_pct(b[common].to_numpy(), a[common].to_numpy())
         record = {"specimen": specimen, "per_vertebra_config": pv_config, "lumped_config": lumped_config,
                   "pairs": len(common), "targets": [int(t) for t in common],  # medians: over these paired targets
                   "per_vertebra_cost_median": float(a[common].median()) if common else math.nan,

@@ -61,7 +61,7 @@ from .design import PredictError, SkeletalDesign
 from .estimate import RunEstimate, estimate_run
 from ..campaign.interrupt import CampaignInterrupted, stored_keys
 from .terminal import format_prediction
-from .words import CI_LEVEL, CI_METHOD, DEFINITION, UNITS, improvement_ci, in_words, verdict
+from .words import CI_LEVEL, CI_METHOD, DEFINITION, UNITS, improvement_ci, in_words, paired_pct, verdict
 
 __all__ = ["DEFAULT_STARTS", "DEFAULT_TARGETS", "PredictionSettings", "build_spec", "default_settings", "config_names", "configurations", "format_prediction", "predict",
            "rank_in_store", "summarise"]
@@ -181,7 +181,7 @@ def summarise(results: pd.DataFrame, effort: pd.DataFrame, config: str, uniform_
     out["tip_speed_median"], _ = med_iqr(a, "tip_speed_max")
     out["uniform_tip_speed_median"], _ = med_iqr(b, "tip_speed_max")
     ca, cb = a.loc[pairs, "cost"].to_numpy(float), b.loc[pairs, "cost"].to_numpy(float)
-    improvement = 100 * (cb - ca) / cb  # per paired target, %
+    improvement = paired_pct(cb, ca)
     out["improvement_pct_mean"] = float(np.mean(improvement)) if len(pairs) else float("nan")
     out.update(improvement_ci(improvement, CI_LEVEL))
     out["verdict"] = verdict(out["improvement_pct_mean"])

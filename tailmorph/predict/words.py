@@ -51,6 +51,13 @@ UNITS = {
 }
 
 
+def paired_pct(reference_cost, cost) -> np.ndarray:
+    """Per paired target, how much lower ``cost`` is than ``reference_cost``: 100·(reference − cost)/reference, %
+    (positive: ``cost`` tracks better). Both are arrays of tracking errors (rad²·s) over the same targets."""
+    ref = np.asarray(reference_cost, dtype=float)
+    return 100.0 * (ref - np.asarray(cost, dtype=float)) / ref
+
+
 def improvement_ci(improvement_pct, level: float = CI_LEVEL) -> dict:
     """``improvement_pct_ci_low`` / ``_high`` (%): the t interval of the mean of ``improvement_pct`` (one value
     per paired target, %), its ``improvement_pct_ci_level``, and ``improvement_pct_pval``, the two-sided p of the
