@@ -37,7 +37,9 @@ def test_off_by_default_and_the_studys_nlp_is_unchanged():
     rows = build_nlp(on).solver.size_out("g")[0] - build_nlp(problem).solver.size_out("g")[0]
     assert rows == len(on.self_pairs()) * (2 * problem.grid.intervals + 1) > 0
     # a variable-length tail's pairs move with its bones: no rows (validation's self-clearance checks it)
-    assert on.with_(variable_lengths=True).self_pairs() == ()
+    with pytest.warns(UserWarning, match="adds no rows to a variable-length tail"):
+        variable = on.with_(variable_lengths=True)
+    assert variable.self_pairs() == ()
 
 
 def test_a_straight_tail_uses_no_self_collision_and_a_curled_one_is_over_it():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 from dataclasses import dataclass, replace
 
 from ..dynamics.collision import CollisionGeometry, min_arc_lengths  # noqa: F401 (re-exported)
@@ -59,6 +61,9 @@ class Problem(CarriesSettings):
                 self.chain.n_modes(self.n_links)
             except ValueError as exc:
                 raise SettingError(str(exc), "modes") from None
+        if self.variable_lengths and self.collision.enabled and self.collision.self_collision:
+            warnings.warn("self_collision adds no rows to a variable-length tail (its pairs move with its bones): "
+                          "it is judged by validation's self-clearance alone", UserWarning, stacklevel=3)
         if self.variable_lengths:
             n, lmin = self.design.n_links, self.limits.min_link_length
             if n * lmin > self.design.body.tail_length + 1e-12:
