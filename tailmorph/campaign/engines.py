@@ -114,35 +114,36 @@ def run_local(payloads: list[dict], workers: int, handle, max_restarts: int, lat
 def run_dask(payloads: list[dict], client, spec_hash: str, handle, latch: SigintLatch) -> list[dict]:
     """Run ``payloads`` on an existing Dask cluster; ``handle(rec)`` per result; returns the payloads lost.
 
-    Lost: a future that ends in ``error`` (``KilledWorker``: its worker died too often) or
-    ``cancelled``. A future reported finished whose result then went down with its worker goes
-    back to computing on another worker; it is waited for again, not counted as lost.
+    Results are gathered by the client's own event loop as the futures finish
+    (``as_completed(..., with_results=True)``), so this thread never waits on one
+    future: a result that went down with its worker (finished, then lost) is
+    recomputed and gathered in the background while the others are stored. Each task's
+    Dask priority is its spec order, so such a recomputation runs next, not behind
+    the whole queue. Lost: a future that ends in ``error`` (``KilledWorker``: its
+    worker died too often) or ``cancelled``.
     """
     from distributed import as_completed as dask_as_completed
 
     futures = {}
-    for p in payloads:
+    for i, p in enumerate(payloads):
         key = f"tailmorph-{spec_hash[:12]}-{p['config']}-{p['target']}"
-        futures[client.submit(run_task, p, key=key, pure=False)] = p
+        futures[client.submit(run_task, p, key=key, pure=False, priority=len(payloads) - i)] = p
     lost = []
-    arrivals = dask_as_completed(list(futures))
+    arrivals = dask_as_completed(list(futures), with_results=True)
     try:
         while not arrivals.is_empty():
             latch.check()
-            if not arrivals.has_ready():
+            batch = arrivals.next_batch(block=False)
+            if not batch:
                 time.sleep(SigintLatch.POLL_SECONDS)  # under the latch a Ctrl-C only sets its flag
                 continue
-            for fut in arrivals.next_batch(block=False):
-                if fut.status in ("error", "cancelled"):
+            for fut, result in batch:
+                if isinstance(result, dict):  # run_task's row (a failed solve is a row too)
+                    handle(result)
+                else:  # the error (type, exception, traceback) or the CancelledError of a future: not a result of the solve
                     lost.append(futures[fut])
-                    fut.release()
-                elif fut.status != "finished":  # its result was lost with a worker: being recomputed
-                    arrivals.add(fut)
-                else:
-                    handle(fut.result())
-                    fut.release()
+                fut.release()
     except BaseException:
         client.cancel(list(futures))
         raise
     return lost
-
