@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tailmorph.dynamics.collision import CollisionGeometry, far_pairs
+from tailmorph.dynamics.collision import CollisionGeometry, arc_gate, far_pairs, self_collision_function
 from tailmorph.dynamics.reference import PinocchioModel
 from tailmorph.dynamics.self_clearance import SELF_CLEARANCE_TOL, self_clearance
 from tailmorph.model.basis import ChainModel
@@ -36,10 +36,33 @@ def test_off_by_default_and_the_studys_nlp_is_unchanged():
     # the rows: one per far pair and collocation point, on top of the study's NLP
     rows = build_nlp(on).solver.size_out("g")[0] - build_nlp(problem).solver.size_out("g")[0]
     assert rows == len(on.self_pairs()) * (2 * problem.grid.intervals + 1) > 0
-    # a variable-length tail's pairs move with its bones: no rows (validation's self-clearance checks it)
-    with pytest.warns(UserWarning, match="adds no rows to a variable-length tail"):
-        variable = on.with_(variable_lengths=True)
-    assert variable.self_pairs() == ()
+    # a variable-length tail's far pairs move with its bones: every pair but a bone's two ends is a (gated) row
+    variable = on.with_(variable_lengths=True)
+    assert variable.self_pairs() == tuple((i, j) for i in range(5) for j in range(i + 2, 5))
+    assert ConstraintTable.for_problem(variable).self_gated and not ConstraintTable.for_problem(on).self_gated
+    rows = build_nlp(variable).solver.size_out("g")[0] - build_nlp(problem.with_(variable_lengths=True)).solver.size_out("g")[0]
+    assert rows == len(variable.self_pairs()) * (2 * problem.grid.intervals + 1)
+
+
+def test_the_gate_is_zero_for_neighbours_one_for_far_pairs_and_smooth_between():
+    r = 0.07
+    arcs = np.array([0.0, 2 * r, 2.5 * r, 3 * r, 3.5 * r, 4 * r, 10 * r])
+    np.testing.assert_allclose(arc_gate(arcs, r), [0, 0, 0.15625, 0.5, 0.84375, 1, 1])
+    # gated rows at the lengths of a fixed tail ask exactly what the fixed rows ask of its far pairs, and
+    # nothing of its near ones (the same CasADi function evaluated at one curled configuration)
+    n, body, geometry = 6, TailDesign.uniform(6).body, CollisionGeometry(self_collision=True)
+    lengths = np.array([0.04, 0.08, 0.43, 0.3, 0.45, 0.2])
+    every = geometry.self_pairs(lengths, body, variable_lengths=True)
+    q = np.radians(np.tile([35.0, 10.0], n))
+    gated = np.array(self_collision_function(n, every, body, geometry, gated=True)(q, lengths)).ravel()
+    # (a far pair of one bone's two ends is as far apart as the bone is long, always clear: not a row)
+    far = tuple(p for p in far_pairs(lengths, geometry.tail_sphere_radius(body)) if p[1] - p[0] >= 2)
+    fixed = np.array(self_collision_function(n, far, body, geometry)(q, lengths)).ravel()
+    assert far and set(far) < set(every)
+    np.testing.assert_allclose(gated[[every.index(p) for p in far]], fixed, rtol=1e-12, atol=1e-15)
+    arcs_all = np.concatenate([[0], np.cumsum(lengths)])
+    near = [k for k, (i, j) in enumerate(every) if arcs_all[j] - arcs_all[i] <= 2 * geometry.tail_sphere_radius(body)]
+    assert near and all(gated[k] <= 0 for k in near)  # (2 r)² · 0 − distance² ≤ 0: nothing asked
 
 
 def test_a_straight_tail_uses_no_self_collision_and_a_curled_one_is_over_it():
@@ -78,3 +101,27 @@ def test_the_rows_keep_a_tail_clear_of_itself_that_otherwise_passes_through_itse
     assert kept.success, kept.status
     assert self_clearance(pm, kept.q, fat) >= -SELF_CLEARANCE_TOL
     assert kept.validation.min_self_clearance >= -SELF_CLEARANCE_TOL
+
+
+@pytest.mark.slow
+def test_gated_rows_keep_an_optimised_length_tail_clear_of_itself():
+    """10 vertebrae with optimised lengths (Σl fixed, ≥ 0.01 m each), smooth basis with 3 modes, target 0, dt 0.02 s:
+    without rows the optimum crowds short bones together and passes 0.034 m through itself (as the `vertebrae`
+    preset's variable-10 did on the study grid, by 0.044 m); with the arc-gated rows it stays clear. The coarse
+    grid's dynamics gaps (≈ 0.09 rad) need the angle criterion loosened to 0.2 rad: this test is about the
+    clearance, which validation measures on Pinocchio's kinematics at the optimised lengths."""
+    import dataclasses
+
+    base = default_problem(3, 0, grid=Grid(dt=0.02), starts=("zero",))
+    base = base.with_(limits=dataclasses.replace(base.limits, min_link_length=0.01))
+    base = base.with_(design=TailDesign.uniform(10), chain=ChainModel("smooth", 3), variable_lengths=True)
+    base = base.with_(solver=base.solver.with_(validation_tol=0.2))
+
+    free = solve(base)
+    assert free.validation.min_self_clearance < -SELF_CLEARANCE_TOL and not free.success
+
+    kept = solve(base.with_(collision=CollisionGeometry(self_collision=True)))
+    assert kept.success, kept.status
+    pm = PinocchioModel.from_design(TailDesign(lengths=tuple(kept.lengths), body=base.design.body))
+    assert self_clearance(pm, kept.q) >= -SELF_CLEARANCE_TOL
+    assert abs(sum(kept.lengths) - base.design.body.tail_length) < 1e-9 and min(kept.lengths) >= 0.01 - 1e-6  # IPOPT bound slack

@@ -34,9 +34,12 @@ along the resting tail (:func:`far_pairs`) must stay ``2 r`` apart,
 ``g = (2 r)² − ‖p_i − p_j‖² ≤ 0``. Points closer than ``4 r`` in arc length are
 neighbours whose spheres may overlap on a bent but not self-crossing tail, so they are not
 compared; the same pairs are what validation's self-clearance measures
-(:mod:`tailmorph.dynamics.self_clearance`). The pairs depend on where the bones are,
-so the rows apply to fixed-length tails only; a variable-length tail is checked by
-validation's self-clearance instead (:meth:`tailmorph.trajopt.problem.Problem.self_pairs`).
+(:mod:`tailmorph.dynamics.self_clearance`). The pairs depend on where the bones are: for a
+variable-length tail, whose bones are being optimised, every pair of points that are not
+one bone's two ends is a row, gated by its arc length s along the tail,
+``g = (2 r)² · gate(s) − ‖p_i − p_j‖² ≤ 0`` (:func:`arc_gate`: 0 below 2 r of arc, 1 from
+4 r, a smoothstep between), so that the far pairs at the optimised lengths keep exactly
+what validation measures, and the rows stay differentiable in the lengths.
 """
 
 from __future__ import annotations
@@ -66,7 +69,7 @@ class CollisionGeometry:
         (a sensitivity variant, not a physical tail).
     self_collision : bool
         Also keep the tail clear of itself (default false: the study's six links cannot reach
-        themselves; on for per-vertebra predictions). Fixed-length tails only (module docstring).
+        themselves; on for per-vertebra predictions). Variable lengths: arc-gated rows (module docstring).
     """
 
     torso_spheres: int = 5
@@ -131,11 +134,18 @@ class CollisionGeometry:
         """2 r, m: how far apart two far tail points must stay (two tail spheres touching)."""
         return 2 * self.tail_sphere_radius(body)
 
-    def self_pairs(self, lengths, body: BodyPlan) -> tuple[tuple[int, int], ...]:
+    def self_pairs(self, lengths, body: BodyPlan, variable_lengths: bool = False) -> tuple[tuple[int, int], ...]:
         """(tail point i, tail point j) pairs kept apart when ``self_collision`` (else empty); points 0…n as in
-        :func:`~tailmorph.dynamics.symbolic.tail_points` (0: tail joint 1 at the attachment, n: the tip)."""
+        :func:`~tailmorph.dynamics.symbolic.tail_points` (0: tail joint 1 at the attachment, n: the tip).
+
+        Fixed lengths: the far pairs of ``lengths`` (:func:`far_pairs`). Variable lengths: every pair that is not
+        one bone's two ends (j ≥ i + 2), since which pairs are far depends on the lengths being optimised; their
+        rows are gated by the arc length (:func:`self_collision_function` with ``gated``)."""
         if not (self.enabled and self.self_collision):
             return ()
+        if variable_lengths:
+            i, j = np.triu_indices(len(lengths) + 1, k=2)
+            return tuple(zip(i.tolist(), j.tolist()))
         return far_pairs(lengths, self.tail_sphere_radius(body))
 
 
@@ -188,15 +198,32 @@ def collision_function(
     return ca.Function("collision", [qt, L], [g], ["q_tail", "lengths"], ["g"])
 
 
+def arc_gate(arc, radius):
+    """How much of the self-collision distance two tail points ``arc`` m apart along the tail must keep, 0…1.
+
+    0 up to ``2 radius`` of arc (neighbours, whose spheres overlap even on a straight tail), 1 from ``4 radius``
+    (the far pairs of :func:`far_pairs`), a smoothstep between (continuously differentiable in the lengths).
+    CasADi or NumPy."""
+    x = (arc - 2 * radius) / (2 * radius)
+    x = ca.fmin(ca.fmax(x, 0), 1) if isinstance(x, (ca.SX, ca.MX)) else np.clip(x, 0.0, 1.0)
+    return x * x * (3 - 2 * x)
+
+
 def self_collision_function(n_links: int, pairs, body: BodyPlan = BodyPlan(),
-                            geometry: CollisionGeometry = CollisionGeometry()) -> ca.Function:
+                            geometry: CollisionGeometry = CollisionGeometry(), gated: bool = False) -> ca.Function:
     """``self_collision(q_tail, lengths) -> g``: (n_pairs,) values ``(2 r)² − ‖p_i − p_j‖²``, m²; clear iff every
-    g ≤ 0. ``pairs``: (i, j) tail points (:meth:`CollisionGeometry.self_pairs`)."""
+    g ≤ 0. ``pairs``: (i, j) tail points (:meth:`CollisionGeometry.self_pairs`).
+
+    ``gated`` (variable lengths): ``(2 r)² · arc_gate(s_ij) − ‖p_i − p_j‖²``, with s_ij the pair's arc length along
+    the tail (the lengths are decision variables): a pair at least 4 r apart along the tail keeps 2 r, as for
+    fixed lengths; a pair closer than 2 r along it keeps nothing."""
     pts_fn = tail_points(n_links, body)
     qt = ca.SX.sym("q_tail", 2 * n_links)
     L = ca.SX.sym("lengths", n_links)
     P = pts_fn(qt, L)
     rr = geometry.self_distance(body) ** 2
-    g = [rr - ca.sumsqr(P[:, i] - P[:, j]) for i, j in pairs]
+    r = geometry.tail_sphere_radius(body)
+    arcs = ca.vertcat(0, ca.cumsum(L))
+    g = [rr * (arc_gate(arcs[j] - arcs[i], r) if gated else 1) - ca.sumsqr(P[:, i] - P[:, j]) for i, j in pairs]
     g = ca.vertcat(*g) if g else ca.SX.zeros(0, 1)
     return ca.Function("self_collision", [qt, L], [g], ["q_tail", "lengths"], ["g"])

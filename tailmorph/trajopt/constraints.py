@@ -69,7 +69,8 @@ class ConstraintTable:
     (:mod:`tailmorph.model.basis`): the torque bound, the rate limit and the effort
     limit then hold for the actuator forces f = Φᵀ τ, not for the joint torques τ. ``self_pairs``: the
     (tail point, tail point) pairs kept apart (:meth:`tailmorph.trajopt.problem.Problem.self_pairs`; empty: no
-    self-collision rows, and no ``self_collision`` family in the values and usages).
+    self-collision rows, and no ``self_collision`` family in the values and usages); ``self_gated``: those rows
+    are gated by the pairs' arc lengths (variable lengths, :func:`~tailmorph.dynamics.collision.arc_gate`).
     """
 
     n_links: int
@@ -80,6 +81,7 @@ class ConstraintTable:
     dt: float
     synergy_basis: tuple[tuple[float, ...], ...] | None = None
     self_pairs: tuple[tuple[int, int], ...] = ()
+    self_gated: bool = False
 
     @classmethod
     def for_problem(cls, problem) -> "ConstraintTable":
@@ -88,7 +90,7 @@ class ConstraintTable:
         if not chain.is_full and chain.actuation == "synergy":
             synergy = tuple(map(tuple, chain.tail_matrix(problem.design.lengths).tolist()))
         return cls(problem.n_links, problem.design.body, problem.limits, problem.collision,
-                   problem.collision_pairs(), problem.grid.dt, synergy, problem.self_pairs())
+                   problem.collision_pairs(), problem.grid.dt, synergy, problem.self_pairs(), problem.variable_lengths)
 
     @property
     def n_actuators(self) -> int:
@@ -128,7 +130,7 @@ class ConstraintTable:
     @cached_property
     def self_collision_function(self) -> ca.Function:
         """``g(q_tail (2n,), lengths (n,)) -> (n_self_pairs,)``, ≤ 0 when the tail is clear of itself, m²."""
-        return self_collision_function(self.n_links, self.self_pairs, self.body, self.collision)
+        return self_collision_function(self.n_links, self.self_pairs, self.body, self.collision, gated=self.self_gated)
 
     @property
     def n_collision(self) -> int:

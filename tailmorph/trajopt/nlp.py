@@ -101,7 +101,7 @@ class NLPKey:
     @cached_property
     def constraints(self) -> ConstraintTable:
         return ConstraintTable(self.n_links, self.body, self.limits, self.collision, self.collision_pairs, self.grid.dt,
-                               self.basis if self.synergy else None, self.self_pairs)
+                               self.basis if self.synergy else None, self.self_pairs, self.variable_lengths)
 
 
 def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | None = None) -> NLPKey:

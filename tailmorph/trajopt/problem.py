@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 from dataclasses import dataclass, replace
 
 from ..dynamics.collision import CollisionGeometry, min_arc_lengths  # noqa: F401 (re-exported)
@@ -61,9 +59,6 @@ class Problem(CarriesSettings):
                 self.chain.n_modes(self.n_links)
             except ValueError as exc:
                 raise SettingError(str(exc), "modes") from None
-        if self.variable_lengths and self.collision.enabled and self.collision.self_collision:
-            warnings.warn("self_collision adds no rows to a variable-length tail (its pairs move with its bones): "
-                          "it is judged by validation's self-clearance alone", UserWarning, stacklevel=3)
         if self.variable_lengths:
             n, lmin = self.design.n_links, self.limits.min_link_length
             if n * lmin > self.design.body.tail_length + 1e-12:
@@ -101,12 +96,10 @@ class Problem(CarriesSettings):
         return self.collision.checked_pairs(arcs, self.design.body)
 
     def self_pairs(self) -> tuple[tuple[int, int], ...]:
-        """The (tail point, tail point) pairs this problem keeps apart (``collision.self_collision``; fixed lengths
-        only — a variable-length tail's pairs move with its bones, so it is checked by validation's self-clearance;
-        see :mod:`tailmorph.dynamics.collision`)."""
-        if self.variable_lengths:
-            return ()
-        return self.collision.self_pairs(self.design.lengths, self.design.body)
+        """The (tail point, tail point) pairs this problem keeps apart (``collision.self_collision``): the far pairs
+        of fixed lengths, every non-adjacent pair (rows gated by arc length) of variable ones; see
+        :mod:`tailmorph.dynamics.collision`."""
+        return self.collision.self_pairs(self.design.lengths, self.design.body, self.variable_lengths)
 
     def to_dict(self) -> dict:
         return {
