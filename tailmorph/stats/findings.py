@@ -136,9 +136,18 @@ class Findings:
             lines.append(f"{row.n_rows} result(s), {row.n_kept} kept: {describe(code)}")
         return lines
 
+    def summary_lines(self) -> list[str]:
+        """The findings in sentences, every number from the tables (:mod:`.findings_summary`)."""
+        from .findings_summary import summary_lines
+
+        return summary_lines(self)
+
     def to_markdown(self, float_format: str = "{:.4g}", sections=SECTIONS) -> str:
-        """The tables as GitHub markdown, one titled block per section (for READMEs and papers' notes)."""
+        """The tables as GitHub markdown, one titled block per section (for READMEs and papers' notes), after the
+        findings in sentences ("In short")."""
         blocks = [self.source] if self.source else []
+        summary = self.summary_lines()
+        blocks += ["**In short**\n\n" + "\n".join(f"- {line}" for line in summary)] if summary else []
         blocks += [f"Acceptance criterion: {self.criterion}."] if self.criterion else []
         if len(self.provenance):
             blocks.append("Code that solved these results:\n\n" + "\n".join(f"- {l}" for l in self.provenance_lines()))
@@ -148,8 +157,10 @@ class Findings:
         return "\n\n".join(blocks)
 
     def to_text(self, float_format: str = "{:.4g}") -> str:
-        """The tables as plain text, one titled block per section."""
+        """The tables as plain text, one titled block per section, after the findings in sentences."""
         blocks = [self.source] if self.source else []
+        summary = self.summary_lines()
+        blocks += ["In short:\n" + "\n".join(f"  - {line}" for line in summary)] if summary else []
         blocks += [f"Acceptance criterion: {self.criterion}"] if self.criterion else []
         if len(self.provenance):
             blocks.append("Code that solved these results:\n" + "\n".join(f"  {l}" for l in self.provenance_lines()))
