@@ -46,8 +46,8 @@ def test_off_by_default_and_the_studys_nlp_is_unchanged():
 
 def test_the_gate_is_zero_for_neighbours_one_for_far_pairs_and_smooth_between():
     r = 0.07
-    arcs = np.array([0.0, 2 * r, 2.5 * r, 3 * r, 3.5 * r, 4 * r, 10 * r])
-    np.testing.assert_allclose(arc_gate(arcs, r), [0, 0, 0.15625, 0.5, 0.84375, 1, 1])
+    arcs = np.array([0.0, 2 * r, 3.5 * r, 3.625 * r, 3.75 * r, 3.875 * r, 4 * r, 10 * r])
+    np.testing.assert_allclose(arc_gate(arcs, r), [0, 0, 0, 0.15625, 0.5, 0.84375, 1, 1], atol=1e-12)
     # gated rows at the lengths of a fixed tail ask exactly what the fixed rows ask of its far pairs, and
     # nothing of its near ones (the same CasADi function evaluated at one curled configuration)
     n, body, geometry = 6, TailDesign.uniform(6).body, CollisionGeometry(self_collision=True)
@@ -61,8 +61,11 @@ def test_the_gate_is_zero_for_neighbours_one_for_far_pairs_and_smooth_between():
     assert far and set(far) < set(every)
     np.testing.assert_allclose(gated[[every.index(p) for p in far]], fixed, rtol=1e-12, atol=1e-15)
     arcs_all = np.concatenate([[0], np.cumsum(lengths)])
-    near = [k for k, (i, j) in enumerate(every) if arcs_all[j] - arcs_all[i] <= 2 * geometry.tail_sphere_radius(body)]
-    assert near and all(gated[k] <= 0 for k in near)  # (2 r)² · 0 − distance² ≤ 0: nothing asked
+    r = geometry.tail_sphere_radius(body)
+    near = [k for k, (i, j) in enumerate(every) if arcs_all[j] - arcs_all[i] <= 3.5 * r]
+    free = np.array(self_collision_function(n, every, body, geometry)(q, lengths)).ravel() - (2 * r) ** 2  # −distance²
+    assert near
+    np.testing.assert_allclose(gated[near], free[near], rtol=1e-12, atol=1e-15)  # (2 r)² · 0 − distance²: nothing asked
 
 
 def test_a_straight_tail_uses_no_self_collision_and_a_curled_one_is_over_it():

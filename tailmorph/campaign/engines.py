@@ -79,6 +79,7 @@ def run_local(payloads: list[dict], workers: int, handle, max_restarts: int, lat
             break
         if attempt:
             workers = max(1, workers // 2)
+        start_forkserver()  # again after a broken pool: the out-of-memory killer may have taken the server
         lost = []
         finished: queue.SimpleQueue = queue.SimpleQueue()  # futures arrive here as they finish (done callback)
         ex = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=mp_context(),
@@ -119,8 +120,11 @@ def run_dask(payloads: list[dict], client, spec_hash: str, handle, latch: Sigint
     future: a result that went down with its worker (finished, then lost) is
     recomputed and gathered in the background while the others are stored. Each task's
     Dask priority is its spec order, so such a recomputation runs next, not behind
-    the whole queue. Lost: a future that ends in ``error`` (``KilledWorker``: its
-    worker died too often) or ``cancelled``.
+    the whole queue (on a cluster shared with other clients these tasks also go before
+    theirs). Lost: a future that ends in ``error`` (``KilledWorker``: its worker died
+    too often) or ``cancelled``. Every poll also looks at the status of the futures
+    not yet arrived, since ``as_completed`` never delivers a future whose background
+    gather failed (a recomputation that ended in an error).
     """
     from distributed import as_completed as dask_as_completed
 
@@ -128,21 +132,26 @@ def run_dask(payloads: list[dict], client, spec_hash: str, handle, latch: Sigint
     for i, p in enumerate(payloads):
         key = f"tailmorph-{spec_hash[:12]}-{p['config']}-{p['target']}"
         futures[client.submit(run_task, p, key=key, pure=False, priority=len(payloads) - i)] = p
+    outstanding = dict(futures)
     lost = []
-    arrivals = dask_as_completed(list(futures), with_results=True)
+    arrivals = dask_as_completed(list(futures), loop=client.loop, with_results=True, raise_errors=False)
     try:
-        while not arrivals.is_empty():
+        while outstanding:
             latch.check()
             batch = arrivals.next_batch(block=False)
-            if not batch:
-                time.sleep(SigintLatch.POLL_SECONDS)  # under the latch a Ctrl-C only sets its flag
-                continue
             for fut, result in batch:
+                if outstanding.pop(fut, None) is None:  # already counted as lost below
+                    continue
                 if isinstance(result, dict):  # run_task's row (a failed solve is a row too)
                     handle(result)
-                else:  # the error (type, exception, traceback) or the CancelledError of a future: not a result of the solve
+                else:  # the error or the CancelledError of a future: not a result of the solve
                     lost.append(futures[fut])
                 fut.release()
+            if not batch:
+                for fut in [f for f in outstanding if f.status in ("error", "cancelled")]:
+                    lost.append(outstanding.pop(fut))
+                    fut.release()
+                time.sleep(SigintLatch.POLL_SECONDS)  # under the latch a Ctrl-C only sets its flag
     except BaseException:
         client.cancel(list(futures))
         raise

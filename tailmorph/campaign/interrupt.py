@@ -65,7 +65,11 @@ class SigintLatch:
     latch:``) SIGINT only sets :attr:`fired`; the runner's wait loops call
     :meth:`check` every :data:`POLL_SECONDS` and raise there. A process that ignores
     SIGINT (started in the background, ``nohup``) keeps ignoring it, and off the main
-    thread (where no handler can be installed) the latch does nothing.
+    thread (where no handler can be installed), or where the handler in place was
+    installed from C (``signal.getsignal`` gives None), the latch does nothing. A second
+    Ctrl-C while the first waits for a poll is a hard stop: the previous handler is put
+    back and :class:`KeyboardInterrupt` raised at once (for a run stuck in a blocking
+    call: a cluster's connect timeout, a busy SQLite store).
     """
 
     #: Seconds between two looks at the latch in the runner's wait loops.
@@ -74,24 +78,34 @@ class SigintLatch:
     def __init__(self) -> None:
         self.fired = False
         self._previous = None
+        self._installed = False
 
     def _handler(self, signum, frame) -> None:
+        if self.fired:  # the second Ctrl-C: stop now
+            self._restore()
+            raise KeyboardInterrupt
         self.fired = True
 
     def __enter__(self) -> "SigintLatch":
         import signal
         import threading
 
-        if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
-            self._previous = signal.signal(signal.SIGINT, self._handler)
+        if threading.current_thread() is threading.main_thread():
+            current = signal.getsignal(signal.SIGINT)
+            if current is not None and current is not signal.SIG_IGN:
+                self._previous = signal.signal(signal.SIGINT, self._handler)
+                self._installed = True
         return self
 
-    def __exit__(self, *exc) -> None:
+    def _restore(self) -> None:
         import signal
 
-        if self._previous is not None:
+        if self._installed:
             signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
+            self._installed = False
+
+    def __exit__(self, *exc) -> None:
+        self._restore()
 
     def check(self) -> None:
         """Raise :class:`KeyboardInterrupt` if a Ctrl-C arrived since the latch was set."""

@@ -139,7 +139,7 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
 
     from ..trajopt.solve import solve
     from ..provenance import code_provenance
-    from .worker import peak_memory_mb, worker_id
+    from .worker import worker_id
 
     path = Path(store)
     records = []
@@ -170,7 +170,9 @@ def repair_monotonicity(store: "str | Path", rtol: float = RTOL, atol: float = A
                 name = f"continuation({v.source})"  # the start that won, named after its source
                 starts = tuple(dataclasses.replace(r, kind=name) if r.kind == "continuation" else r for r in sol.starts)
                 record = sol.with_(config=v.config, best_start=name, starts=starts, worker=worker_id(),
-                                   code=code_provenance(), peak_memory_mb=peak_memory_mb())
+                                   code=code_provenance())
+                # no peak memory: this process's peak covers every repair solve and load so far, not this task's;
+                # the store keeps the first solve's
                 with Store.create_or_open(path, spec) as w:
                     w.replace_result(record)
             records.append({**v.to_dict(), "cost_before": v.cost, "continuation_status": sol.status,

@@ -216,8 +216,10 @@ def run_campaign(
     if scheduler is None:
         start_forkserver()  # before anything can be interrupted (engines.start_forkserver says why)
     with SigintLatch() as latch:  # a Ctrl-C from here on is acted on at the wait loops' polls
-        return _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict,
-                    latch, t0, selected, only is not None)
+        summary = _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict,
+                       latch, t0, selected, only is not None)
+        summary.interrupted = summary.interrupted or latch.fired  # one that came while the store was being closed
+    return summary
 
 
 def selected_tasks(spec: CampaignSpec, only: "Sequence[str] | None") -> list:
@@ -230,6 +232,8 @@ def selected_tasks(spec: CampaignSpec, only: "Sequence[str] | None") -> list:
     """
     if only is None:
         return spec.tasks()
+    if isinstance(only, str):
+        only = [only]
     names = [c.name for c in spec.configurations]
     unknown = [o for o in only if o not in names]
     if unknown or not only:

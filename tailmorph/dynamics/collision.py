@@ -37,9 +37,10 @@ compared; the same pairs are what validation's self-clearance measures
 (:mod:`tailmorph.dynamics.self_clearance`). The pairs depend on where the bones are: for a
 variable-length tail, whose bones are being optimised, every pair of points that are not
 one bone's two ends is a row, gated by its arc length s along the tail,
-``g = (2 r)² · gate(s) − ‖p_i − p_j‖² ≤ 0`` (:func:`arc_gate`: 0 below 2 r of arc, 1 from
+``g = (2 r)² · gate(s) − ‖p_i − p_j‖² ≤ 0`` (:func:`arc_gate`: 0 below 3.5 r of arc, 1 from
 4 r, a smoothstep between), so that the far pairs at the optimised lengths keep exactly
-what validation measures, and the rows stay differentiable in the lengths.
+what validation measures, near pairs keep nothing as on a fixed-length tail, and the
+rows stay differentiable in the lengths.
 """
 
 from __future__ import annotations
@@ -198,13 +199,18 @@ def collision_function(
     return ca.Function("collision", [qt, L], [g], ["q_tail", "lengths"], ["g"])
 
 
-def arc_gate(arc, radius):
-    """How much of the self-collision distance two tail points ``arc`` m apart along the tail must keep, 0…1.
+#: Width of the arc-length band over which a variable-length tail's self-collision rows switch on, in tail-sphere
+#: radii: a pair keeps nothing below (4 − GATE_WIDTH) r of arc and the full 2 r from 4 r on, as a fixed-length tail's
+#: far pairs do (docs/model.md §9). Narrow, so that the variable rows ask hardly more than the fixed ones.
+GATE_WIDTH = 0.5
 
-    0 up to ``2 radius`` of arc (neighbours, whose spheres overlap even on a straight tail), 1 from ``4 radius``
-    (the far pairs of :func:`far_pairs`), a smoothstep between (continuously differentiable in the lengths).
-    CasADi or NumPy."""
-    x = (arc - 2 * radius) / (2 * radius)
+
+def arc_gate(arc, radius):
+    """How much of the squared self-collision distance two tail points ``arc`` m apart along the tail keep, 0…1.
+
+    0 up to ``(4 − GATE_WIDTH) radius`` of arc, 1 from ``4 radius`` (the far pairs of :func:`far_pairs`), the
+    smoothstep 3x² − 2x³ between (continuously differentiable in the lengths). CasADi or NumPy."""
+    x = (arc - (4 - GATE_WIDTH) * radius) / (GATE_WIDTH * radius)
     x = ca.fmin(ca.fmax(x, 0), 1) if isinstance(x, (ca.SX, ca.MX)) else np.clip(x, 0.0, 1.0)
     return x * x * (3 - 2 * x)
 
@@ -216,7 +222,7 @@ def self_collision_function(n_links: int, pairs, body: BodyPlan = BodyPlan(),
 
     ``gated`` (variable lengths): ``(2 r)² · arc_gate(s_ij) − ‖p_i − p_j‖²``, with s_ij the pair's arc length along
     the tail (the lengths are decision variables): a pair at least 4 r apart along the tail keeps 2 r, as for
-    fixed lengths; a pair closer than 2 r along it keeps nothing."""
+    fixed lengths; a pair closer than (4 − GATE_WIDTH) r along it keeps nothing."""
     pts_fn = tail_points(n_links, body)
     qt = ca.SX.sym("q_tail", 2 * n_links)
     L = ca.SX.sym("lengths", n_links)
