@@ -68,3 +68,60 @@ def test_ignored_block_sets_sig_ign_and_restores_the_latch(python_sigint):
         assert not latch.fired
         os.kill(os.getpid(), signal.SIGINT)
         assert latch.fired
+
+
+SPEC = """name = "latch"
+starts = "zero"
+[grid]
+dt = 0.05
+[configurations]
+uniform = [1, 2]
+[targets]
+ids = [0, 1, 2, 3, 4, 5]
+[solver]
+validation_tol = 1.0
+momentum_tol = 1.0
+"""
+
+
+def _ignores_sigint(pid: int) -> bool:
+    """Whether process ``pid`` ignores SIGINT (Linux: the SigIgn mask of /proc/PID/status)."""
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("SigIgn:"):
+            return bool(int(line.split()[1], 16) & (1 << (signal.SIGINT - 1)))
+    raise AssertionError(f"no SigIgn in /proc/{pid}/status")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="reads signal masks from /proc (Linux)")
+def test_a_ctrl_c_in_a_local_run_stops_it_terminates_its_workers_and_restores_the_handler(python_sigint, tmp_path):
+    import threading
+    import time
+
+    import psutil
+    from multiprocessing import forkserver
+
+    from tailmorph.campaign import run_campaign
+    from tailmorph.campaign.store import wait_for
+
+    spec = tmp_path / "latch.toml"
+    spec.write_text(SPEC)
+    store = tmp_path / "s.sqlite"
+    seen = {}
+
+    def ctrl_c():
+        wait_for(store, 1, timeout=300)
+        server = psutil.Process(forkserver._forkserver._forkserver_pid)
+        seen["workers"] = [p.pid for p in server.children()]
+        seen["ignored"] = [_ignores_sigint(server.pid), *(_ignores_sigint(pid) for pid in seen["workers"])]
+        os.kill(os.getpid(), signal.SIGINT)  # what a terminal's Ctrl-C sends the client
+
+    threading.Thread(target=ctrl_c, daemon=True).start()
+    summary = run_campaign(spec, store, workers=1, progress=False)
+    assert summary.interrupted and 1 <= summary.ran < 12 and summary.pending == 12 - summary.ran
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the latch is gone
+    assert seen["workers"] and all(seen["ignored"])  # the server and its worker ignore Ctrl-C: the client decides
+    deadline = time.monotonic() + 10
+    while any(psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE for p in seen["workers"]):
+        assert time.monotonic() < deadline, "the worker outlived the interrupted run"
+        time.sleep(0.1)
