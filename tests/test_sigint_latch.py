@@ -70,18 +70,7 @@ def test_ignored_block_sets_sig_ign_and_restores_the_latch(python_sigint):
         assert latch.fired
 
 
-SPEC = """name = "latch"
-starts = "zero"
-[grid]
-dt = 0.05
-[configurations]
-uniform = [1, 2]
-[targets]
-ids = [0, 1, 2, 3, 4, 5]
-[solver]
-validation_tol = 1.0
-momentum_tol = 1.0
-"""
+from test_predict_interrupt import SPEC  # 2 configurations × 6 targets at dt 0.05 s: seconds per task
 
 
 def _ignores_sigint(pid: int) -> bool:
@@ -104,7 +93,7 @@ def test_a_ctrl_c_in_a_local_run_stops_it_terminates_its_workers_and_restores_th
     from tailmorph.campaign import run_campaign
     from tailmorph.campaign.store import wait_for
 
-    spec = tmp_path / "latch.toml"
+    spec = tmp_path / "ctrlc.toml"
     spec.write_text(SPEC)
     store = tmp_path / "s.sqlite"
     seen = {}
