@@ -17,7 +17,8 @@ study's grid (``--dt`` 0.004 s) with the default solver and validation on. One r
 ``--basis smooth|lumped`` (smooth), ``--actuation motors|synergy`` (motors),
 ``--max-wall-time`` s per start (600), ``--self-collision`` (tail self-collision rows,
 as ``predict --per-vertebra`` solves; the rows' count is in ``self_pairs``),
-``--first-target`` (0: resume a sweep at a later target), ``--chain-range-links K`` (the
+``--first-target`` (0: resume a sweep at a later target), ``--variable-lengths`` with
+``--min-link-length`` m (optimised lengths, Σl fixed, as the ``vertebrae`` preset's variable rows), ``--chain-range-links K`` (the
 per-joint range 60° · K / n, which keeps the total range of a K-link study chain: the
 sensitivity row of the per-joint range; default: the study's 60° per joint). The machine is shared and
 noisy: quote medians. ``min_clearance`` is validation's self-clearance, m.
@@ -50,7 +51,7 @@ from tailmorph.trajopt.problem import Grid, default_problem
 from tailmorph.trajopt.settings import ProblemSettings
 from tailmorph.trajopt.solve import solve
 
-COLUMNS = ("n", "modes", "basis", "actuation", "target", "status", "success", "cost", "iterations", "seconds",
+COLUMNS = ("n", "variable_lengths", "modes", "basis", "actuation", "target", "status", "success", "cost", "iterations", "seconds",
            "build_seconds", "peak_mb", "max_local_angle_error", "self_collision", "self_pairs", "min_clearance",
            "joint_range_deg")
 
@@ -60,7 +61,7 @@ def _peak_mb() -> float:
 
 
 def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, self_collision=False, first_target=0,
-        chain_range_links=None):
+        chain_range_links=None, variable_lengths=False, min_link_length=None):
     rows = []
     for n in links:
         for m in modes:
@@ -70,11 +71,13 @@ def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, se
                                        ).with_settings(max_wall_time=max_wall_time)
             if chain_range_links:
                 settings = settings.with_settings(joint_range=Limits().joint_range * chain_range_links / n)
+            if min_link_length is not None:
+                settings = settings.with_settings(min_link_length=min_link_length)
             for t in range(first_target, targets):
                 t0 = time.perf_counter()
-                problem = default_problem(n, t, settings=settings)
+                problem = default_problem(n, t, variable_lengths=variable_lengths, settings=settings)
                 sol = solve(problem)
-                row = {"n": n, "modes": m, "basis": chain.basis, "actuation": chain.actuation, "target": t,
+                row = {"n": n, "variable_lengths": variable_lengths, "modes": m, "basis": chain.basis, "actuation": chain.actuation, "target": t,
                        "status": sol.status, "success": sol.success, "cost": sol.cost, "iterations": sol.iterations,
                        "seconds": sol.starts[0].seconds, "build_seconds": sol.build_seconds, "peak_mb": _peak_mb(),
                        "max_local_angle_error": None if sol.validation is None else sol.validation.max_local_angle_error,
@@ -126,10 +129,12 @@ def main(argv=None) -> None:
     ap.add_argument("--first-target", type=int, default=0, help="start at this target (resume a sweep; default 0)")
     ap.add_argument("--chain-range-links", type=int, default=None,
                     help="per-joint range 60 deg * K / n (the total range of a K-link chain); default: 60 deg per joint")
+    ap.add_argument("--variable-lengths", action="store_true", help="optimise the lengths too (sum fixed)")
+    ap.add_argument("--min-link-length", type=float, default=None, help="shortest optimised link, m (default the study's)")
     a = ap.parse_args(argv)
     modes = [m if m == "full" else int(m) for m in a.modes.split(",")]
     rows = run([int(x) for x in a.links.split(",")], modes, a.targets, a.dt, a.basis, a.actuation, a.max_wall_time, a.csv,
-               a.self_collision, a.first_target, a.chain_range_links)
+               a.self_collision, a.first_target, a.chain_range_links, a.variable_lengths, a.min_link_length)
     print(table(rows))
 
 
