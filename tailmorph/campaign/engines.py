@@ -16,7 +16,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
-from .interrupt import SigintLatch
+from .interrupt import SigintLatch, sigint_ignored
 from .worker import run_task, watch_client
 
 #: Modules the local pool's forkserver imports once, so that each worker starts with the solver loaded.
@@ -45,7 +45,7 @@ def start_forkserver() -> None:
 
     A forkserver that gets the Ctrl-C while it imports :data:`PRELOAD` dies, and the pool
     then fails with an ``EOFError`` instead of stopping cleanly. Started under
-    :meth:`SigintLatch.ignored`, the server and every worker it forks ignore SIGINT; the
+    :func:`~.interrupt.sigint_ignored`, the server and every worker it forks ignore SIGINT; the
     client terminates them (and a worker exits by itself within a second of the client's
     death: :func:`~tailmorph.campaign.worker.watch_client`).
     """
@@ -54,7 +54,7 @@ def start_forkserver() -> None:
     from multiprocessing import forkserver
 
     mp_context()  # sets the preload list before the server starts
-    with SigintLatch.ignored():
+    with sigint_ignored():
         forkserver.ensure_running()
 
 
@@ -71,15 +71,16 @@ def run_local(payloads: list[dict], workers: int, handle, max_restarts: int, lat
     """Run ``payloads`` on a process pool; ``handle(rec)`` per result; returns the payloads lost to a broken pool.
 
     A broken pool (usually the out-of-memory killer) is restarted up to ``max_restarts``
-    times for its lost tasks, each time with half the workers (at least one).
+    times for its lost tasks, each time with half the workers (at least one). The caller
+    starts the forkserver first (:func:`start_forkserver`, as :func:`~.runner.run_campaign` does).
     """
     todo = payloads
     for attempt in range(max_restarts + 1):
         if not todo:
             break
-        if attempt:
+        if attempt:  # a broken pool: fewer workers, and the out-of-memory killer may have taken the server too
             workers = max(1, workers // 2)
-        start_forkserver()  # again after a broken pool: the out-of-memory killer may have taken the server
+            start_forkserver()
         lost = []
         finished: queue.SimpleQueue = queue.SimpleQueue()  # futures arrive here as they finish (done callback)
         ex = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=mp_context(),

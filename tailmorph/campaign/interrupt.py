@@ -9,7 +9,10 @@ stored result: :func:`~tailmorph.campaign.runner.run_campaign` returns with
 
 from __future__ import annotations
 
+import contextlib
+import signal
 import sqlite3
+import threading
 from pathlib import Path
 
 #: Exit code of an interrupted command (128 + SIGINT), as ``tailmorph campaign run``.
@@ -87,9 +90,6 @@ class SigintLatch:
         self.fired = True
 
     def __enter__(self) -> "SigintLatch":
-        import signal
-        import threading
-
         if threading.current_thread() is threading.main_thread():
             current = signal.getsignal(signal.SIGINT)
             if current is not None and current is not signal.SIG_IGN:
@@ -98,8 +98,6 @@ class SigintLatch:
         return self
 
     def _restore(self) -> None:
-        import signal
-
         if self._installed:
             signal.signal(signal.SIGINT, self._previous)
             self._installed = False
@@ -114,25 +112,23 @@ class SigintLatch:
 
     @staticmethod
     def ignored():
-        """Context in which SIGINT is ignored (SIG_IGN), for starting processes that must not die of a Ctrl-C.
+        """:func:`sigint_ignored` (for starting processes that must not die of a Ctrl-C)."""
+        return sigint_ignored()
 
-        SIG_IGN, unlike a Python handler, is inherited through ``exec``: a forkserver started inside
-        this block (and every worker it forks) ignores Ctrl-C; the client alone acts on it and
-        terminates them. A Ctrl-C during the block (milliseconds) is lost.
-        """
-        import contextlib
-        import signal
-        import threading
 
-        @contextlib.contextmanager
-        def block():
-            if threading.current_thread() is not threading.main_thread():
-                yield
-                return
-            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-            try:
-                yield
-            finally:
-                signal.signal(signal.SIGINT, previous)
+@contextlib.contextmanager
+def sigint_ignored():
+    """Context in which SIGINT is ignored (SIG_IGN), for starting processes that must not die of a Ctrl-C.
 
-        return block()
+    SIG_IGN, unlike a Python handler, is inherited through ``exec``: a forkserver started inside
+    this block (and every worker it forks) ignores Ctrl-C; the client alone acts on it and
+    terminates them. A Ctrl-C during the block (milliseconds) is lost. Off the main thread it does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

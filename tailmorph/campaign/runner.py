@@ -216,8 +216,8 @@ def run_campaign(
     if scheduler is None:
         start_forkserver()  # before anything can be interrupted (engines.start_forkserver says why)
     with SigintLatch() as latch:  # a Ctrl-C from here on is acted on at the wait loops' polls
-        summary = _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict,
-                       latch, t0, selected, only is not None)
+        summary = _run(spec, store_path, selected, latch, t0, workers=workers, scheduler=scheduler, progress=progress,
+                       max_pool_restarts=max_pool_restarts, extend=extend, blas_threads=blas_threads, strict=strict)
         summary.interrupted = summary.interrupted or latch.fired  # one that came while the store was being closed
     return summary
 
@@ -239,11 +239,12 @@ def selected_tasks(spec: CampaignSpec, only: "Sequence[str] | None") -> list:
     if unknown or not only:
         raise ValueError(f"no configuration {', '.join(map(repr, unknown)) or '(none given)'} in spec {spec.name!r}; "
                          f"it has: {', '.join(names)}")
-    return [t for t in spec.tasks() if t.config in set(only)]
+    wanted = set(only)
+    return [t for t in spec.tasks() if t.config in wanted]
 
 
-def _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, extend, blas_threads, strict, latch,
-         t0, selected, partial) -> CampaignSummary:
+def _run(spec, store_path, selected, latch, t0, *, workers, scheduler, progress, max_pool_restarts, extend,
+         blas_threads, strict) -> CampaignSummary:
     store = Store.create_or_open(store_path, spec, extend=extend)
     try:
         pending = store.pending()
@@ -255,7 +256,7 @@ def _run(spec, store_path, workers, scheduler, progress, max_pool_restarts, exte
         todo = [_payload(spec, t, blas_threads) for t in selected if (t.config, t.target) in pending]
         before = store.counts()
         mine = {(t.config, t.target) for t in selected}
-        if extend or partial:  # the store holds other tasks (other configurations, or those not selected): count ours
+        if extend or len(selected) < spec.n_tasks:  # the store holds other tasks (other configurations, or those not selected): count ours
             done_mine = len(mine - pending)
             failed_mine = sum(1 for key, ok in store.outcomes().items() if key in mine and not ok)
             before = {**before, "done": done_mine, "failed": failed_mine}
