@@ -31,6 +31,7 @@ Examples::
 
     python benchmarks/basis_sweep.py --links 6 --modes 2,3,4,full --targets 1
     python benchmarks/basis_sweep.py --links 20 --modes 2,3,4 --targets 3 --csv runs/basis_n20.csv
+    python benchmarks/basis_sweep.py --table runs/basis_n20.csv runs/basis_n30.csv   # the table of earlier runs
 """
 
 from __future__ import annotations
@@ -115,6 +116,23 @@ def table(rows) -> str:
     return "\n".join(out)
 
 
+def read_rows(paths) -> list[dict]:
+    """Rows of earlier ``--csv`` files, typed as :func:`run` returns them (for ``--table``)."""
+    rows = []
+    for path in paths:
+        with open(path, newline="") as fh:
+            for r in csv.DictReader(fh):
+                r = dict(r)
+                for key in ("n", "target", "iterations", "self_pairs"):
+                    r[key] = int(r[key]) if r.get(key) not in (None, "") else r.get(key)
+                for key in ("cost", "seconds", "build_seconds", "peak_mb"):
+                    r[key] = float(r[key]) if r.get(key) not in (None, "") else float("nan")
+                r["modes"] = r["modes"] if r["modes"] == "full" else int(r["modes"])
+                r["success"] = r["success"] == "True"
+                rows.append(r)
+    return rows
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--links", default="6", help="tail lengths n, comma-separated (default 6)")
@@ -131,7 +149,12 @@ def main(argv=None) -> None:
                     help="per-joint range 60 deg * K / n (the total range of a K-link chain); default: 60 deg per joint")
     ap.add_argument("--variable-lengths", action="store_true", help="optimise the lengths too (sum fixed)")
     ap.add_argument("--min-link-length", type=float, default=None, help="shortest optimised link, m (default the study's)")
+    ap.add_argument("--table", nargs="+", default=None, metavar="CSV",
+                    help="print the table of these earlier --csv files and solve nothing")
     a = ap.parse_args(argv)
+    if a.table:
+        print(table(read_rows(a.table)))
+        return
     modes = [m if m == "full" else int(m) for m in a.modes.split(",")]
     rows = run([int(x) for x in a.links.split(",")], modes, a.targets, a.dt, a.basis, a.actuation, a.max_wall_time, a.csv,
                a.self_collision, a.first_target, a.chain_range_links, a.variable_lengths, a.min_link_length)

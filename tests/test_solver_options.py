@@ -52,10 +52,10 @@ def test_flat_names_build_the_groups():
     assert SolverOptions.from_dict(s.to_dict()) == s == SolverOptions.from_dict(s.flat_dict())
     # extra entries are merged by with_, as configuration overrides merge them over the campaign's
     assert dict(s.with_(extra={"bound_push": 1e-6}).ipopt.extra) == {"mu_init": 1e-3, "bound_push": 1e-6}
-    # barrier_start and collision_constraints were added after the split
+    # barrier_start, collision_constraints and pivot_order were added after the split
     # max_cpu_time was renamed max_wall_time (the one name of IPOPT's wall-time limit, in TOML, Python and CLI)
     assert set(FLAT_NAMES) == ((set(OLD_FLAT) - {"blas_threads", "torque_regularisation", "max_cpu_time"})
-                               | {"barrier_start", "collision_constraints", "max_wall_time"})
+                               | {"barrier_start", "collision_constraints", "max_wall_time", "pivot_order"})
 
 
 def test_an_old_flat_table_reads_as_the_same_options_and_ipopt_dict():
@@ -249,3 +249,29 @@ def test_a_raw_ipopt_option_casadi_rejects_is_a_located_setting_error(tmp_path):
     bad = CliRunner().invoke(app, ["solve", "-n", "1", "--settings-file", str(path)])
     flat = " ".join(bad.output.split())
     assert bad.exit_code == 2 and "Invalid value for --settings-file" in flat and "not_an_ipopt_option" in flat
+
+
+def test_pivot_order_auto_orders_a_length_border_with_qamd_and_leaves_mumps_choice_otherwise():
+    from tailmorph.trajopt.options import PIVOT_ORDERS
+
+    auto = IpoptOptions()
+    assert auto.options(length_border=True)["mumps_pivot_order"] == PIVOT_ORDERS["qamd"]
+    assert "mumps_pivot_order" not in auto.options()  # IPOPT's default: the options of every stored study solve
+    assert IpoptOptions(pivot_order="metis").options(length_border=True)["mumps_pivot_order"] == PIVOT_ORDERS["metis"]
+    assert "mumps_pivot_order" not in IpoptOptions(pivot_order="mumps").options(length_border=True)
+    assert "mumps_pivot_order" not in IpoptOptions(linear_solver="ma27").options(length_border=True)
+    assert SolverOptions.from_dict({"pivot_order": "qamd"}).ipopt.pivot_order == "qamd"
+    with pytest.raises(SettingError, match="pivot_order"):
+        IpoptOptions(pivot_order="nested")
+
+
+def test_the_nlp_of_variable_lengths_in_a_basis_gets_qamd_and_the_study_chains_do_not():
+    from tailmorph.model.basis import ChainModel
+    from tailmorph.trajopt.nlp import nlp_key
+    from tailmorph.trajopt.settings import ProblemSettings
+
+    basis = ProblemSettings(chain=ChainModel("smooth", 2, "motors"))
+    keys = {(var, b): dict(nlp_key(default_problem(4, 0, variable_lengths=var, settings=ProblemSettings() if not b else basis)).ipopt)
+            for var in (False, True) for b in (False, True)}
+    assert keys[(True, True)]["mumps_pivot_order"] == 6
+    assert all("mumps_pivot_order" not in keys[k] for k in ((False, False), (True, False), (False, True)))

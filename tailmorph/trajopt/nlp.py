@@ -119,7 +119,7 @@ def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | Non
         problem.collision,
         problem.collision_pairs() if collision_pairs is None else tuple(collision_pairs),
         tr.expands(n),
-        tuple(sorted(problem.solver.ipopt.options().items())),  # by name (names are unique)
+        tuple(sorted(problem.solver.ipopt.options(length_border=problem.variable_lengths and basis is not None).items())),
         tr.form,
         tr.dynamics,
         float(tr.acceleration_scale),

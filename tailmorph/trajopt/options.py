@@ -111,6 +111,10 @@ class TranscriptionOptions:
         return bool(self.expand) if self.expand is not None else n_links <= 12
 
 
+#: MUMPS' fill-reducing orderings by name → IPOPT's ``mumps_pivot_order`` (``"mumps"``: MUMPS chooses, IPOPT's default).
+PIVOT_ORDERS = {"amd": 0, "amf": 2, "scotch": 3, "pord": 4, "metis": 5, "qamd": 6, "mumps": 7}
+
+
 @dataclass(frozen=True)
 class IpoptOptions:
     """How IPOPT (through CasADi) solves the NLP. ``extra`` passes any other IPOPT option verbatim.
@@ -140,6 +144,17 @@ class IpoptOptions:
     obj_scaling_reference : float
         Scaled rest-pose cost of ``obj_scaling = "auto"`` (default 24: a median default
         target, J_rest 0.24 rad²·s, gets the former factor of 100).
+    pivot_order : str
+        MUMPS' fill-reducing ordering (IPOPT ``mumps_pivot_order``; MUMPS only): one of
+        :data:`PIVOT_ORDERS` by name (``"mumps"``: MUMPS' own automatic choice, IPOPT's default),
+        or ``"auto"`` (default): ``"qamd"`` for an NLP whose length variables border a joint-space
+        basis (variable lengths with ``--basis smooth|lumped``), MUMPS' own choice otherwise.
+        *Why*: the n length variables are a dense border of the KKT matrix (every point's rows
+        touch them); MUMPS' automatic choice here is METIS, whose fill on that border made
+        IPOPT's linear algebra 9.3× slower at n = 20 (53 s against 5.7 s for 6 iterations, the
+        same iterates; ``benchmarks/README.md``), while QAMD detects quasi-dense rows and orders
+        them last. Without length variables the two are alike (uniform 20: 12.2 s and 11.5 s); the
+        study's own chains keep MUMPS' choice, with which their findings were measured.
     extra : tuple of (name, value)
         Raw IPOPT options, applied last (``[solver.extra]`` in TOML).
     """
@@ -152,6 +167,7 @@ class IpoptOptions:
     barrier_start: str = "warm"
     obj_scaling: float | str = "auto"
     obj_scaling_reference: float = 24.0
+    pivot_order: str = "auto"
     extra: tuple[tuple[str, object], ...] = ()
 
     def __post_init__(self) -> None:
@@ -160,13 +176,18 @@ class IpoptOptions:
         _integer("max_iter", self.max_iter)
         _choice("mu_strategy", self.mu_strategy, ("adaptive", "monotone"))
         _choice("barrier_start", self.barrier_start, tuple(BARRIER_STARTS))
+        _choice("pivot_order", self.pivot_order, ("auto",) + tuple(PIVOT_ORDERS))
         if not isinstance(self.linear_solver, str):
             raise SettingError(f"solver.linear_solver must be a string, got {self.linear_solver!r}", "linear_solver")
         if isinstance(self.extra, dict):
             object.__setattr__(self, "extra", tuple(sorted(self.extra.items())))
 
-    def options(self) -> dict:
-        """The ``ipopt`` options dict given to CasADi's ``nlpsol`` (silent; the barrier start, then ``extra``, last)."""
+    def options(self, length_border: bool = False) -> dict:
+        """The ``ipopt`` options dict given to CasADi's ``nlpsol`` (silent; the barrier start, then ``extra``, last).
+
+        ``length_border``: the NLP's length variables border a joint-space basis (``pivot_order = "auto"``
+        then orders with QAMD). MUMPS' own ordering is IPOPT's default and is not written.
+        """
         opts = {
             "tol": self.tol,
             "max_iter": self.max_iter,
@@ -177,6 +198,9 @@ class IpoptOptions:
             "print_level": 0,
             "sb": "yes",
         }
+        order = self.pivot_order if self.pivot_order != "auto" else ("qamd" if length_border else "mumps")
+        if self.linear_solver == "mumps" and order != "mumps":
+            opts["mumps_pivot_order"] = PIVOT_ORDERS[order]
         opts.update(BARRIER_STARTS[self.barrier_start])
         opts.update(dict(self.extra))
         return opts
