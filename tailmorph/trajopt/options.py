@@ -151,10 +151,10 @@ class IpoptOptions:
         basis (variable lengths with ``--basis smooth|lumped``), MUMPS' own choice otherwise.
         *Why*: the n length variables are a dense border of the KKT matrix (every point's rows
         touch them); MUMPS' automatic choice here is METIS, whose fill on that border made
-        IPOPT's linear algebra 9.3× slower at n = 20 (53 s against 5.7 s for 6 iterations, the
-        same iterates; ``benchmarks/README.md``), while QAMD detects quasi-dense rows and orders
-        them last. Without length variables the two are alike (uniform 20: 12.2 s and 11.5 s); the
-        study's own chains keep MUMPS' choice, with which their findings were measured.
+        IPOPT's linear algebra 8× slower at n = 20 (56.4 s against 7.0 s for 6 iterations, iterates
+        equal to 6 digits; ``benchmarks/pivot_order.py``), while QAMD detects quasi-dense rows and
+        orders them last. Without length variables the two are alike (uniform 20: 12.2 s and 11.5 s);
+        the study's own chains keep MUMPS' choice, with which their findings were measured.
     extra : tuple of (name, value)
         Raw IPOPT options, applied last (``[solver.extra]`` in TOML).
     """
