@@ -5,6 +5,8 @@ No solves: the records are built by hand, the estimate from a spec.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from scipy import stats as sps
@@ -121,10 +123,27 @@ def test_estimate_is_tasks_times_starts_times_the_measured_median():
     assert "× 0.2 for dt = 0.02 s (0.004/dt, a rough rule)" in coarse.text() and "one core" in coarse.text()
 
 
-def test_estimate_is_unknown_above_six_links():
-    est = estimate_run(_spec(n_vertebrae=7, links=None, grid=Grid()), set(), workers=2)
+def test_estimate_is_unknown_above_six_links_outside_the_measured_basis():
+    est = estimate_run(_spec(n_vertebrae=7, links=None, grid=Grid()), set(), workers=2)  # one joint per vertebra, full model
     assert est.serial_seconds is None and est.unknown_links == (7,)
     assert "time unknown (no measured median above n = 6 links" in est.text()
+
+
+def test_a_per_vertebra_estimate_uses_the_basis_medians_and_their_power_law():
+    from tailmorph.predict.estimate import MEASURED_BASIS_CHAIN, MEASURED_BASIS_S_PER_START, seconds_per_start
+
+    pv = default_settings(per_vertebra=True)  # predict --per-vertebra's: smooth basis, 3 modes per plane
+    assert estimate_run(_spec(n_vertebrae=7, links=None, settings=pv), set(), workers=1).unknown_links == (7,)
+    measured = estimate_run(_spec(n_vertebrae=20, links=None, settings=pv), set(), workers=2)  # specimen + uniform
+    assert measured.serial_seconds == pytest.approx(2 * 3 * MEASURED_BASIS_S_PER_START[20])
+    assert "73.2 s at n = 20" in measured.text() and "2026-12-24" in measured.text() and "power law" not in measured.text()
+    between = estimate_run(_spec(n_vertebrae=22, links=None, settings=pv), set(), workers=1)
+    t20, t30 = MEASURED_BASIS_S_PER_START[20], MEASURED_BASIS_S_PER_START[30]
+    assert t20 < between.per_start[22] < t30 and "power law" in between.text()
+    # a power law: equal ratios for equal ratios of n
+    assert seconds_per_start(40, MEASURED_BASIS_CHAIN) / t30 == pytest.approx((t30 / t20) ** (math.log(40 / 30) / math.log(1.5)))
+    assert seconds_per_start(20, MEASURED_BASIS_CHAIN, variable_lengths=True) is None  # not measured as medians
+    assert seconds_per_start(41, MEASURED_BASIS_CHAIN) is None and seconds_per_start(20) is None  # the full model at 20
 
 
 # ---------------------------------------------------------------- the cheap default, stated

@@ -145,10 +145,10 @@ class IpoptOptions:
         Scaled rest-pose cost of ``obj_scaling = "auto"`` (default 24: a median default
         target, J_rest 0.24 rad²·s, gets the former factor of 100).
     pivot_order : str
-        MUMPS' fill-reducing ordering (IPOPT ``mumps_pivot_order``; MUMPS only): one of
-        :data:`PIVOT_ORDERS` by name (``"mumps"``: MUMPS' own automatic choice, IPOPT's default),
-        or ``"auto"`` (default): ``"qamd"`` for an NLP whose length variables border a joint-space
-        basis (variable lengths with ``--basis smooth|lumped``), MUMPS' own choice otherwise.
+        MUMPS' fill-reducing ordering (IPOPT ``mumps_pivot_order``; MUMPS only): ``"auto"``
+        (default: ``"qamd"`` for optimised lengths in a joint-space basis, ``"mumps"`` otherwise),
+        ``"amd"``, ``"amf"``, ``"scotch"``, ``"pord"``, ``"metis"``, ``"qamd"`` or ``"mumps"``
+        (MUMPS' own automatic choice, IPOPT's default; :data:`PIVOT_ORDERS`).
         *Why*: the n length variables are a dense border of the KKT matrix (every point's rows
         touch them); MUMPS' automatic choice here is METIS, whose fill on that border made
         IPOPT's linear algebra 8× slower at n = 20 (56.4 s against 7.0 s for 6 iterations, iterates
