@@ -23,9 +23,14 @@ per-joint range 60° · K / n, which keeps the total range of a K-link study cha
 sensitivity row of the per-joint range; default: the study's 60° per joint). The machine is shared and
 noisy: quote medians. ``min_clearance`` is validation's self-clearance, m.
 
-How long: per start about 9–17 s at n = 6 (m = 2–4) and 2.6 min at n = 20 (m = 3) on one core
-of an idle machine (the prototype's figures, issue 23); the full model at n = 20 does not
-converge in 600 s (benchmarks/README.md, eighth session).
+How long: per start about 9–17 s at n = 6 (m = 2–4; the issue's prototype), medians 73 s at
+n = 20 and 156 s at n = 30 (m = 3, self-collision rows; 2026-12-24), on one otherwise idle core;
+optimised lengths take 200–400 iterations. The full model at n = 20 does not converge in 600 s
+(benchmarks/README.md, eighth session).
+
+Rows of a table are grouped by n, lengths (equal, or optimised with their minimum), the
+per-joint range and m; ``vs full`` is the cost over the full model's of the same group (or of
+its largest m), "—" for the reference row itself.
 
 Examples::
 
@@ -54,7 +59,7 @@ from tailmorph.trajopt.solve import solve
 
 COLUMNS = ("n", "variable_lengths", "modes", "basis", "actuation", "target", "status", "success", "cost", "iterations", "seconds",
            "build_seconds", "peak_mb", "max_local_angle_error", "self_collision", "self_pairs", "min_clearance",
-           "joint_range_deg")
+           "joint_range_deg", "min_link_length")
 
 
 def _peak_mb() -> float:
@@ -84,6 +89,7 @@ def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, se
                        "max_local_angle_error": None if sol.validation is None else sol.validation.max_local_angle_error,
                        "self_collision": self_collision, "self_pairs": len(problem.self_pairs()),
                        "joint_range_deg": float(np.degrees(problem.limits.joint_range)),
+                       "min_link_length": problem.limits.min_link_length if variable_lengths else None,
                        "min_clearance": None if sol.validation is None else sol.validation.min_self_clearance}
                 rows.append(row)
                 print(f"n={n} m={m} target {t}: {sol.status} cost {sol.cost:.6g} {row['iterations']} it "
@@ -91,6 +97,11 @@ def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, se
                       file=sys.stderr, flush=True)
                 if csv_path:
                     new = not Path(csv_path).exists()
+                    if not new:
+                        with open(csv_path, newline="") as fh:
+                            header = next(csv.reader(fh), None)
+                        if header != list(COLUMNS):
+                            raise SystemExit(f"{csv_path}: its columns are not this script's {COLUMNS}; use a new --csv")
                     with open(csv_path, "a", newline="") as fh:
                         w = csv.DictWriter(fh, COLUMNS)
                         if new:
@@ -99,20 +110,32 @@ def run(links, modes, targets, dt, basis, actuation, max_wall_time, csv_path, se
     return rows
 
 
+def _group(r) -> tuple:
+    """What a table row is: n, equal or optimised lengths (and their minimum), the per-joint range."""
+    variable = str(r.get("variable_lengths")) == "True"
+    minimum = r.get("min_link_length") if variable else None
+    return (int(r["n"]), variable, float(minimum) if minimum not in (None, "") else None,
+            round(float(r.get("joint_range_deg") or 60.0), 1))
+
+
 def table(rows) -> str:
-    out = [f"{'n':>3} {'m':>5} {'s/start':>8} {'iters':>6} {'build s':>8} {'peak MB':>8} {'ok':>5} {'cost':>10} {'vs full':>8}"]
-    for n in sorted({r["n"] for r in rows}):
-        mine = [r for r in rows if r["n"] == n]
-        ref_m = "full" if any(r["modes"] == "full" for r in mine) else max(int(r["modes"]) for r in mine)
+    out = [f"{'n':>3} {'lengths':>14} {'range':>6} {'m':>5} {'s/start':>8} {'iters':>6} {'build s':>8} {'peak MB':>8} "
+           f"{'ok':>5} {'cost':>10} {'vs full':>8}"]
+    for key in sorted({_group(r) for r in rows}, key=lambda k: (k[0], k[1], k[2] or 0, k[3])):
+        n, variable, minimum, joint_range = key
+        mine = [r for r in rows if _group(r) == key]
+        ref_m = "full" if any(r["modes"] == "full" for r in mine) else max(int(r["modes"]) for r in mine if r["modes"] != "full")
         ref = {r["target"]: r["cost"] for r in mine if str(r["modes"]) == str(ref_m) and r["success"]}
-        for m in dict.fromkeys(r["modes"] for r in mine):
+        lengths = (f"opt ≥ {minimum:g} m" if minimum is not None else "optimised") if variable else "equal"
+        for m in sorted(set(r["modes"] for r in mine), key=lambda m: (m == "full", 0 if m == "full" else int(m))):
             rs = [r for r in mine if r["modes"] == m]
             ok = [r for r in rs if r["success"]]
             ratio = [r["cost"] / ref[r["target"]] for r in ok if r["target"] in ref]
-            med = lambda key, xs=rs: float(np.median([r[key] for r in xs])) if xs else float("nan")  # noqa: E731
-            out.append(f"{n:>3} {str(m):>5} {med('seconds'):>8.1f} {med('iterations'):>6.0f} {max(r['build_seconds'] for r in rs):>8.1f} "
-                       f"{max(r['peak_mb'] for r in rs):>8.0f} {len(ok):>2}/{len(rs):<2} {med('cost', ok):>10.5g} "
-                       f"{(np.median(ratio) if ratio else float('nan')):>8.3f}")
+            med = lambda k, xs=rs: float(np.median([r[k] for r in xs])) if xs else float("nan")  # noqa: E731
+            vs = "—" if str(m) == str(ref_m) else (f"{np.median(ratio):.3f}" if ratio else "nan")
+            out.append(f"{n:>3} {lengths:>14} {joint_range:>5g}° {str(m):>5} {med('seconds'):>8.1f} {med('iterations'):>6.0f} "
+                       f"{max(r['build_seconds'] for r in rs):>8.1f} {max(r['peak_mb'] for r in rs):>8.0f} "
+                       f"{len(ok):>2}/{len(rs):<2} {med('cost', ok):>10.5g} {vs:>8}")
     return "\n".join(out)
 
 

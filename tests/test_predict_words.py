@@ -15,7 +15,10 @@ from typer.testing import CliRunner
 from tailmorph.cli import app
 from tailmorph.model.config import Limits
 from tailmorph.predict.design import animal_body_plan, skeletal_design
-from tailmorph.predict.estimate import MEASURED_S_PER_START, estimate_run
+from tailmorph.campaign.plan import MEASURED, MEASURED_BASIS
+from tailmorph.predict.estimate import estimate_run, seconds_per_start
+
+MEASURED_S_PER_START = {n: s for (mode, n), s in MEASURED.seconds_per_start.items() if mode == "uniform"}
 from tailmorph.predict.run import DEFAULT_STARTS, DEFAULT_TARGETS, PredictionSettings, build_spec, default_settings
 from tailmorph.predict.terminal import format_prediction
 from tailmorph.predict.words import MIN_PAIRS, answer, caution, ci_phrase, improvement_ci, in_words, rank_phrase, verdict
@@ -130,20 +133,37 @@ def test_estimate_is_unknown_above_six_links_outside_the_measured_basis():
 
 
 def test_a_per_vertebra_estimate_uses_the_basis_medians_and_their_power_law():
-    from tailmorph.predict.estimate import MEASURED_BASIS_CHAIN, MEASURED_BASIS_S_PER_START, seconds_per_start
+    from tailmorph.predict.run import PER_VERTEBRA_CHAIN
 
-    pv = default_settings(per_vertebra=True)  # predict --per-vertebra's: smooth basis, 3 modes per plane
+    assert MEASURED_BASIS.chain == PER_VERTEBRA_CHAIN  # what was measured is what predict --per-vertebra solves
+    t20, t30 = (MEASURED_BASIS.lookup("uniform", n)[0] for n in (20, 30))
+    pv = default_settings(per_vertebra=True)
     assert estimate_run(_spec(n_vertebrae=7, links=None, settings=pv), set(), workers=1).unknown_links == (7,)
     measured = estimate_run(_spec(n_vertebrae=20, links=None, settings=pv), set(), workers=2)  # specimen + uniform
-    assert measured.serial_seconds == pytest.approx(2 * 3 * MEASURED_BASIS_S_PER_START[20])
+    assert measured.serial_seconds == pytest.approx(2 * 3 * t20)
     assert "73.2 s at n = 20" in measured.text() and "2026-12-24" in measured.text() and "power law" not in measured.text()
     between = estimate_run(_spec(n_vertebrae=22, links=None, settings=pv), set(), workers=1)
-    t20, t30 = MEASURED_BASIS_S_PER_START[20], MEASURED_BASIS_S_PER_START[30]
     assert t20 < between.per_start[22] < t30 and "power law" in between.text()
-    # a power law: equal ratios for equal ratios of n
-    assert seconds_per_start(40, MEASURED_BASIS_CHAIN) / t30 == pytest.approx((t30 / t20) ** (math.log(40 / 30) / math.log(1.5)))
-    assert seconds_per_start(20, MEASURED_BASIS_CHAIN, variable_lengths=True) is None  # not measured as medians
-    assert seconds_per_start(41, MEASURED_BASIS_CHAIN) is None and seconds_per_start(20) is None  # the full model at 20
+    coarse = estimate_run(_spec(n_vertebrae=20, links=None, settings=pv.with_(grid=Grid(dt=0.01))), set(), workers=1)
+    assert coarse.serial_seconds == pytest.approx(2 * 3 * t20 * 0.4)  # the grid rule applies in the basis too
+    # An independent check of the extrapolation: the vertebrae preset's uniform-10 store measured a median of
+    # 24.5 s per start (2026-12-24, beside another run); the rule gives 20 s.
+    assert 15 < seconds_per_start(10, PER_VERTEBRA_CHAIN) < 24.5
+    assert seconds_per_start(9, PER_VERTEBRA_CHAIN) is None and seconds_per_start(41, PER_VERTEBRA_CHAIN) is None
+    assert seconds_per_start(20) is None  # the full model at 20: not measured (it does not converge)
+    from tailmorph.model.basis import ChainModel
+    assert seconds_per_start(20, ChainModel("smooth", 2)) is None and seconds_per_start(20, ChainModel("smooth", 3, "synergy")) is None
+
+
+def test_the_vertebrae_preset_is_unknown_because_of_its_optimised_lengths_and_says_so():
+    from tailmorph.campaign import load_spec
+
+    est = estimate_run(load_spec("vertebrae"), set(), workers=2)
+    assert est.serial_seconds is None and est.unknown_optimised == (10, 20, 30)
+    assert est.per_start == pytest.approx({20: 73.2, 30: 156.1, 10: seconds_per_start(10, MEASURED_BASIS.chain)})
+    assert "optimised lengths in a joint-space basis (n = 10, 20, 30) are not measured" in est.text()
+    full = estimate_run(_spec(n_vertebrae=7, links=None, grid=Grid()), set(), workers=1)
+    assert "no measured median above n = 6 links" in full.text() and "did not converge" in full.text()
 
 
 # ---------------------------------------------------------------- the cheap default, stated

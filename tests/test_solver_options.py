@@ -263,15 +263,31 @@ def test_pivot_order_auto_orders_a_length_border_with_qamd_and_leaves_mumps_choi
     assert SolverOptions.from_dict({"pivot_order": "qamd"}).ipopt.pivot_order == "qamd"
     with pytest.raises(SettingError, match="pivot_order"):
         IpoptOptions(pivot_order="nested")
+    with pytest.raises(SettingError, match="linear_solver is 'ma27'"):  # an ordering of MUMPS asked of another solver
+        IpoptOptions(linear_solver="ma27", pivot_order="qamd")
 
 
 def test_the_nlp_of_variable_lengths_in_a_basis_gets_qamd_and_the_study_chains_do_not():
     from tailmorph.model.basis import ChainModel
     from tailmorph.trajopt.nlp import nlp_key
+    from tailmorph.trajopt.options import PIVOT_ORDERS
     from tailmorph.trajopt.settings import ProblemSettings
 
     basis = ProblemSettings(chain=ChainModel("smooth", 2, "motors"))
     keys = {(var, b): dict(nlp_key(default_problem(4, 0, variable_lengths=var, settings=ProblemSettings() if not b else basis)).ipopt)
             for var in (False, True) for b in (False, True)}
-    assert keys[(True, True)]["mumps_pivot_order"] == 6
+    assert keys[(True, True)]["mumps_pivot_order"] == PIVOT_ORDERS["qamd"]
     assert all("mumps_pivot_order" not in keys[k] for k in ((False, False), (True, False), (False, True)))
+
+
+def test_pivot_order_at_its_default_is_not_written_so_older_specs_keep_their_hash():
+    from tailmorph.campaign import load_spec
+
+    assert "pivot_order" not in SolverOptions().to_dict()["ipopt"]
+    assert SolverOptions.from_dict(SolverOptions().to_dict()) == SolverOptions()
+    qamd = SolverOptions.flat(pivot_order="qamd")
+    assert qamd.to_dict()["ipopt"]["pivot_order"] == "qamd" and SolverOptions.from_dict(qamd.to_dict()) == qamd
+    # The tiny preset's hash as the code before pivot_order computed it (02493e3, checked in a worktree of it).
+    assert load_spec("tiny").hash.startswith("c683edcc2ee7")
+    # extra wins over the setting (applied last)
+    assert IpoptOptions(extra=(("mumps_pivot_order", 2),)).options(length_border=True)["mumps_pivot_order"] == 2

@@ -3,8 +3,10 @@
 Per configuration the time of one start is the median of a store's own
 finished tasks of that configuration (``wall_seconds / n_starts``, which
 includes validation and metrics) where a store with such tasks is given, and
-otherwise the one table of measured medians, :data:`MEASURED` (IPOPT seconds
-per start, without validation: a lower bound). The tasks still to run are
+otherwise the table of measured medians for the spec's chain (:func:`measured_for`):
+:data:`MEASURED` for the study's full model, :data:`MEASURED_BASIS` for the
+smooth joint-space basis with 3 modes per plane (IPOPT seconds per start, without
+validation: a lower bound). The tasks still to run are
 scheduled in spec order on the workers, each task to the worker free first
 (the runner submits them so), and a worker builds a configuration's NLP the
 first time it meets it. Memory: each stored result records its worker's peak
@@ -20,9 +22,10 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
+from ..model.basis import ChainModel
 from .spec import CampaignSpec, load_spec
 
-__all__ = ["MeasuredMedians", "MEASURED", "CampaignPlan", "plan_campaign"]
+__all__ = ["MeasuredMedians", "MEASURED", "MEASURED_BASIS", "measured_for", "CampaignPlan", "plan_campaign"]
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,14 @@ class MeasuredMedians:
     #: Grid and solver they were measured with: dt (s), duration (s); solver settings other than time limits are the defaults.
     dt: float = 0.004
     duration: float = 0.5
+    #: The chain (joint-space basis) they were measured in, and whether the tail's self-collision rows were on.
+    chain: ChainModel = ChainModel()
+    self_collision: bool = False
+
+    @property
+    def seconds_per_start(self) -> dict[tuple[str, int], float]:
+        """(lengths_mode, n_links) → median seconds per start."""
+        return {(m, k): s for m, k, s, _ in self.rows}
 
     def frame(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows, columns=["lengths_mode", "n_links", "seconds_per_start", "build_seconds"])
@@ -63,6 +74,24 @@ MEASURED = MeasuredMedians(
           ("variable", 5, 45.01, 58.5), ("variable", 6, 59.32, 110.7)),
 )
 
+#: Medians of per-vertebra tails in the smooth basis (``predict --per-vertebra``'s default chain), equal lengths.
+MEASURED_BASIS = MeasuredMedians(
+    date="2026-12-24",
+    source="benchmarks/README.md, 'Long chains in the joint-space basis' (rows: benchmarks/runs/2026-12-24/"
+           "basis_n20_m3_10targets.csv and basis_n30_m3_5targets.csv)",
+    conditions="smooth basis with 3 modes per plane, motors, self-collision rows, dt 0.004 s, 0.5 s trial, zero start, "
+               "10 (n = 20) and 5 (n = 30) default targets, validation on, one otherwise idle core each",
+    rows=(("uniform", 20, 73.2, 3.3), ("uniform", 30, 156.1, 6.4)),
+    chain=ChainModel("smooth", 3, "motors"),
+    self_collision=True,
+)
+
+
+def measured_for(chain: ChainModel) -> MeasuredMedians | None:
+    """The measured medians of ``chain``: :data:`MEASURED` (the full model), :data:`MEASURED_BASIS`, or None."""
+    return next((m for m in (MEASURED, MEASURED_BASIS) if m.chain == chain), None)
+
+
 #: Solver settings that cap a start's time rather than change its work: ignored when comparing with :data:`MEASURED`.
 TIME_LIMITS = ("max_wall_time", "max_cpu_time")
 
@@ -71,14 +100,17 @@ def _solver_key(solver) -> dict:
     return {k: v for k, v in solver.flat_dict().items() if k not in TIME_LIMITS}
 
 
-def _differences(spec: CampaignSpec, c) -> list[str]:
-    """How configuration ``c`` of ``spec`` differs from the conditions of :data:`MEASURED`."""
+def _differences(spec: CampaignSpec, c, medians: MeasuredMedians) -> list[str]:
+    """How configuration ``c`` of ``spec`` differs from the conditions of ``medians``."""
     from ..trajopt.problem import SolverOptions
 
     p = spec.problem_for(c, spec.targets[0])
     out = []
-    if (p.grid.dt, p.grid.duration) != (MEASURED.dt, MEASURED.duration):
-        out.append(f"grid dt {p.grid.dt:g} s, {p.grid.duration:g} s (measured at {MEASURED.dt:g} s, {MEASURED.duration:g} s)")
+    if (p.grid.dt, p.grid.duration) != (medians.dt, medians.duration):
+        out.append(f"grid dt {p.grid.dt:g} s, {p.grid.duration:g} s (measured at {medians.dt:g} s, {medians.duration:g} s)")
+    if p.collision.self_collision != medians.self_collision:
+        out.append(f"self-collision rows {'on' if p.collision.self_collision else 'off'} (measured "
+                   f"{'with' if medians.self_collision else 'without'})")
     default = _solver_key(SolverOptions())
     changed = sorted(k for k, v in _solver_key(p.solver).items() if default.get(k) != v)
     if changed:
@@ -204,18 +236,19 @@ def plan_campaign(spec: "CampaignSpec | str", cores: int, memory_gb: float | Non
     timings, peaks, pending, path = _store_timings(store, spec) if store is not None else ({}, {}, None, None)
     rows, durations, builds, notes = [], [], {}, []
     unknown = []
+    medians = measured_for(spec.chain)
     for c in spec.configurations:
         p = spec.problem_for(c, spec.targets[0])
         starts = len(p.starts)
-        measured = MEASURED.lookup(c.lengths_mode, c.n_links)
+        measured = medians.lookup(c.lengths_mode, c.n_links) if medians else None
         if c.name in timings:
             per_start, used, build = timings[c.name]
             build = build if build is not None else (measured[1] if measured else 0.0)
             source = f"store: median wall s/start of {used} task(s)"
         elif measured:
             per_start, build = measured
-            source = f"measured {MEASURED.date} (IPOPT s/start)"
-            diffs = _differences(spec, c)
+            source = f"measured {medians.date} (IPOPT s/start)"
+            diffs = _differences(spec, c, medians)
             if diffs:
                 source += "; differs: " + "; ".join(diffs)
             if c.lengths_mode == "explicit":
@@ -241,7 +274,8 @@ def plan_campaign(spec: "CampaignSpec | str", cores: int, memory_gb: float | Non
     if fit == 0:
         notes.append(f"one worker's peak ({peak:.0f} MB) exceeds {memory_gb:g} GB: even one worker may be killed")
     if any(not str(s).startswith("store") for s in table["source"]):
-        notes.append(f"measured medians: {MEASURED.source}; {MEASURED.conditions}. They are IPOPT time per start "
+        table_used = medians or MEASURED
+        notes.append(f"measured medians: {table_used.source}; {table_used.conditions}. They are IPOPT time per start "
                      "without validation, so a lower bound of a task's wall time")
     if unknown:
         notes.append(f"no measurement for {', '.join(unknown)}: left out of the totals")

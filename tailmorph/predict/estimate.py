@@ -3,62 +3,63 @@
 The estimate is Σ over the tasks still to solve of (starts per task) × (median seconds per
 start at the task's link count) × (0.004 s / dt), divided by the workers working at once.
 
-The medians (:data:`MEASURED_S_PER_START`) are the benchmarks' (``benchmarks/README.md``,
-seventh session, measured 2026-12-17; the momentum column of "s/start implicit → momentum"):
-uniform tails of n = 1–6 links, the default solver, the study grid dt = 0.004 s, one `zero`
-start per target on targets 0–9, one core each. What the rule leaves out, and the text says:
+The medians are the campaign planner's measured tables (:func:`tailmorph.campaign.plan.measured_for`,
+``benchmarks/README.md``): for the study's full model :data:`~tailmorph.campaign.plan.MEASURED`
+(uniform tails of n = 1–6 links, the default solver, measured 2026-12-17), for the smooth
+joint-space basis with 3 modes per plane (``predict --per-vertebra``'s default)
+:data:`~tailmorph.campaign.plan.MEASURED_BASIS` (uniform tails of n = 20 and 30 with
+self-collision rows, 2026-12-24). Both at the study grid dt = 0.004 s, one `zero` start per
+target, one core each. What the rule leaves out, and the text says:
 
 * a measured (non-uniform) tail is timed as the uniform tail of the same link count;
+* in the basis, link counts between and around the measured ones (:data:`BASIS_RULE_LINKS`) are
+  timed by the power law through the two medians (≈ n^1.87; outside 20–30 an extrapolation);
 * other grids scale by 0.004/dt (about the number of intervals; iterations and the NLP's
   sparsity change too, so it is rough);
 * other starts (feasible, line, random) are timed as a zero start (they often take longer);
-* above n = 6 links the full model was not measured (a 20-link chain did not converge in 10
-  minutes per start, see the README's Predict section): the estimate is *unknown*, except for
-  equal-length-like tails in the smooth basis with 3 modes per plane (``predict --per-vertebra``'s
-  default) of 10–40 links, timed by :data:`MEASURED_BASIS_S_PER_START` (n = 20 and 30, self-collision
-  rows) and the power law through those two medians (≈ n^1.87; outside 20–30 an extrapolation);
+* otherwise the estimate is *unknown*: the full model above 6 links (a 20-link chain did not
+  converge in 10 minutes per start, see the README's Predict section), other bases, and optimised
+  lengths in a basis (200–400 iterations per start, not measured as medians);
 * NLP build time (seconds, once per worker and configuration) and a busy machine are not counted.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
+from ..campaign.plan import MEASURED, MeasuredMedians, measured_for
 from ..model.basis import ChainModel
 
-#: Median seconds per start at uniform n links (default solver, dt 0.004 s, zero start), benchmarks/README.md.
-MEASURED_S_PER_START = {1: 1.20, 2: 3.50, 3: 8.74, 4: 17.58, 5: 30.98, 6: 52.01}
 #: The grid the medians were measured on, s.
-MEASURED_DT = 0.004
-#: Where and when.
-MEASURED_SOURCE = "benchmarks/README.md, medians measured 2026-12-17 at uniform n = 1–6, default solver, dt = 0.004 s"
-#: Median seconds per start of equal-length tails of n links in :data:`MEASURED_BASIS_CHAIN` with self-collision rows
-#: (dt 0.004 s, zero start, validation on; 10 and 5 targets, one otherwise idle core each), benchmarks/README.md.
-MEASURED_BASIS_S_PER_START = {20: 73.2, 30: 156.1}
-#: The chain those medians were measured in: ``predict --per-vertebra``'s default.
-MEASURED_BASIS_CHAIN = ChainModel("smooth", 3, "motors")
-#: Link counts the basis power law is used for (measured at 20 and 30; 10–19 and 31–40 are extrapolations).
+MEASURED_DT = MEASURED.dt
+#: Link counts a basis table's power law is used for (measured at 20 and 30; 10–19 and 31–40 are extrapolations).
 BASIS_RULE_LINKS = range(10, 41)
-#: Where and when.
-MEASURED_BASIS_SOURCE = ("benchmarks/README.md, 'Long chains in the joint-space basis': medians measured 2026-12-24 at "
-                         "n = 20 and 30, smooth basis with 3 modes, self-collision rows, dt = 0.004 s")
-#: What is known of other long chains' time per start, said when the estimate is unknown.
+#: Said when the full model of a long chain has no estimate.
 LONG_CHAIN_MEASURED = "the full model of a 20-link tail did not converge in 600 s per start (benchmarks/README.md)"
 
 
-def seconds_per_start(n_links: int, chain: ChainModel = ChainModel(), variable_lengths: bool = False) -> float | None:
-    """The measured (or, in the basis, interpolated) median seconds per start at dt 0.004 s; None where nothing was measured.
+def _source(medians: MeasuredMedians) -> str:
+    return f"{medians.source}; measured {medians.date}: {medians.conditions}"
 
-    The full model: :data:`MEASURED_S_PER_START` (n = 1–6). In :data:`MEASURED_BASIS_CHAIN` with fixed lengths and
-    n in :data:`BASIS_RULE_LINKS`: the power law t = t₂₀ · (n / 20)^k through the two medians of :data:`MEASURED_BASIS_S_PER_START`.
-    Optimised lengths in a basis (200–400 iterations) were not measured as medians.
+
+def seconds_per_start(n_links: int, chain: ChainModel = ChainModel(), variable_lengths: bool = False) -> float | None:
+    """Median seconds per start at dt 0.004 s of a fixed-length tail of ``n_links`` in ``chain``; None where unmeasured.
+
+    The full model: the measured uniform median of n (n = 1–6). A measured basis: its median at n, or for n in
+    :data:`BASIS_RULE_LINKS` the power law t = t₀ · (n / n₀)^k through its two medians. Optimised lengths in a basis
+    (``variable_lengths``) are not timed (200–400 iterations per start; no medians); in the full model they are timed
+    as uniform tails, as every measured tail is.
     """
-    if chain.is_full:
-        return MEASURED_S_PER_START.get(n_links)
-    if chain != MEASURED_BASIS_CHAIN or variable_lengths or n_links not in BASIS_RULE_LINKS:
+    medians = measured_for(chain)
+    if medians is None or (variable_lengths and not chain.is_full):
         return None
-    (n0, t0), (n1, t1) = sorted(MEASURED_BASIS_S_PER_START.items())
+    uniform = {n: s for (mode, n), s in medians.seconds_per_start.items() if mode == "uniform"}
+    if n_links in uniform or chain.is_full:
+        return uniform.get(n_links)
+    if n_links not in BASIS_RULE_LINKS or len(uniform) < 2:
+        return None
+    (n0, t0), (n1, t1) = sorted(uniform.items())[:2]
     return t0 * (n_links / n0) ** (math.log(t1 / t0) / math.log(n1 / n0))
 
 
@@ -90,9 +91,11 @@ class RunEstimate:
     unknown_links : tuple of int
         Link counts of the tasks to solve without a measured median.
     per_start : dict
-        The seconds per start (at dt 0.004 s) used per link count.
-    in_basis : bool
-        The tasks are timed by the basis medians (:data:`MEASURED_BASIS_S_PER_START`).
+        The seconds per start (at dt 0.004 s) used per link count (fixed-length tasks).
+    chain : ChainModel
+        The spec's chain: which measured table timed the tasks.
+    unknown_optimised : tuple of int
+        Link counts of tasks with optimised lengths in a basis (never timed).
     """
 
     tasks: int
@@ -105,16 +108,40 @@ class RunEstimate:
     workers: int | None
     seconds: float | None
     unknown_links: tuple[int, ...]
-    per_start: dict = None
-    in_basis: bool = False
+    per_start: dict = field(default_factory=dict)
+    chain: ChainModel = ChainModel()
+    unknown_optimised: tuple[int, ...] = ()
+
+    @property
+    def medians(self) -> MeasuredMedians | None:
+        return measured_for(self.chain)
 
     @property
     def source(self) -> str:
-        return MEASURED_BASIS_SOURCE if self.in_basis else MEASURED_SOURCE
+        return _source(self.medians) if self.medians else "no measured medians for this chain"
 
     def to_dict(self) -> dict:
-        return {**asdict(self), "tasks_by_links": {str(k): v for k, v in self.tasks_by_links.items()},
-                "per_start": {str(k): v for k, v in (self.per_start or {}).items()}, "source": self.source}
+        d = {**asdict(self), "tasks_by_links": {str(k): v for k, v in self.tasks_by_links.items()},
+             "per_start": {str(k): v for k, v in self.per_start.items()}, "source": self.source}
+        d["chain"] = self.chain.to_dict()
+        return d
+
+    def _unknown_text(self) -> str:
+        """Why no estimate: what was measured for this chain, and which tasks it does not cover."""
+        n = ", ".join(map(str, self.unknown_links))
+        if self.unknown_optimised:
+            why = (f"optimised lengths in a joint-space basis (n = {', '.join(map(str, self.unknown_optimised))}) are "
+                   "not measured as medians (200–400 iterations per start)")
+        elif self.chain.is_full:
+            why = f"no measured median above n = {max(k for _, k in self.medians.seconds_per_start)} links; {LONG_CHAIN_MEASURED}"
+        elif self.medians is None:
+            why = (f"no measured medians in this basis ({self.chain.basis} with {self.chain.modes} modes per plane, "
+                   f"{self.chain.actuation})")
+        else:
+            measured = " and ".join(str(k) for _, k in self.medians.seconds_per_start)
+            why = (f"in this basis medians were measured at n = {measured}, and the rule covers "
+                   f"n = {BASIS_RULE_LINKS.start}–{BASIS_RULE_LINKS.stop - 1}")
+        return f"time unknown ({why}; this run has n = {n}; long chains may not converge within --max-wall-time per start)"
 
     def text(self) -> str:
         """Two or three lines for the terminal, printed before the run starts."""
@@ -123,15 +150,11 @@ class RunEstimate:
         if not self.tasks:
             return f"estimate: nothing to solve ({self.stored} task(s) already stored)"
         if self.serial_seconds is None:
-            n = ", ".join(map(str, self.unknown_links))
-            return (f"{head}: time unknown (no measured median above n = {max(MEASURED_S_PER_START)} links but in the "
-                    f"smooth basis with 3 modes per plane, fixed lengths, n = {BASIS_RULE_LINKS.start}–{BASIS_RULE_LINKS.stop - 1}; "
-                    f"this run has n = {n}; long chains may not converge within --max-wall-time per start; "
-                    f"{LONG_CHAIN_MEASURED})")
+            return f"{head}: {self._unknown_text()}"
         where = (f"≈ {duration(self.seconds)} with {self.workers} worker(s)" if self.workers
                  else f"≈ {duration(self.serial_seconds)} of solving on one core (divide by the cluster's workers)")
-        measured = MEASURED_BASIS_S_PER_START if self.in_basis else MEASURED_S_PER_START
-        rule = (f"per start: {', '.join(f'{self.per_start[n]:.3g} s at n = {n}' for n in sorted(self.tasks_by_links))}"
+        measured = [k for _, k in self.medians.seconds_per_start]
+        rule = (f"per start: {', '.join(f'{self.per_start[n]:.4g} s at n = {n}' for n in sorted(self.tasks_by_links))}"
                 + ("" if set(self.tasks_by_links) <= set(measured) else
                    f" (the power law through the medians at n = {' and '.join(map(str, measured))}, a rough rule)")
                 + f" ({self.source})")
@@ -153,7 +176,7 @@ def estimate_run(spec, stored: set | frozenset = frozenset(), workers: int | Non
     """The :class:`RunEstimate` of campaign ``spec`` (a :class:`~tailmorph.campaign.spec.CampaignSpec`) with the
     ``(config, target)`` keys in ``stored`` already solved, on ``workers`` local workers (None: unknown)."""
     by_links: dict[int, int] = {}
-    serial, unknown, per_start = 0.0, set(), {}
+    serial, unknown, optimised, per_start = 0.0, set(), set(), {}
     scale = MEASURED_DT / spec.grid.dt
     n_starts = len(spec.starts)
     for task in spec.tasks():
@@ -163,15 +186,19 @@ def estimate_run(spec, stored: set | frozenset = frozenset(), workers: int | Non
         n = config.n_links
         by_links[n] = by_links.get(n, 0) + 1
         starts = len(config.starts) if config.starts else n_starts
-        per_start[n] = seconds_per_start(n, spec.chain, config.variable_lengths)
-        if per_start[n] is not None:
-            serial += starts * per_start[n] * scale
-        else:
+        t = seconds_per_start(n, spec.chain, config.variable_lengths)
+        if t is None:
             unknown.add(n)
+            if config.variable_lengths and not spec.chain.is_full:
+                optimised.add(n)
+            continue
+        per_start[n] = t
+        serial += starts * t * scale
     todo = sum(by_links.values())
     serial_s = None if unknown else serial
     seconds = serial_s / min(workers, todo) if serial_s is not None and workers and todo else (0.0 if not todo else None)
     return RunEstimate(tasks=todo, stored=spec.n_tasks - todo, starts=n_starts, dt=spec.grid.dt, scale=scale,
                        tasks_by_links=dict(sorted(by_links.items())), serial_seconds=serial_s, workers=workers,
                        seconds=seconds, unknown_links=tuple(sorted(unknown)),
-                       per_start={n: t for n, t in sorted(per_start.items()) if t is not None}, in_basis=not spec.chain.is_full)
+                       per_start=dict(sorted(per_start.items())), chain=spec.chain,
+                       unknown_optimised=tuple(sorted(optimised)))

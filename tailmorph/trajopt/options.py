@@ -149,7 +149,8 @@ class IpoptOptions:
         (default: ``"qamd"`` for optimised lengths in a joint-space basis, ``"mumps"`` otherwise),
         ``"amd"``, ``"amf"``, ``"scotch"``, ``"pord"``, ``"metis"``, ``"qamd"`` or ``"mumps"``
         (MUMPS' own automatic choice, IPOPT's default; :data:`PIVOT_ORDERS`).
-        *Why*: the n length variables are a dense border of the KKT matrix (every point's rows
+
+        Why QAMD for lengths: the n length variables are a dense border of the KKT matrix (every point's rows
         touch them); MUMPS' automatic choice here is METIS, whose fill on that border made
         IPOPT's linear algebra 8× slower at n = 20 (56.4 s against 7.0 s for 6 iterations, iterates
         equal to 6 digits; ``benchmarks/pivot_order.py``), while QAMD detects quasi-dense rows and
@@ -177,6 +178,9 @@ class IpoptOptions:
         _choice("mu_strategy", self.mu_strategy, ("adaptive", "monotone"))
         _choice("barrier_start", self.barrier_start, tuple(BARRIER_STARTS))
         _choice("pivot_order", self.pivot_order, ("auto",) + tuple(PIVOT_ORDERS))
+        if self.pivot_order not in ("auto", "mumps") and str(self.linear_solver).lower() != "mumps":
+            raise SettingError(f"solver.pivot_order = {self.pivot_order!r} orders MUMPS' factorisation; linear_solver is "
+                               f"{self.linear_solver!r}", "pivot_order", "linear_solver")
         if not isinstance(self.linear_solver, str):
             raise SettingError(f"solver.linear_solver must be a string, got {self.linear_solver!r}", "linear_solver")
         if isinstance(self.extra, dict):
@@ -199,7 +203,7 @@ class IpoptOptions:
             "sb": "yes",
         }
         order = self.pivot_order if self.pivot_order != "auto" else ("qamd" if length_border else "mumps")
-        if self.linear_solver == "mumps" and order != "mumps":
+        if self.linear_solver.lower() == "mumps" and order != "mumps":
             opts["mumps_pivot_order"] = PIVOT_ORDERS[order]
         opts.update(BARRIER_STARTS[self.barrier_start])
         opts.update(dict(self.extra))
@@ -253,6 +257,13 @@ class AcceptanceOptions:
         _number("momentum_tol", self.momentum_tol)
 
 
+#: (group, field) → default of the settings :meth:`SolverOptions.to_dict` writes only when not at it. ``pivot_order``'s
+#: ``"auto"`` gives every study chain the IPOPT options it had before the setting existed, so stores and specs from
+#: before it keep their hash; for length variables in a basis it changes the ordering, which the code fingerprint of
+#: every result records.
+WRITTEN_UNLESS_DEFAULT = {("ipopt", "pivot_order"): "auto"}
+_ALWAYS = object()
+
 #: The groups of :class:`SolverOptions`, by attribute name.
 GROUPS = {"transcription": TranscriptionOptions, "ipopt": IpoptOptions, "acceptance": AcceptanceOptions}
 #: Flat name → (group, field) of every solver setting.
@@ -303,8 +314,14 @@ class SolverOptions:
         return d
 
     def to_dict(self) -> dict:
-        """The nested shape ``{"transcription": {...}, "ipopt": {..., "extra": {...}}, "acceptance": {...}}``."""
-        d = {g: {f.name: getattr(getattr(self, g), f.name) for f in fields(cls)} for g, cls in GROUPS.items()}
+        """The nested shape ``{"transcription": {...}, "ipopt": {..., "extra": {...}}, "acceptance": {...}}``.
+
+        Settings of :data:`WRITTEN_UNLESS_DEFAULT` are left out at their default, so that the specs and
+        stores written before them keep their hash (a missing one reads back as the default).
+        """
+        d = {g: {f.name: getattr(getattr(self, g), f.name) for f in fields(cls)
+                 if WRITTEN_UNLESS_DEFAULT.get((g, f.name), _ALWAYS) != getattr(getattr(self, g), f.name)}
+             for g, cls in GROUPS.items()}
         d["ipopt"]["extra"] = dict(self.ipopt.extra)
         return d
 
