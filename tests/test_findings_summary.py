@@ -70,3 +70,16 @@ def test_a_ci_across_zero_says_both_directions_and_missing_tables_give_no_senten
     lines = only_uniform.summary_lines()
     assert lines and not any(l.startswith("Optimised") for l in lines)
     assert only_uniform.to_markdown().split("\n\n")[0] == "**In short**"  # the sentences come first
+
+
+def test_a_long_chain_with_many_links_at_the_minimum_says_how_many_share_it():
+    res = campaign()
+    lengths = lengths_table(res)
+    three = lengths.n_links == 3
+    lengths.loc[three & (lengths.link < 3), "length"] = 0.01  # links 1 and 2 at the bound on every target
+    f = compute_findings(res, lengths=lengths)
+    pat = f.length_pattern[f.length_pattern.n_links == 3]
+    assert (pat.tied_shortest == 2.0).all()
+    line = next(l for l in f.summary_lines() if l.startswith("Optimised lengths, 3 links"))
+    assert "on average 2.0 of 3 links share the shortest length" in line and "is the shortest" not in line
+    assert "link 3 is the longest on 100 %" in line

@@ -233,7 +233,8 @@ def length_pattern(lengths: pd.DataFrame, tie_tol: float = LENGTH_TIE_TOL) -> pd
     Positions within ``tie_tol`` m of the shortest (longest) length share that target: each of k tied
     positions gets 1/k, so the fractions of a chain sum to 1. ``shortest_ci_low, shortest_ci_high``
     (``longest_…``): the Wilson 95 % CI of each fraction (:func:`~tailmorph.stats.intervals.wilson_interval`,
-    the shared counts as they are).
+    the shared counts as they are). ``tied_shortest``: the mean over targets of how many positions tie for
+    shortest (the same on every row of an n): at 10–30 links many sit together at the minimum length.
     """
     var = lengths.loc[(lengths["lengths_mode"] == "variable") & lengths["success"].astype(bool) & (lengths["n_links"] > 1)]
     rows = []
@@ -244,6 +245,7 @@ def length_pattern(lengths: pd.DataFrame, tie_tol: float = LENGTH_TIE_TOL) -> pd
         is_long = L >= L.max(axis=1, keepdims=True) - tie_tol
         short_share = is_short / is_short.sum(axis=1, keepdims=True)
         long_share = is_long / is_long.sum(axis=1, keepdims=True)
+        tied = float(is_short.sum(axis=1).mean())
         for i, pos in enumerate(wide.columns):
             short, long = float(short_share[:, i].sum()), float(long_share[:, i].sum())
             s_lo, s_hi = wilson_interval(short, len(wide))
@@ -251,7 +253,8 @@ def length_pattern(lengths: pd.DataFrame, tie_tol: float = LENGTH_TIE_TOL) -> pd
             rows.append(dict(n_links=int(n), position=int(pos), n_targets=len(wide), mean_length=wide[pos].mean(),
                              sd_length=wide[pos].std(ddof=1) if len(wide) > 1 else np.nan,
                              frac_shortest=short / len(wide), shortest_ci_low=s_lo, shortest_ci_high=s_hi,
-                             frac_longest=long / len(wide), longest_ci_low=l_lo, longest_ci_high=l_hi))
+                             frac_longest=long / len(wide), longest_ci_low=l_lo, longest_ci_high=l_hi,
+                             tied_shortest=tied))
     return pd.DataFrame(rows)
 
 

@@ -126,8 +126,11 @@ def _pattern(pattern: pd.DataFrame) -> list[str]:
             return (f"link {int(row['position'])} is the {what} on {100 * frac:.0f} % of targets "
                     f"(95 % CI {100 * lo:.0f}–{100 * hi:.0f} %)")
 
+        tied = float(g["tied_shortest"].iloc[0]) if "tied_shortest" in g else 1.0
+        shortest = (most(short, "shortest") if tied < 2 else  # many at the minimum: no one link is "the shortest"
+                    f"on average {tied:.1f} of {int(n)} links share the shortest length")
         lines.append(f"Optimised lengths, {int(n)} links (base to tip, mean over {int(g['n_targets'].max())} "
-                     f"targets): {means} m; {most(short, 'shortest')}, {most(long, 'longest')}.")
+                     f"targets): {means} m; {shortest}, {most(long, 'longest')}.")
     return lines
 
 
