@@ -291,3 +291,16 @@ def test_pivot_order_at_its_default_is_not_written_so_older_specs_keep_their_has
     assert load_spec("tiny").hash.startswith("c683edcc2ee7")
     # extra wins over the setting (applied last)
     assert IpoptOptions(extra=(("mumps_pivot_order", 2),)).options(length_border=True)["mumps_pivot_order"] == 2
+
+
+def test_an_nlp_in_a_joint_space_basis_is_not_expanded_unless_asked():
+    from tailmorph.model.basis import ChainModel
+    from tailmorph.trajopt.nlp import nlp_key
+    from tailmorph.trajopt.options import TranscriptionOptions
+    from tailmorph.trajopt.settings import ProblemSettings
+
+    assert TranscriptionOptions().expands(10) and not TranscriptionOptions().expands(13)  # the full model: as before
+    assert not TranscriptionOptions().expands(10, basis=True) and TranscriptionOptions(expand=True).expands(10, basis=True)
+    smooth = ProblemSettings(chain=ChainModel("smooth", 3, "motors"))
+    assert not nlp_key(default_problem(10, 0, settings=smooth)).expand
+    assert nlp_key(default_problem(4, 0)).expand

@@ -118,7 +118,7 @@ def nlp_key(problem: Problem, collision_pairs: tuple[tuple[int, int], ...] | Non
         problem.limits,
         problem.collision,
         problem.collision_pairs() if collision_pairs is None else tuple(collision_pairs),
-        tr.expands(n),
+        tr.expands(n, basis=basis is not None),
         tuple(sorted(problem.solver.ipopt.options(length_border=problem.variable_lengths and basis is not None).items())),
         tr.form,
         tr.dynamics,

@@ -74,8 +74,12 @@ class TranscriptionOptions:
         a / acceleration_scale instead of the accelerations
         a, rad/s², so that they are O(1) like the angles (default 1.0: unscaled).
     expand : bool or None
-        Expand the NLP to CasADi SX (faster evaluation, slower build); None (default)
-        expands for n ≤ 12 links.
+        Expand the NLP to CasADi SX (faster evaluation, slower build, much more memory); None
+        (default) expands the full model for n ≤ 12 links and never an NLP in a joint-space
+        basis. *Why not in a basis*: at n = 10 with 3 modes per plane the expanded NLP took
+        6.2 GB (equal lengths) and 13.4 GB (optimised) and one with 6 modes did not fit in 15 GB,
+        while unexpanded it takes under 1 GB and builds in 2–3 s instead of about a minute, for
+        1.5× the time per iteration (n = 10, 4 modes: 1.16 s against 0.75 s; benchmarks/README.md).
     collision_constraints : str
         ``"all"`` (default): every checked (tail point, torso sphere) pair is a constraint at
         every point. ``"lazy"``: each start is solved with only the pairs found necessary so
@@ -106,9 +110,10 @@ class TranscriptionOptions:
             raise SettingError("solver.acceleration_scale applies to implicit and momentum dynamics only (explicit has no "
                                "acceleration variables)", "acceleration_scale", "dynamics")
 
-    def expands(self, n_links: int) -> bool:
-        """Whether an ``n_links`` NLP is expanded to SX (``expand``, or n ≤ 12 when unset)."""
-        return bool(self.expand) if self.expand is not None else n_links <= 12
+    def expands(self, n_links: int, basis: bool = False) -> bool:
+        """Whether an ``n_links`` NLP (in a joint-space basis: ``basis``) is expanded to SX (``expand``; when unset,
+        the full model at n ≤ 12 only)."""
+        return bool(self.expand) if self.expand is not None else (n_links <= 12 and not basis)
 
 
 #: MUMPS' fill-reducing orderings by name → IPOPT's ``mumps_pivot_order`` (``"mumps"``: MUMPS chooses, IPOPT's default).
