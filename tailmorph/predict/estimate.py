@@ -31,8 +31,6 @@ from dataclasses import asdict, dataclass, field
 from ..campaign.plan import MEASURED, MeasuredMedians, measured_for
 from ..model.basis import ChainModel
 
-#: The grid the medians were measured on, s.
-MEASURED_DT = MEASURED.dt
 #: Link counts a basis table's power law is used for (measured at 20 and 30; 10–19 and 31–40 are extrapolations).
 BASIS_RULE_LINKS = range(10, 41)
 #: Said when the full model of a long chain has no estimate.
@@ -177,7 +175,7 @@ def estimate_run(spec, stored: set | frozenset = frozenset(), workers: int | Non
     ``(config, target)`` keys in ``stored`` already solved, on ``workers`` local workers (None: unknown)."""
     by_links: dict[int, int] = {}
     serial, unknown, optimised, per_start = 0.0, set(), set(), {}
-    scale = MEASURED_DT / spec.grid.dt
+    scale = (measured_for(spec.chain) or MEASURED).dt / spec.grid.dt  # the grid the chain's medians were measured on
     n_starts = len(spec.starts)
     for task in spec.tasks():
         if (task.config, task.target) in stored:
