@@ -155,7 +155,8 @@ class RunEstimate:
         rule = (f"per start: {', '.join(f'{self.per_start[n]:.4g} s at n = {n}' for n in sorted(self.tasks_by_links))}"
                 + ("" if set(self.tasks_by_links) <= set(measured) else
                    f" (the power law through the medians at n = {' and '.join(map(str, measured))}, a rough rule)")
-                + f" ({self.source})")
+                + f" (medians measured {self.medians.date} on one core each; benchmarks/README.md; the full source is in "
+                  "prediction.json)")
         grid = "" if self.scale == 1 else f"; × {self.scale:.3g} for dt = {self.dt:g} s (0.004/dt, a rough rule)"
         return (f"{head}: {where}\n  {rule}{grid}; NLP builds and a busy machine not counted, "
                 "measured tails timed as uniform ones of the same n")
