@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from tailmorph.campaign import CampaignSpec, Configuration, SpecMismatch, load, run_campaign
 from tailmorph.cli import app
-from tailmorph.model.config import BodyPlan
+from tailmorph.model.config import BodyPlan, Limits
 from tailmorph.predict.design import PredictError, animal_body_plan, group_vertebrae, skeletal_design
 from tailmorph.targets import default_targets
 from tailmorph.trajopt.problem import Grid, SolverOptions
@@ -42,10 +42,13 @@ def test_lumped_lengths_are_group_sums_scaled_to_the_body():
     assert pv.n_links == 6 and pv.design.lengths[0] == pytest.approx(0.075)
 
 
-def test_lumped_link_under_minimum_names_the_option():
+def test_short_measured_links_are_kept_as_measured():
+    # Limits.min_link_length (0.2 m) bounds optimised lengths only: a measured 5 mm bone of a 165 mm series
+    # scaled to 1.5 m is 0.045 m, and the design keeps it (it used to be refused).
     mm = [5.0, 5.0, 50.0, 50.0, 50.0, 5.0]
-    with pytest.raises(PredictError, match="--links.*--min-link-length"):
-        skeletal_design("X", mm, links=6)
+    sd = skeletal_design("X", mm, links=6)
+    assert sd.design.lengths == pytest.approx(tuple(1.5 * x / 165.0 for x in mm))
+    assert min(sd.design.lengths) < Limits().min_link_length
 
 
 def test_animal_body_plan_uses_measured_length():

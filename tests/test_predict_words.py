@@ -13,7 +13,6 @@ from scipy import stats as sps
 from typer.testing import CliRunner
 
 from tailmorph.cli import app
-from tailmorph.model.config import Limits
 from tailmorph.predict.design import animal_body_plan, skeletal_design
 from tailmorph.campaign.plan import MEASURED, MEASURED_BASIS
 from tailmorph.predict.estimate import estimate_run, seconds_per_start
@@ -76,8 +75,7 @@ def test_scaling_says_measured_and_modelled_lengths():
     words = in_words({**_record(1.0, 0.5, 1.5, 12, 2), **rec}, "study")
     assert words["scaling"] == ("scaled to the model's 1.5 m, 1.5 kg tail: only proportions kept (measured 100 mm in all; "
                                 "the model tail is 15 × the animal's)")
-    own = skeletal_design("X", mm, links=2, body=animal_body_plan(mm, 0.3, 0.05, (0.05, 0.15, 0.05)),
-                          limits=Limits(min_link_length=0.01))
+    own = skeletal_design("X", mm, links=2, body=animal_body_plan(mm, 0.3, 0.05, (0.05, 0.15, 0.05)))
     words = in_words({**_record(1.0, 0.5, 1.5, 12, 2), **own.to_dict(), "n_links": 2}, "own")
     assert words["scaling"] == ("the animal's own body plan: tail 0.1 m, 0.05 kg, torso 0.3 kg (measured 100 mm in all; "
                                 "lengths as measured)")

@@ -138,7 +138,6 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
         ids = list(specimen)
     else:
         raise typer.BadParameter(f"give --specimen ID or --all; available: {', '.join(available)}", param_hint="--specimen")
-    limits = settings.limits
     own_body = any(v is not None for v in (body_mass, tail_mass, torso)) or file_body is not None
     designs, series = [], []  # series: (specimen, lengths mm, body, tag) of each design, for the lumped comparison
     for sid in ids:
@@ -152,7 +151,7 @@ def _predict(file, specimen, all_specimens, per_vertebra, links, targets, store,
                     raise PredictError("the animal's own body plan needs --body-mass, --tail-mass and --torso X,Y,Z")
                 box = tuple(float(x) for x in torso.split(","))
                 body, tag = animal_body_plan(mm, body_mass, tail_mass, box, tail_width), sid
-            designs.append((skeletal_design(sid, mm, links=links, per_vertebra=per_vertebra, body=body, limits=limits), tag))
+            designs.append((skeletal_design(sid, mm, links=links, per_vertebra=per_vertebra, body=body), tag))
             series.append((sid, mm, body, tag))
         except (PredictError, DesignError, ValueError) as exc:
             raise typer.BadParameter(str(exc), param_hint="--links" if "link" in str(exc) else "--body-mass")
@@ -193,9 +192,9 @@ def _beside_lumped(doc, series, k, store, out, prediction, resolve, workers, sch
     designs, pv_names = [], []
     for (sid, mm, body, tag), p in zip(series, doc["predictions"]):
         try:
-            designs.append((skeletal_design(sid, mm, links=k, body=body, limits=prediction.limits), tag))
+            designs.append((skeletal_design(sid, mm, links=k, body=body), tag))
             pv_names.append((sid, p["config"]))
-        except (PredictError, DesignError, ValueError) as exc:  # e.g. a lumped link under --min-link-length
+        except (PredictError, DesignError, ValueError) as exc:  # e.g. more links than vertebrae
             typer.echo(f"warning: no comparison of {sid} with {k} lumped links: {exc}", err=True)
     if not designs:
         return

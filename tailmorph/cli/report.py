@@ -118,23 +118,20 @@ def demo_command(
     out.mkdir(parents=True, exist_ok=True)
     (out / "tail_3links.urdf").write_text(design_to_urdf(design))
     # A small prediction on a REAL series (the river dolphin of Gillet et al. 2022, whose Ca1 is documented):
-    # the same as 'tailmorph predict <real example> --specimen "SMNS 45653" --links 4 --targets 3 --starts zero
-    # --min-link-length 0.15' (its distal link is 0.179 m; for measured lengths that bound only guards the lumping).
-    from ..model.config import Limits
+    # the same as 'tailmorph predict <real example> --specimen "SMNS 45653" --links 4 --targets 3 --starts zero'.
     from ..predict.design import skeletal_design
     from ..predict.run import PredictionSettings, format_prediction, predict
     from ..specimens import is_synthetic, lengths_of, load_specimens
-    from ..specimens.examples import DEMO_MIN_LINK_LENGTH, DEMO_REAL_SPECIMEN, example_path, example_paths
+    from ..specimens.examples import DEMO_REAL_SPECIMEN, example_path, example_paths
     from ..trajopt.problem import Grid
 
     real = example_path("real")
     df = load_specimens(real)
     first = df[df["specimen"] == DEMO_REAL_SPECIMEN].iloc[0]
     typer.echo(f"prediction on a REAL series: {DEMO_REAL_SPECIMEN} ({first['species']}; {first['source']}), "
-               f"4 links, --min-link-length {DEMO_MIN_LINK_LENGTH}")
-    limits = Limits(min_link_length=DEMO_MIN_LINK_LENGTH)
-    sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4, limits=limits)
-    settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid(), limits=limits)
+               "4 links")
+    sd = skeletal_design(DEMO_REAL_SPECIMEN, lengths_of(df, DEMO_REAL_SPECIMEN), links=4)
+    settings = PredictionSettings(targets=3, starts=("zero",), grid=Grid())
     pred_dir = out / "predict"
     from ..campaign.interrupt import EXIT_INTERRUPTED, CampaignInterrupted, interrupted_message, stored_of
     from ..predict.run import build_spec

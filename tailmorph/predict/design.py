@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.config import BodyPlan, DesignError, Limits, TailDesign
+from ..model.config import BodyPlan, DesignError, TailDesign
 
 
 class PredictError(ValueError):
@@ -108,30 +108,20 @@ def skeletal_design(
     links: int | None = None,
     per_vertebra: bool = False,
     body: BodyPlan | None = None,
-    limits: Limits | None = None,
 ) -> SkeletalDesign:
     """Build the tail design of a measured series (see the module docstring).
 
-    Raises :class:`PredictError` when a lumped link would be shorter than
-    ``limits.min_link_length`` (change ``--links`` or ``--min-link-length``).
+    The lengths are the specimen's, whatever they are: ``Limits.min_link_length`` bounds
+    *optimised* lengths only (``--variable-lengths``), so a short lumped link (the dolphin's
+    4th of 4 is 0.179 m) is built, not refused.
     """
     lengths = np.asarray(vertebra_lengths_mm, dtype=float)
     if lengths.ndim != 1 or lengths.size < 1 or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
         raise PredictError(f"specimen {specimen}: vertebral lengths must be positive numbers, got {lengths}")
     body = body or BodyPlan()
-    limits = limits or Limits()
     if per_vertebra == (links is not None):
         raise PredictError("give exactly one of --per-vertebra or --links k")
     groups = [[i + 1] for i in range(lengths.size)] if per_vertebra else group_vertebrae(lengths.size, int(links))
     link_mm = np.array([lengths[np.asarray(g) - 1].sum() for g in groups])
     design = TailDesign.from_proportions(link_mm, body=body)
-    if not per_vertebra:
-        short = [(i + 1, l) for i, l in enumerate(design.lengths) if l < limits.min_link_length - 1e-12]
-        if short:
-            i, l = short[0]
-            raise PredictError(
-                f"specimen {specimen}: with --links {links}, link {i} ({groups[i - 1][0]}…{groups[i - 1][-1]}) would be "
-                f"{l:.3f} m, under the minimum link length {limits.min_link_length} m; use fewer links (--links), "
-                "or lower --min-link-length"
-            )
     return SkeletalDesign(specimen, design, tuple(tuple(g) for g in groups), tuple(float(x) for x in lengths), "per-vertebra" if per_vertebra else "links")

@@ -59,11 +59,6 @@ EXAMPLES: dict[str, Example] = {
 DEFAULT_REPORT_EXAMPLES = ("synthetic", "real")
 #: The real series the demo predicts (its Ca1 is documented, not inferred).
 DEMO_REAL_SPECIMEN = "SMNS 45653"
-#: ``--min-link-length`` of the demo's 4-link prediction, m. The dolphin's distal vertebrae are short: lumped
-#: into 4 links (6, 6, 5, 5 vertebrae) and scaled to the 1.5 m tail, its last link is 0.179 m, under the default
-#: 0.2 m. For measured (fixed) lengths this bound only guards the lumping; the optimisation does not use it
-#: (it bounds optimised lengths only).
-DEMO_MIN_LINK_LENGTH = 0.15
 
 
 def example_path(name: str) -> Path:
