@@ -45,20 +45,21 @@ class MeasuredMedians:
     self_collision: bool = False
 
     @property
+    def by_key(self) -> dict[tuple[str, int], tuple[float, float]]:
+        """(lengths_mode, n_links) → (median seconds per start, build seconds)."""
+        return {(m, k): (s, b) for m, k, s, b in self.rows}
+
+    @property
     def seconds_per_start(self) -> dict[tuple[str, int], float]:
         """(lengths_mode, n_links) → median seconds per start."""
-        return {(m, k): s for m, k, s, _ in self.rows}
+        return {key: s for key, (s, _) in self.by_key.items()}
 
     def frame(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows, columns=["lengths_mode", "n_links", "seconds_per_start", "build_seconds"])
 
     def lookup(self, mode: str, n: int) -> tuple[float, float] | None:
         """(seconds per start, build seconds); an ``explicit`` design times as the ``uniform`` chain of its n."""
-        mode = "uniform" if mode == "explicit" else mode
-        for m, k, s, b in self.rows:
-            if (m, k) == (mode, n):
-                return s, b
-        return None
+        return self.by_key.get(("uniform" if mode == "explicit" else mode, n))
 
 
 #: The one table of measured per-configuration medians (zero start, study grid, default solver).
