@@ -337,21 +337,21 @@ if len(f.length_pattern):
     for ax in axes:
         ax.legend(fontsize=8); ax.set_xticks(sorted(f.length_pattern.position.unique()))  # positions are counted
     fig.savefig(out / "study_length_pattern.png", dpi=120)'''),
-    ("md", "## 3b. Long chains: does the optimised profile rise and fall?\nFor variable tails of `long_chain_links` links or more (one link per vertebra, the `vertebrae` preset): each optimised profile is measured as a specimen's vertebrae are (`tailmorph.specimens.metrics.profile_metrics`, normalised by the first link). *Rise and fall* (crescendo–decrescendo): the longest link is neither the first nor the last, lengths rise towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0). The gain of optimised over equal lengths at each n is the variable-vs-uniform table of section 2."),
-    ("code", '''from tailmorph.specimens.metrics import profile_metrics
+    ("md", "## 3b. Long chains: does the optimised profile rise and fall?\nFor variable tails of `long_chain_links` links or more (one link per vertebra, the `vertebrae` preset; `tailmorph.stats.long_chains`): each optimised profile is measured as a specimen's vertebrae are (`tailmorph.specimens.metrics.profile_metrics`, normalised by the first link). *Rise and fall* (crescendo–decrescendo): the longest link is neither the first nor the last, lengths rise towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0). *Links at the minimum*: links within 0.1 mm of the tail's shortest. The gain of optimised over equal lengths at each n, target by target, follows; its test is the variable-vs-uniform table of section 2."),
+    ("code", '''from tailmorph.stats.long_chains import by_n, optimised_vs_equal, profiles
 long = lengths[(lengths.lengths_mode == "variable") & (lengths.n_links >= long_chain_links) & lengths.success]
 if len(long):
-    rows = []
-    for (config, n, t), g in long.groupby(["config", "n_links", "target"]):
-        m = profile_metrics(g.sort_values("link").length.to_numpy())
-        rows.append({"config": config, "n_links": n, "target": t, **{k: m[k] for k in ("longest_position", "crescendo_slope", "decrescendo_slope", "max_length_norm")}})
-    prof = pd.DataFrame(rows)
-    prof["rise_and_fall"] = ((prof.longest_position > 0) & (prof.longest_position < 1)
-                             & (prof.crescendo_slope > 0) & (prof.decrescendo_slope < 0))
+    prof = profiles(lengths, long_chain_links)
     summary = prof.groupby(["config", "n_links"]).agg(targets=("target", "size"), rise_and_fall=("rise_and_fall", "sum"),
+                                          links_at_minimum_mean=("links_at_minimum", "mean"),
                                           longest_position_median=("longest_position", "median"),
                                           max_length_norm_median=("max_length_norm", "median")).reset_index()
     display(summary)
+    pairs = optimised_vs_equal(results, lengths, long_chain_links)
+    if len(pairs):  # target by target, where both equal and optimised lengths were kept
+        display(Markdown("Optimised against equal lengths, target by target (change < 0: optimised lengths track better):"))
+        display(pairs.drop(columns="lengths"))
+        display(by_n(pairs))
     fig, ax = plt.subplots(figsize=(7, 4))
     for (config, n), g in long.groupby(["config", "n_links"]):
         mean = g.groupby("link").length.mean()

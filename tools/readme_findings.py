@@ -29,27 +29,28 @@ def generate(store=None, reference_name: str | None = None, reference_dir=None) 
     return f.to_markdown()
 
 
-def _span(text: str, where: str) -> tuple[int, int]:
+def _span(text: str, where: str, begin: str = BEGIN, end: str = END) -> tuple[int, int]:
     """Start and end offsets of the block between the markers (the markers' own lines excluded)."""
-    for marker in (BEGIN, END):
+    for marker in (begin, end):
         count = text.count(marker)
         if count != 1:
             raise ValueError(f"{where}: expected the marker {marker!r} once, found it {count} times")
-    start, end = text.index(BEGIN) + len(BEGIN), text.index(END)
-    if end < start:
+    start, stop = text.index(begin) + len(begin), text.index(end)
+    if stop < start:
         raise ValueError(f"{where}: the end marker comes before the begin marker")
-    return start, end
+    return start, stop
 
 
-def block(text: str, where: str = "README.md") -> str:
-    """The current block between the markers, without the newline after BEGIN and before END."""
-    start, end = _span(text, where)
+def block(text: str, where: str = "README.md", begin: str = BEGIN, end: str = END) -> str:
+    """The current block between the markers (``begin``, ``end``: the Findings block's unless given),
+    without the newline after BEGIN and before END."""
+    start, end = _span(text, where, begin, end)
     return text[start:end].removeprefix("\n").removesuffix("\n")
 
 
-def rewrite(text: str, new_block: str, where: str = "README.md") -> str:
+def rewrite(text: str, new_block: str, where: str = "README.md", begin: str = BEGIN, end: str = END) -> str:
     """``text`` with the block between the markers replaced by ``new_block``."""
-    start, end = _span(text, where)
+    start, end = _span(text, where, begin, end)
     return text[:start] + "\n" + new_block.strip("\n") + "\n" + text[end:]
 
 

@@ -1,0 +1,111 @@
+"""Write the README's long-chain table: optimised against equal lengths at n = 10, 20, 30 vertebrae, from stores.
+
+    python tools/vertebrae_table.py                       # from the shipped snapshots (STORES); rewrites README.md
+    python tools/vertebrae_table.py --check               # exit 1 when README.md's block is not the generated one
+    python tools/vertebrae_table.py --store S.sqlite …    # other stores (.sqlite or .sqlite.xz), printed only
+
+The block between :data:`BEGIN` and :data:`END` is replaced whole, from the stores
+alone (:mod:`tailmorph.stats.long_chains`); ``tests/test_vertebrae_table.py`` fails
+while the README's block differs from the one generated from :data:`STORES`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import lzma
+import shutil
+import sqlite3
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from readme_findings import block, rewrite  # noqa: E402  (the marker-block helpers, one home)
+
+REPO = Path(__file__).resolve().parents[1]
+README = REPO / "README.md"
+BEGIN = "<!-- vertebrae:begin (tools/vertebrae_table.py replaces this block from the stores it names) -->"
+END = "<!-- vertebrae:end -->"
+#: The shipped store snapshots the README's table is made from (paths relative to the repository).
+STORES = (
+    "benchmarks/runs/2026-12-24/vertebrae10_rows.sqlite.xz",
+    "benchmarks/runs/2026-12-24/vertebrae20.sqlite.xz",
+)
+
+
+def _opened(path: Path, tmp: Path) -> Path:
+    """A readable SQLite copy of ``path`` (decompressed when it ends in .xz; never the original file)."""
+    out = tmp / path.name.removesuffix(".xz")
+    if path.suffix == ".xz":
+        with lzma.open(path) as src, open(out, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+    else:
+        shutil.copyfile(path, out)
+    return out
+
+
+def _chain(db: Path) -> str:
+    """The store's joint-space basis in words; an error when its tasks differ."""
+    with sqlite3.connect(db) as con:
+        chains = {json.dumps(json.loads(p).get("chain"), sort_keys=True) for (p,) in con.execute("SELECT problem_json FROM tasks")}
+    if len(chains) != 1:
+        raise ValueError(f"{db.name}: its tasks use {len(chains)} different chains; one table needs one")
+    c = json.loads(chains.pop()) or {"basis": "identity"}
+    if c.get("basis", "identity") == "identity":
+        return "full model"
+    return f"{c['basis']}, {c['modes']} modes per plane, {c.get('actuation', 'motors')}"
+
+
+def generate(stores=STORES) -> str:
+    """The markdown block: the per-(n, target) table, then one summary row per n with the store it came from."""
+    from tailmorph.campaign import load, load_lengths
+    from tailmorph.stats.long_chains import by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
+
+    import pandas as pd
+
+    tables, summary = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in stores:
+            path = Path(name) if Path(name).is_absolute() else REPO / name
+            db = _opened(path, Path(tmp))
+            pairs = optimised_vs_equal(load(db), load_lengths(db))
+            tables.append(pairs)
+            for row in by_n(pairs).itertuples():
+                summary.append((row, _chain(db), name))
+    pairs = pd.concat(tables, ignore_index=True).sort_values(["n_links", "target"])
+    if pairs.duplicated(["n_links", "target"]).any():
+        raise ValueError("two stores hold the same (n, target) pair; name each n's store once")
+    lines = [to_markdown(pairs), "",
+             "| n | pairs | change per target, mean (range) | change of the mean error | links at the minimum, mean "
+             "| rise and fall | basis | store |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r, chain, name in sorted(summary, key=lambda s: s[0].n_links):
+        lines.append(f"| {r.n_links} | {r.pairs} | {_pct(r.change_pct_mean)} ({_pct(r.change_pct_min)} to "
+                     f"{_pct(r.change_pct_max)}) | {_pct(r.change_of_mean_pct)} | {r.links_at_minimum_mean:.1f} of {r.n_links} "
+                     f"| {r.rise_and_fall} of {r.pairs} | {chain} | `{name}` |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--store", type=Path, action="append", help="store to read instead of the shipped snapshots (repeat)")
+    p.add_argument("--readme", type=Path, default=README, help=f"file to rewrite (default {README})")
+    p.add_argument("--check", action="store_true", help="change nothing; exit 1 when the block differs")
+    a = p.parse_args(argv)
+    if a.store:
+        print(generate([str(s.resolve()) for s in a.store]))
+        return 0
+    text = a.readme.read_text(encoding="utf-8")
+    new = generate()
+    if a.check:
+        same = block(text, str(a.readme), BEGIN, END) == new
+        print(f"{a.readme}: long-chain block {'is current' if same else 'differs from the generated one'}")
+        return 0 if same else 1
+    a.readme.write_text(rewrite(text, new, str(a.readme), BEGIN, END), encoding="utf-8")
+    print(f"wrote the long-chain block of {a.readme}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
