@@ -3,8 +3,6 @@ tools/vertebrae_table.py: the README's long-chain block is the one generated fro
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import pandas as pd
@@ -12,6 +10,8 @@ import pytest
 
 from tailmorph.stats.long_chains import by_n, optimised_vs_equal, profiles, rises_and_falls, signed_pct, to_markdown
 from tailmorph.specimens.metrics import profile_metrics
+
+from _tools import load_tool
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -71,23 +71,15 @@ def test_signed_percent_uses_a_true_minus():
     assert signed_pct(-19.64) == "−19.6 %" and signed_pct(3.04) == "+3.0 %"
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("vertebrae_table", REPO / "tools" / "vertebrae_table.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_readme_long_chain_block_is_generated_from_the_shipped_stores():
-    tool = _tool()
+    tool = load_tool("vertebrae_table")
     text = (REPO / "README.md").read_text()
     assert tool.block(text, "README.md", tool.BEGIN, tool.END) == tool.generate(), (
         "README.md's long-chain block is not the generated one: run python tools/vertebrae_table.py")
 
 
 def test_the_tool_rewrites_only_its_block(tmp_path):
-    tool = _tool()
+    tool = load_tool("vertebrae_table")
     readme = tmp_path / "R.md"
     readme.write_text(f"before\n{tool.BEGIN}\nold\n{tool.END}\nafter\n")
     assert tool.main(["--readme", str(readme)]) == 0

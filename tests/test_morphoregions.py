@@ -10,10 +10,8 @@ never typed in.
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import shutil
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,21 +22,15 @@ import pytest
 from tailmorph.specimens import AQUATIC, check_specimens, lengths_of, load_specimens, specimen_metrics
 from tailmorph.specimens.examples import DEMO_REAL_SPECIMEN, example_path
 
+from _tools import load_tool
+
 REPO = Path(__file__).resolve().parents[1]
 RAW = Path(os.environ.get("TAILMORPH_MORPHOREGIONS_DIR", "/nonexistent-morphoregions"))
 SHIPPED = REPO / "data" / "specimens" / "real_example_delphinoids_gillet2022.xlsx"
 needs_raw = pytest.mark.skipif(not (RAW / "porpoise.rda").is_file(), reason="set TAILMORPH_MORPHOREGIONS_DIR to the raw MorphoRegions files to re-run the conversion")
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("morphoregions_to_workbook", REPO / "tools" / "morphoregions_to_workbook.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod  # dataclasses look the module up while the file executes
-    spec.loader.exec_module(mod)
-    return mod
-
-
-tool = _tool()
+tool = load_tool("morphoregions_to_workbook")
 
 
 def _readme(path):

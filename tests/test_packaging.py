@@ -15,7 +15,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import re
 import subprocess
@@ -33,18 +32,12 @@ import tailmorph
 from tailmorph.cli import app
 from tailmorph.specimens.examples import EXAMPLES, example_path
 
+from _tools import load_tool
+
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _load_tool(name: str):
-    spec = importlib.util.spec_from_file_location(name, REPO / "tools" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-sync_tool = _load_tool("sync_package_data")
+sync_tool = load_tool("sync_package_data")
 
 
 def test_packaged_copies_equal_their_sources():

@@ -6,9 +6,7 @@ Everything runs on a real ``tiny`` campaign store (real IPOPT, real SQLite, real
 from __future__ import annotations
 
 import fnmatch
-import importlib.util
 import json
-import sys
 import tomllib
 from pathlib import Path
 
@@ -26,20 +24,14 @@ from tailmorph.reference import (
 )
 from tailmorph.stats.findings import findings_from_reference, findings_from_store
 
+from _tools import load_tool
+
 pytestmark = pytest.mark.slow  # a tiny campaign: scheduled first (tests/conftest.py)
 
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("readme_findings", REPO / "tools" / "readme_findings.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-readme_tool = _tool()
+readme_tool = load_tool("readme_findings")
 
 
 @pytest.fixture(scope="module")
