@@ -11,7 +11,7 @@ import signal
 
 import pytest
 
-from tailmorph.campaign.interrupt import SigintLatch
+from tailmorph.campaign.interrupt import SigintLatch, sigint_ignored
 
 
 @pytest.fixture
@@ -62,7 +62,7 @@ def test_a_process_that_ignores_sigint_keeps_ignoring_it():
 
 def test_ignored_block_sets_sig_ign_and_restores_the_latch(python_sigint):
     with SigintLatch() as latch:
-        with SigintLatch.ignored():
+        with sigint_ignored():
             assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
             os.kill(os.getpid(), signal.SIGINT)  # lost, by design (milliseconds, while a forkserver starts)
         assert not latch.fired

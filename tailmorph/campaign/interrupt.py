@@ -110,11 +110,6 @@ class SigintLatch:
         if self.fired:
             raise KeyboardInterrupt
 
-    @staticmethod
-    def ignored():
-        """:func:`sigint_ignored` (for starting processes that must not die of a Ctrl-C)."""
-        return sigint_ignored()
-
 
 @contextlib.contextmanager
 def sigint_ignored():
