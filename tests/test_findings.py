@@ -244,7 +244,13 @@ def test_study_and_sensitivity_notebooks_execute(tiny_sensitivity, tmp_path):
     assert (tmp_path / "out" / "study_by_links.png").exists() and (tmp_path / "out" / "sensitivity_gains.png").exists()
     assert "findings" in (tmp_path / "out" / "study.html").read_text().lower()
     assert (tmp_path / "out" / "study_long_chains.png").exists()
-    assert "rise_and_fall" in (tmp_path / "out" / "study.html").read_text()
+    html = (tmp_path / "out" / "study.html").read_text()
+    assert "rise_and_fall" in html and "links_at_bound" in html
+    # uniform-2 and variable-2 on the same targets: the target-by-target table of section 3b is there when both were kept
+    from tailmorph.campaign import load
+
+    kept = load(store).query("success and n_links == 2").groupby("target").lengths_mode.nunique()
+    assert ("change_of_mean_pct" in html) == bool((kept == 2).any())
 
 
 def test_ctrl_c_stops_the_whole_sensitivity_study_and_names_the_store(tmp_path):

@@ -16,19 +16,16 @@ from _tools import load_tool
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _frames(variable_lengths, costs, iterations=(40, 300)):
-    """results and lengths frames of one (n, target 0) pair: equal lengths, then ``variable_lengths`` (m)."""
+def _results(variable_lengths, costs, iterations=(40, 300), targets=(0,)):
+    """A results frame (as campaign.load gives) of equal lengths, then ``variable_lengths`` (m), on ``targets``."""
     n = len(variable_lengths)
-    results = pd.DataFrame([
-        {"config": f"uniform-{n}", "n_links": n, "lengths_mode": "uniform", "target": 0, "success": True,
-         "cost": costs[0], "iterations": iterations[0]},
-        {"config": f"variable-{n}", "n_links": n, "lengths_mode": "variable", "target": 0, "success": True,
-         "cost": costs[1], "iterations": iterations[1]}])
-    rows = [{"config": f"uniform-{n}", "n_links": n, "lengths_mode": "uniform", "target": 0, "success": True,
-             "link": i + 1, "length": sum(variable_lengths) / n} for i in range(n)]
-    rows += [{"config": f"variable-{n}", "n_links": n, "lengths_mode": "variable", "target": 0, "success": True,
-              "link": i + 1, "length": x} for i, x in enumerate(variable_lengths)]
-    return results, pd.DataFrame(rows)
+    rows = []
+    for t in targets:
+        rows.append({"config": f"uniform-{n}", "n_links": n, "lengths_mode": "uniform", "target": t, "success": True,
+                     "cost": costs[0], "iterations": iterations[0], "lengths": [sum(variable_lengths) / n] * n})
+        rows.append({"config": f"variable-{n}", "n_links": n, "lengths_mode": "variable", "target": t, "success": True,
+                     "cost": costs[1], "iterations": iterations[1], "lengths": list(variable_lengths)})
+    return pd.DataFrame(rows)
 
 
 def test_rise_and_fall_is_the_specimen_measure():
@@ -37,38 +34,46 @@ def test_rise_and_fall_is_the_specimen_measure():
     assert not rises_and_falls(profile_metrics([0.4, 0.5, 0.8, 1.0, 1.5, 2.0, 3.0]))  # longest last
 
 
-def test_pair_change_minimum_count_and_lengths():
-    lengths = [0.30, 0.01, 0.01, 0.50, 0.36, 0.01, 0.31]  # Σ 1.5 m; three links at the 0.01 m minimum
-    results, frame = _frames(lengths, costs=(0.010, 0.008))
-    pairs = optimised_vs_equal(results, frame)
+def test_pair_change_links_at_the_bound_and_lengths():
+    # Σ 1.5 m; two links at the 0.01 m bound, one 0.8 mm above it (0.0108 m: not at the bound, 0.1 mm tolerance)
+    lengths = [0.30, 0.01, 0.0108, 0.50, 0.3592, 0.01, 0.31]
+    pairs = optimised_vs_equal(_results(lengths, costs=(0.010, 0.008)), bound=0.01)
     assert len(pairs) == 1
     r = pairs.iloc[0]
-    assert r.change_pct == pytest.approx(-20.0) and r.links_at_minimum == 3
+    assert r.change_pct == pytest.approx(-20.0) and r.links_at_bound == 2
     assert r.lengths == pytest.approx(tuple(lengths)) and (r.equal_iterations, r.optimised_iterations) == (40, 300)
     # longest (0.50) 4th of 7; OLS slope of l/l1 over links 1-4 is +0.20 per link, over links 4-7 -0.31: rise and fall
     assert bool(r.rise_and_fall)
     summary = by_n(pairs).iloc[0]
     assert summary.pairs == 1 and summary.change_of_mean_pct == pytest.approx(-20.0)
-    assert "| 7 | 0 | 0.010000 | 0.008000 | −20.0 % | 40 / 300 | 3 of 7 |" in to_markdown(pairs)
+    assert "| 7 | 0 | 0.010000 | 0.008000 | −20.0 % | 40 / 300 | 2 of 7 | yes | 0.300 0.010 0.011 0.500" in to_markdown(pairs)
 
 
-def test_short_chains_failed_results_and_unpaired_targets_are_left_out():
-    results, frame = _frames([0.2, 0.3, 0.4, 0.2, 0.2, 0.1, 0.1], costs=(0.01, 0.009))
-    failed = results.assign(success=[True, False])
-    assert optimised_vs_equal(failed, frame.assign(success=frame.lengths_mode == "uniform")).empty
-    assert optimised_vs_equal(results, frame, min_links=8).empty
-    assert profiles(frame, min_links=8).empty
+def test_short_chains_failed_results_and_one_sided_targets_are_left_out():
+    results = _results([0.2, 0.3, 0.4, 0.2, 0.2, 0.1, 0.1], costs=(0.01, 0.009), targets=(0, 1))
+    failed = results.assign(success=[True, False, True, True])  # target 0's optimised tail failed: only target 1 pairs
+    assert optimised_vs_equal(failed, 0.01).target.tolist() == [1]
+    assert optimised_vs_equal(results.iloc[[0, 2]], 0.01).empty  # equal lengths only
+    assert optimised_vs_equal(results, 0.01, min_links=8).empty
+    assert profiles(results, 0.01, min_links=8).empty
+    unknown = results.astype({"success": object}).assign(success=[True, None, True, None])  # an unknown outcome is not kept
+    assert profiles(unknown, 0.01).empty
 
 
-def test_two_configurations_of_one_kind_are_an_error():
-    results, frame = _frames([0.2, 0.3, 0.4, 0.2, 0.2, 0.1, 0.1], costs=(0.01, 0.009))
+def test_two_configurations_of_one_kind_and_missing_lengths_are_errors():
+    results = _results([0.2, 0.3, 0.4, 0.2, 0.2, 0.1, 0.1], costs=(0.01, 0.009))
     twice = pd.concat([results, results.iloc[[1]].assign(config="variable-7b")])
     with pytest.raises(ValueError, match="more than one configuration"):
-        optimised_vs_equal(twice, frame)
+        optimised_vs_equal(twice, 0.01)
+    no_lengths = results.copy()
+    no_lengths.at[1, "lengths"] = []
+    with pytest.raises(ValueError, match="variable-7, target 0: 0 stored lengths for 7 links"):
+        optimised_vs_equal(no_lengths, 0.01)
 
 
 def test_signed_percent_uses_a_true_minus():
     assert signed_pct(-19.64) == "−19.6 %" and signed_pct(3.04) == "+3.0 %"
+    assert signed_pct(-0.04) == "0.0 %" and signed_pct(float("nan")) == "—"
 
 
 def test_readme_long_chain_block_is_generated_from_the_shipped_stores():
@@ -86,3 +91,8 @@ def test_the_tool_rewrites_only_its_block(tmp_path):
     text = readme.read_text()
     assert text.startswith("before\n") and text.endswith("after\n") and "old" not in text
     assert tool.main(["--readme", str(readme), "--check"]) == 0
+
+
+def test_the_tool_refuses_no_store():
+    with pytest.raises(ValueError, match="no store named"):
+        load_tool("vertebrae_table").generate([])

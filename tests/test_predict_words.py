@@ -185,3 +185,10 @@ def test_paired_pct_is_positive_when_the_cost_is_lower_than_the_reference():
     from tailmorph.predict.words import paired_pct
 
     np.testing.assert_allclose(paired_pct([2.0, 4.0, 0.5], [1.0, 5.0, 0.5]), [50.0, -25.0, 0.0])
+
+
+def test_a_measured_row_given_twice_is_refused():
+    import dataclasses
+
+    with pytest.raises(ValueError, match="given twice"):
+        dataclasses.replace(MEASURED, rows=MEASURED.rows + MEASURED.rows[:1])

@@ -293,7 +293,7 @@ else:
 
 STUDY = nb([
     ("md", "# The study's findings\nOne table per question of the study: how much each added link helps, how much optimised lengths help, which length pattern is optimal, where the effort goes. Only results that passed validation (converged, every interval accurate to 1e-3 rad, angular momentum conserved) enter; each table says how many were left out. The model and every choice behind these numbers are described in the repository's `docs/model.md`."),
-    ("params", PARAMS + "long_chain_links = 7                  # section 3b: variable tails of this many links or more\n"),
+    ("params", PARAMS + "long_chain_links = None               # section 3b: variable tails of this many links or more (None: the package's LONG_CHAIN_LINKS)\n"),
     ("code", SETUP),
     ("code", '''from tailmorph.campaign import load, load_effort, load_lengths, load_starts
 from tailmorph.campaign.load import with_torso_drift
@@ -337,31 +337,40 @@ if len(f.length_pattern):
     for ax in axes:
         ax.legend(fontsize=8); ax.set_xticks(sorted(f.length_pattern.position.unique()))  # positions are counted
     fig.savefig(out / "study_length_pattern.png", dpi=120)'''),
-    ("md", "## 3b. Long chains: does the optimised profile rise and fall?\nFor variable tails of `long_chain_links` links or more (one link per vertebra, the `vertebrae` preset; `tailmorph.stats.long_chains`): each optimised profile is measured as a specimen's vertebrae are (`tailmorph.specimens.metrics.profile_metrics`, normalised by the first link). *Rise and fall* (crescendo–decrescendo): the longest link is neither the first nor the last, lengths rise towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0). *Links at the minimum*: links within 0.1 mm of the tail's shortest. The gain of optimised over equal lengths at each n, target by target, follows; its test is the variable-vs-uniform table of section 2."),
-    ("code", '''from tailmorph.stats.long_chains import by_n, optimised_vs_equal, profiles
-long = lengths[(lengths.lengths_mode == "variable") & (lengths.n_links >= long_chain_links) & lengths.success]
-if len(long):
-    prof = profiles(lengths, long_chain_links)
+    ("md", "## 3b. Long chains: does the optimised profile rise and fall?\nFor variable tails of `long_chain_links` links or more (one link per vertebra, the `vertebrae` preset; `tailmorph.stats.long_chains`): each optimised profile is measured as a specimen's vertebrae are (`tailmorph.specimens.metrics.profile_metrics`, normalised by the first link). *Rise and fall* (crescendo–decrescendo): the longest link is neither the first nor the last, lengths rise towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0). *Links at the bound*: links within `AT_BOUND_TOL` (0.1 mm) of the shortest length the optimiser was allowed. The gain of optimised over equal lengths at each n, target by target, follows; its test is the variable-vs-uniform table of section 2."),
+    ("code", '''from tailmorph.campaign import Store
+from tailmorph.stats.long_chains import LONG_CHAIN_LINKS, by_n, optimised_vs_equal, profiles
+min_links = LONG_CHAIN_LINKS if long_chain_links is None else long_chain_links
+with Store.open(store) as s:
+    bound = s.spec().settings.limits.min_link_length  # the optimiser's shortest allowed link, m
+prof = profiles(results, bound, min_links)
+if len(prof):
     summary = prof.groupby(["config", "n_links"]).agg(targets=("target", "size"), rise_and_fall=("rise_and_fall", "sum"),
-                                          links_at_minimum_mean=("links_at_minimum", "mean"),
+                                          links_at_bound_mean=("links_at_bound", "mean"),
                                           longest_position_median=("longest_position", "median"),
                                           max_length_norm_median=("max_length_norm", "median")).reset_index()
+    display(Markdown(f"Minimum link length (the bound): {bound:g} m."))
     display(summary)
-    pairs = optimised_vs_equal(results, lengths, long_chain_links)
+    try:
+        pairs = optimised_vs_equal(results, bound, min_links)
+    except ValueError as exc:  # e.g. two configurations of one kind in the store: said, and the report goes on
+        display(Markdown(f"(No target-by-target table: {exc}.)"))
+        pairs = prof.iloc[:0]
     if len(pairs):  # target by target, where both equal and optimised lengths were kept
         display(Markdown("Optimised against equal lengths, target by target (change < 0: optimised lengths track better):"))
         display(pairs.drop(columns="lengths"))
         display(by_n(pairs))
     fig, ax = plt.subplots(figsize=(7, 4))
-    for (config, n), g in long.groupby(["config", "n_links"]):
-        mean = g.groupby("link").length.mean()
-        ax.plot((mean.index - 1) / max(n - 1, 1), mean / mean.iloc[0], "o-", ms=3, label=f"{config} ({g.target.nunique()} targets)")
+    for (config, n), g in prof.groupby(["config", "n_links"]):
+        ls = np.array(g.lengths.tolist())  # targets × links, m
+        mean = ls.mean(axis=0)
+        ax.plot(np.arange(n) / max(n - 1, 1), mean / mean[0], "o-", ms=3, label=f"{config} ({len(g)} targets)")
     ax.axhline(1.0, color="0.5", ls="--", lw=1, label="equal lengths")
     ax.set_xlabel("position along the tail (0 = base, 1 = tip)"); ax.set_ylabel("mean optimised length / first link")
     ax.legend(fontsize=8)
     fig.savefig(out / "study_long_chains.png", dpi=120)
 else:
-    display(Markdown(f"(No variable tail of {long_chain_links} links or more in this store: run the `vertebrae` preset.)"))'''),
+    display(Markdown(f"(No variable tail of {min_links} links or more in this store: run the `vertebrae` preset.)"))'''),
     ("md", "## 4. Effort by joint\nMean per-joint effort ∫(u_pitch² + u_yaw²) dt (N²·m²·s) and its mean share of the chain's total."),
     ("code", '''display(f.effort_by_joint.round(3))
 g = sns.catplot(data=f.effort_by_joint, x="joint", y="mean_share", hue="lengths_mode", col="n_links", kind="bar",

@@ -44,14 +44,14 @@ def _span(text: str, where: str, begin: str = BEGIN, end: str = END) -> tuple[in
 def block(text: str, where: str = "README.md", begin: str = BEGIN, end: str = END) -> str:
     """The current block between the markers (``begin``, ``end``: the Findings block's unless given),
     without the newline after BEGIN and before END."""
-    start, end = _span(text, where, begin, end)
-    return text[start:end].removeprefix("\n").removesuffix("\n")
+    start, stop = _span(text, where, begin, end)
+    return text[start:stop].removeprefix("\n").removesuffix("\n")
 
 
 def rewrite(text: str, new_block: str, where: str = "README.md", begin: str = BEGIN, end: str = END) -> str:
     """``text`` with the block between the markers replaced by ``new_block``."""
-    start, end = _span(text, where, begin, end)
-    return text[:start] + "\n" + new_block.strip("\n") + "\n" + text[end:]
+    start, stop = _span(text, where, begin, end)
+    return text[:start] + "\n" + new_block.strip("\n") + "\n" + text[stop:]
 
 
 def main(argv=None) -> int:

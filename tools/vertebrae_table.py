@@ -1,11 +1,11 @@
-"""Write the README's long-chain table: optimised against equal lengths at n = 10, 20, 30 vertebrae, from stores.
+"""Write the README's long-chain table: optimised against equal lengths per number of vertebrae, from stores.
 
     python tools/vertebrae_table.py                       # from the shipped snapshots (STORES); rewrites README.md
     python tools/vertebrae_table.py --check               # exit 1 when README.md's block is not the generated one
     python tools/vertebrae_table.py --store S.sqlite …    # other stores (.sqlite or .sqlite.xz), printed only
 
 The block between :data:`BEGIN` and :data:`END` is replaced whole, from the stores
-alone (:mod:`tailmorph.stats.long_chains`); ``tests/test_vertebrae_table.py`` fails
+alone (:mod:`tailmorph.stats.long_chains`); ``tests/test_long_chains.py`` fails
 while the README's block differs from the one generated from :data:`STORES`.
 """
 
@@ -45,45 +45,62 @@ def _opened(path: Path, tmp: Path) -> Path:
     return out
 
 
-def _chain(db: Path) -> str:
-    """The store's joint-space basis in words; an error when its tasks differ."""
+def _one(db: Path, what: str, pick) -> object:
+    """``pick(problem)`` of the store's tasks (their problem JSON), which must agree: one table needs one."""
     with sqlite3.connect(db) as con:
-        chains = {json.dumps(json.loads(p).get("chain"), sort_keys=True) for (p,) in con.execute("SELECT problem_json FROM tasks")}
-    if len(chains) != 1:
-        raise ValueError(f"{db.name}: its tasks use {len(chains)} different chains; one table needs one")
-    c = json.loads(chains.pop()) or {"basis": "identity"}
+        values = {json.dumps(pick(json.loads(p)), sort_keys=True) for (p,) in con.execute("SELECT problem_json FROM tasks")}
+    if len(values) != 1:
+        raise ValueError(f"{db.name}: its tasks have {len(values)} different {what}; one table needs one")
+    return json.loads(values.pop())
+
+
+def _chain(db: Path) -> str:
+    """The store's joint-space basis in words."""
+    c = _one(db, "chains", lambda p: p.get("chain")) or {"basis": "identity"}
     if c.get("basis", "identity") == "identity":
         return "full model"
     return f"{c['basis']}, {c['modes']} modes per plane, {c.get('actuation', 'motors')}"
 
 
+def _bound(db: Path) -> float:
+    """The store's minimum link length for optimised lengths, m."""
+    return float(_one(db, "minimum link lengths", lambda p: p["limits"]["min_link_length"]))
+
+
 def generate(stores=STORES) -> str:
     """The markdown block: the per-(n, target) table, then one summary row per n with the store it came from."""
-    from tailmorph.campaign import load, load_lengths
-    from tailmorph.stats.long_chains import by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
+    from tailmorph.campaign import load
+    from tailmorph.stats.long_chains import AT_BOUND_TOL, by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
 
     import pandas as pd
 
+    if not stores:
+        raise ValueError("no store named")
     tables, summary = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for name in stores:
             path = Path(name) if Path(name).is_absolute() else REPO / name
             db = _opened(path, Path(tmp))
-            pairs = optimised_vs_equal(load(db), load_lengths(db))
+            bound = _bound(db)
+            pairs = optimised_vs_equal(load(db), bound)
+            if pairs.empty:
+                raise ValueError(f"{name}: no (n, target) kept with both equal and optimised lengths")
             tables.append(pairs)
             for row in by_n(pairs).itertuples():
-                summary.append((row, _chain(db), name))
+                summary.append((row, _chain(db), bound, name))
     pairs = pd.concat(tables, ignore_index=True).sort_values(["n_links", "target"])
     if pairs.duplicated(["n_links", "target"]).any():
         raise ValueError("two stores hold the same (n, target) pair; name each n's store once")
     lines = [to_markdown(pairs), "",
-             "| n | pairs | change per target, mean (range) | change of the mean error | links at the minimum, mean "
-             "| rise and fall | basis | store |",
-             "|---|---|---|---|---|---|---|---|"]
-    for r, chain, name in sorted(summary, key=lambda s: s[0].n_links):
+             "| n | pairs | change per target, mean (range) | change of the mean error | links at the bound, mean "
+             "| rise and fall | bound | basis | store |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r, chain, bound, name in sorted(summary, key=lambda s: s[0].n_links):
         lines.append(f"| {r.n_links} | {r.pairs} | {_pct(r.change_pct_mean)} ({_pct(r.change_pct_min)} to "
-                     f"{_pct(r.change_pct_max)}) | {_pct(r.change_of_mean_pct)} | {r.links_at_minimum_mean:.1f} of {r.n_links} "
-                     f"| {r.rise_and_fall} of {r.pairs} | {chain} | `{name}` |")
+                     f"{_pct(r.change_pct_max)}) | {_pct(r.change_of_mean_pct)} | {r.links_at_bound_mean:.1f} of {r.n_links} "
+                     f"| {r.rise_and_fall} of {r.pairs} | {bound:g} m | {chain} | `{name}` |")
+    lines += ["", f"Links at the bound: links within {AT_BOUND_TOL * 1000:g} mm of the shortest length the optimiser "
+              "was allowed (the bound column, the store's `min_link_length`). Change < 0: optimised lengths track better."]
     return "\n".join(lines)
 
 

@@ -44,6 +44,11 @@ class MeasuredMedians:
     chain: ChainModel = ChainModel()
     self_collision: bool = False
 
+    def __post_init__(self) -> None:
+        keys = [(m, k) for m, k, _, _ in self.rows]
+        if len(set(keys)) != len(keys):
+            raise ValueError(f"measured medians of {self.date}: a (lengths_mode, n_links) row given twice")
+
     @property
     def by_key(self) -> dict[tuple[str, int], tuple[float, float]]:
         """(lengths_mode, n_links) → (median seconds per start, build seconds)."""

@@ -133,3 +133,8 @@ def complete_cases(sub: pd.DataFrame, metric: str) -> tuple[pd.DataFrame, int]:
     wide = wide.reindex(index=targets, columns=ns)
     keep = wide.notna().all(axis=1)
     return wide.loc[keep].astype(float), int((~keep).sum())
+
+
+def pct_change(new: float, ref: float) -> float:
+    """100·(new − ref)/ref, %; NaN when ``ref`` is zero or not finite."""
+    return 100.0 * (new - ref) / ref if np.isfinite(ref) and ref != 0 else np.nan

@@ -51,7 +51,7 @@ import pandas as pd
 from ..provenance import describe
 from ..reference import CODE_COLUMNS
 from ..schema import DF, PVAL, STATISTIC
-from ._schema import LENGTHS_MODES
+from ._schema import LENGTHS_MODES, pct_change
 from .findings_tests import effect_sizes, links_tests, links_tukey
 from .intervals import WILSON, wilson_interval
 from .paired import WILCOXON_PVAL, WILCOXON_STATISTIC, paired_variable_vs_uniform
@@ -171,10 +171,6 @@ class Findings:
         return "\n\n".join(blocks)
 
 
-def _pct(new: float, ref: float) -> float:
-    return 100.0 * (new - ref) / ref if np.isfinite(ref) and ref != 0 else np.nan
-
-
 def by_links(results: pd.DataFrame) -> pd.DataFrame:
     """Per (mode, n): kept/failed counts, mean/median error, % change vs n = 1 on the targets kept in both."""
     rows = []
@@ -192,8 +188,8 @@ def by_links(results: pd.DataFrame) -> pd.DataFrame:
             base = ref_cost.loc[common["target"]]
             row = dict(lengths_mode=mode, n_links=int(n), n_kept=len(ok), n_failed=int(len(g) - len(ok)),
                        mean_cost=ok["cost"].mean(), median_cost=ok["cost"].median(), n_common=len(common),
-                       pct_mean_vs_1=_pct(common["cost"].mean(), base.mean()),
-                       pct_median_vs_1=_pct(common["cost"].median(), base.median()),
+                       pct_mean_vs_1=pct_change(common["cost"].mean(), base.mean()),
+                       pct_median_vs_1=pct_change(common["cost"].median(), base.median()),
                        mean_tip_speed=ok["tip_speed_max"].mean())
             if "activity_total_effort" in ok:
                 row["effort_limit_active"] = ok["activity_total_effort"].mean()
