@@ -253,7 +253,9 @@ def test_per_vertebra_prediction_is_set_beside_the_same_series_lumped(tmp_path):
     (smooth basis, tail kept clear of itself) and, in its own store, the same series lumped into 2 links exactly as
     --links 2 solves it; prediction.json's comparison is the paired % computed here from the two stores."""
     csv = tmp_path / "eight.csv"
-    mm = [9.0, 11.0, 12.0, 12.5, 11.0, 9.0, 7.0, 5.0]  # a crescendo–decrescendo
+    # a crescendo–decrescendo with a short distal half: lumped into 2 links it is 1.32 m + 0.18 m, the second under
+    # the 0.2 m minimum for optimised lengths, which does not apply to measured ones (it used to decline the comparison)
+    mm = [9.0, 11.0, 12.0, 12.5, 2.0, 2.0, 1.0, 1.0]
     csv.write_text("specimen,species,vertebra,length_mm\n" + "".join(f"E1,Genus e,Ca{i + 1},{x}\n" for i, x in enumerate(mm)))
     out = tmp_path / "pv"
     common = ["--targets", "2", "--dt", "0.05", "--validation-tol", "1", "--momentum-tol", "1", "--workers", "1", "--no-report"]
@@ -267,6 +269,7 @@ def test_per_vertebra_prediction_is_set_beside_the_same_series_lumped(tmp_path):
     assert problem["collision"]["self_collision"] is True and problem["solver"]["ipopt"]["max_wall_time"] == 1800.0
     lumped = doc["lumped"]
     assert lumped["links"] == 2 and Path(lumped["store"]) == tmp_path / "pv" / "predict-links2.sqlite"
+    assert "no comparison" not in res.output
     # the lumped prediction is the --links 2 one: the same problems, so the same stored costs
     alone = tmp_path / "k2"
     res2 = runner.invoke(app, ["predict", str(csv), "--specimen", "E1", "--links", "2", "-o", str(alone), *common])
