@@ -30,7 +30,7 @@ END = "<!-- vertebrae:end -->"
 #: The shipped store snapshots the README's table is made from (paths relative to the repository).
 STORES = (
     "benchmarks/runs/2026-12-24/vertebrae10_rows.sqlite.xz",
-    "benchmarks/runs/2026-12-24/vertebrae20.sqlite.xz",
+    "benchmarks/runs/2026-12-24/vertebrae20_30_results.sqlite.xz",
 )
 
 
