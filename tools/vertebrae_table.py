@@ -67,6 +67,23 @@ def _bound(db: Path) -> float:
     return float(_one(db, "minimum link lengths", lambda p: p["limits"]["min_link_length"]))
 
 
+def _not_kept(results, name: str) -> list[str]:
+    """The long-chain tasks of a store that are not results: failed (with IPOPT's status), or pending in a
+    configuration the store has started (a configuration it never ran is another store's)."""
+    from tailmorph.stats.long_chains import LONG_CHAIN_LINKS
+
+    out = []
+    started = set(results.loc[results.status != "pending", "config"])
+    rows = results[(results.n_links >= LONG_CHAIN_LINKS) & ~results.success.eq(True) & results.config.isin(started)]
+    for r in rows.itertuples():
+        if r.status == "pending":
+            out.append(f"{r.config} target {r.target} pending")
+        else:
+            out.append(f"{r.config} target {r.target} failed: {r.status} after {r.iterations} iterations, "
+                       f"{r.solve_seconds:.0f} s")
+    return out
+
+
 def generate(stores=STORES) -> str:
     """The markdown block: the per-(n, target) table, then one summary row per n with the store it came from."""
     from tailmorph.campaign import load
@@ -76,7 +93,7 @@ def generate(stores=STORES) -> str:
 
     if not stores:
         raise ValueError("no store named")
-    tables, summary = [], []
+    tables, summary, not_kept = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         for name in stores:
             path = Path(name) if Path(name).is_absolute() else REPO / name
@@ -86,6 +103,7 @@ def generate(stores=STORES) -> str:
             if pairs.empty:
                 raise ValueError(f"{name}: no (n, target) kept with both equal and optimised lengths")
             tables.append(pairs)
+            not_kept += _not_kept(load(db, include_pending=True), name)
             for row in by_n(pairs).itertuples():
                 summary.append((row, _chain(db), bound, name))
     pairs = pd.concat(tables, ignore_index=True).sort_values(["n_links", "target"])
@@ -99,6 +117,8 @@ def generate(stores=STORES) -> str:
         lines.append(f"| {r.n_links} | {r.pairs} | {_pct(r.change_pct_mean)} ({_pct(r.change_pct_min)} to "
                      f"{_pct(r.change_pct_max)}) | {_pct(r.change_of_mean_pct)} | {r.links_at_bound_mean:.1f} of {r.n_links} "
                      f"| {r.rise_and_fall} of {r.pairs} | {bound:g} m | {chain} | `{name}` |")
+    if not_kept:
+        lines += ["", "Not in the table (the store's own records): " + "; ".join(not_kept) + "."]
     lines += ["", f"Links at the bound: links within {AT_BOUND_TOL * 1000:g} mm of the shortest length the optimiser "
               "was allowed (the bound column, the store's `min_link_length`). Change < 0: optimised lengths track better."]
     return "\n".join(lines)
