@@ -35,6 +35,25 @@ def test_presets_have_the_documented_sizes():
     assert tiny.n_tasks == 6 and tiny.grid.intervals == 25
 
 
+def test_vertebrae30_is_vertebrae_at_n_30_with_a_longer_time_limit():
+    """The two presets' n = 30 problems are the same but for the wall-time limit per start (3 h against 1 h)."""
+    full, long30 = load_spec("vertebrae"), load_spec("vertebrae30")
+
+    def problems(spec, only=None):
+        out = {}
+        for task in spec.tasks():
+            if only is None or task.config.endswith(only):
+                d = spec.problem(task).to_dict()
+                out[(task.config, task.target)] = (d["solver"]["ipopt"].pop("max_wall_time"), d)
+        return out
+
+    a, b = problems(full, "-30"), problems(long30)
+    assert sorted(a) == sorted(b) == [(c, t) for c in ("uniform-30", "variable-30") for t in range(5)]
+    for key in a:
+        assert a[key][1] == b[key][1], key
+        assert (a[key][0], b[key][0]) == (3600.0, 10800.0)
+
+
 def test_tasks_are_configuration_major_and_problems_match():
     spec = load_spec("tiny")
     tasks = spec.tasks()
