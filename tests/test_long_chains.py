@@ -1,4 +1,4 @@
-"""tailmorph.stats.long_chains: optimised against equal lengths per (n, target), and the profile measures;
+"""tailmorph.reports.long_chains: optimised against equal lengths per (n, target), and the profile measures;
 tools/vertebrae_table.py: the README's long-chain block is the one generated from the shipped store snapshots."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tailmorph.stats.long_chains import by_n, optimised_vs_equal, profiles, rises_and_falls, signed_pct, to_markdown
-from tailmorph.specimens.metrics import profile_metrics
+from tailmorph.reports.long_chains import by_n, optimised_vs_equal, profiles, signed_pct, to_markdown
+from tailmorph.specimens.metrics import profile_metrics, rises_and_falls
 
 from _tools import load_tool
 

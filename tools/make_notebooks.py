@@ -337,9 +337,9 @@ if len(f.length_pattern):
     for ax in axes:
         ax.legend(fontsize=8); ax.set_xticks(sorted(f.length_pattern.position.unique()))  # positions are counted
     fig.savefig(out / "study_length_pattern.png", dpi=120)'''),
-    ("md", "## 3b. Long chains: does the optimised profile rise and fall?\nFor variable tails of `long_chain_links` links or more (one link per vertebra, the `vertebrae` preset; `tailmorph.stats.long_chains`): each optimised profile is measured as a specimen's vertebrae are (`tailmorph.specimens.metrics.profile_metrics`, normalised by the first link). *Rise and fall* (crescendo–decrescendo): the longest link is neither the first nor the last, lengths rise towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0). *Links at the bound*: links within `AT_BOUND_TOL` (0.1 mm) of the shortest length the optimiser was allowed. The gain of optimised over equal lengths at each n, target by target, follows; its test is the variable-vs-uniform table of section 2."),
+    ("md", "## 3b. Long chains: does the optimised profile rise and fall?\nFor variable tails of `long_chain_links` links or more (one link per vertebra, the `vertebrae` preset; `tailmorph.reports.long_chains`): each optimised profile is measured as a specimen's vertebrae are (`tailmorph.specimens.metrics.profile_metrics`, normalised by the first link). *Rise and fall* (crescendo–decrescendo): the longest link is neither the first nor the last, lengths rise towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0). *Links at the bound*: links within `AT_BOUND_TOL` (0.1 mm) of the shortest length the optimiser was allowed. The gain of optimised over equal lengths at each n, target by target, follows; its test is the variable-vs-uniform table of section 2."),
     ("code", '''from tailmorph.campaign import Store
-from tailmorph.stats.long_chains import LONG_CHAIN_LINKS, by_n, optimised_vs_equal, profiles
+from tailmorph.reports.long_chains import LONG_CHAIN_LINKS, by_n, optimised_vs_equal, profiles
 min_links = LONG_CHAIN_LINKS if long_chain_links is None else long_chain_links
 with Store.open(store) as s:
     bound = s.spec().settings.limits.min_link_length  # the optimiser's shortest allowed link, m

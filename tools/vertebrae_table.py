@@ -5,7 +5,7 @@
     python tools/vertebrae_table.py --store S.sqlite …    # other stores (.sqlite or .sqlite.xz), printed only
 
 The block between :data:`BEGIN` and :data:`END` is replaced whole, from the stores
-alone (:mod:`tailmorph.stats.long_chains`); ``tests/test_long_chains.py`` fails
+alone (:mod:`tailmorph.reports.long_chains`); ``tests/test_long_chains.py`` fails
 while the README's block differs from the one generated from :data:`STORES`.
 """
 
@@ -70,7 +70,7 @@ def _bound(db: Path) -> float:
 def _not_kept(results, name: str) -> list[str]:
     """The long-chain tasks of a store that are not results: failed (with IPOPT's status), or pending in a
     configuration the store has started (a configuration it never ran is another store's)."""
-    from tailmorph.stats.long_chains import LONG_CHAIN_LINKS
+    from tailmorph.reports.long_chains import LONG_CHAIN_LINKS
 
     out = []
     started = set(results.loc[results.status != "pending", "config"])
@@ -87,7 +87,7 @@ def _not_kept(results, name: str) -> list[str]:
 def generate(stores=STORES) -> str:
     """The markdown block: the per-(n, target) table, then one summary row per n with the store it came from."""
     from tailmorph.campaign import load
-    from tailmorph.stats.long_chains import AT_BOUND_TOL, by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
+    from tailmorph.reports.long_chains import AT_BOUND_TOL, by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
 
     import pandas as pd
 

@@ -86,6 +86,17 @@ def ols_slope(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.sum(dx * (y - y.mean())) / np.sum(dx * dx))
 
 
+def rises_and_falls(metrics: dict) -> bool:
+    """The crescendo–decrescendo criterion on one :func:`profile_metrics` result: the longest
+    bone is neither the first nor the last, lengths rise towards it (``crescendo_slope`` > 0)
+    and fall after it (``decrescendo_slope`` < 0).
+
+    >>> rises_and_falls(profile_metrics([2.0, 4.0, 5.0, 3.0]))
+    True
+    """
+    return bool(0 < metrics["longest_position"] < 1 and metrics["crescendo_slope"] > 0 and metrics["decrescendo_slope"] < 0)
+
+
 def profile_metrics(lengths) -> dict:
     """Metrics of one length profile (mm, Ca1 first); keys as in :data:`METRIC_COLUMNS` from ``n_vertebrae``.
 

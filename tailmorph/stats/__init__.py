@@ -48,7 +48,7 @@ Conventions shared by every function
   variable − uniform), ``group1``/``group2`` (link counts, group1 < group2).
 """
 
-from ._schema import METRIC_LABELS, metric_label
+from ._schema import METRIC_LABELS, metric_label, pct_change
 from .links import (
     anova_by_links,
     describe_by_links,
@@ -67,6 +67,7 @@ from .plots import (
 from .tables import DEFAULT_BANDS, p_to_symbol, significance_matrix, significance_table
 
 __all__ = [
+    "pct_change",
     "METRIC_LABELS",
     "metric_label",
     "describe_by_links",

@@ -7,8 +7,9 @@ both kept (converged and validated), on the same target.
 
 *Rise and fall* (crescendo–decrescendo) is the measure applied to real caudal
 series (:func:`tailmorph.specimens.metrics.profile_metrics`, lengths normalised by
-the first): the longest link is neither the first nor the last, the lengths rise
-towards it (crescendo slope > 0) and fall after it (decrescendo slope < 0).
+the first; :func:`~tailmorph.specimens.metrics.rises_and_falls`): the longest link is
+neither the first nor the last, the lengths rise towards it (crescendo slope > 0) and
+fall after it (decrescendo slope < 0).
 
 *Links at the bound*: links within :data:`AT_BOUND_TOL` m of the shortest length
 the optimiser was allowed (``Limits.min_link_length``, the store's
@@ -27,8 +28,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..specimens.metrics import profile_metrics
-from ._schema import pct_change
+from ..specimens.metrics import profile_metrics, rises_and_falls
+from ..stats import pct_change
 
 #: Variable tails with at least this many links are "long chains" (the study's own chains have 1–6).
 LONG_CHAIN_LINKS = 7
@@ -40,11 +41,6 @@ PROFILE_COLUMNS = ["config", "n_links", "target", "longest_position", "crescendo
                    "max_length_norm", "links_at_bound", "rise_and_fall", "lengths"]
 PAIR_COLUMNS = ["n_links", "target", "equal_cost", "optimised_cost", "change_pct", "equal_iterations",
                 "optimised_iterations", "links_at_bound", "rise_and_fall", "lengths"]
-
-
-def rises_and_falls(metrics: dict) -> bool:
-    """The crescendo–decrescendo criterion on one :func:`profile_metrics` result (see the module docstring)."""
-    return bool(0 < metrics["longest_position"] < 1 and metrics["crescendo_slope"] > 0 and metrics["decrescendo_slope"] < 0)
 
 
 def _kept(results: pd.DataFrame, min_links: int) -> pd.DataFrame:
