@@ -12,10 +12,8 @@ while the README's block differs from the one generated from :data:`STORES`.
 from __future__ import annotations
 
 import argparse
-import json
 import lzma
 import shutil
-import sqlite3
 import sys
 import tempfile
 from pathlib import Path
@@ -45,26 +43,11 @@ def _opened(path: Path, tmp: Path) -> Path:
     return out
 
 
-def _one(db: Path, what: str, pick) -> object:
-    """``pick(problem)`` of the store's tasks (their problem JSON), which must agree: one table needs one."""
-    with sqlite3.connect(db) as con:
-        values = {json.dumps(pick(json.loads(p)), sort_keys=True) for (p,) in con.execute("SELECT problem_json FROM tasks")}
-    if len(values) != 1:
-        raise ValueError(f"{db.name}: its tasks have {len(values)} different {what}; one table needs one")
-    return json.loads(values.pop())
-
-
-def _chain(db: Path) -> str:
-    """The store's joint-space basis in words."""
-    c = _one(db, "chains", lambda p: p.get("chain")) or {"basis": "identity"}
-    if c.get("basis", "identity") == "identity":
+def _chain(chain) -> str:
+    """A store's joint-space basis (its spec's ``ChainModel``) in words."""
+    if chain.basis == "identity":
         return "full model"
-    return f"{c['basis']}, {c['modes']} modes per plane, {c.get('actuation', 'motors')}"
-
-
-def _bound(db: Path) -> float:
-    """The store's minimum link length for optimised lengths, m."""
-    return float(_one(db, "minimum link lengths", lambda p: p["limits"]["min_link_length"]))
+    return f"{chain.basis}, {chain.modes} modes per plane, {chain.actuation}"
 
 
 def _not_kept(results, name: str) -> list[str]:
@@ -86,7 +69,7 @@ def _not_kept(results, name: str) -> list[str]:
 
 def generate(stores=STORES) -> str:
     """The markdown block: the per-(n, target) table, then one summary row per n with the store it came from."""
-    from tailmorph.campaign import load
+    from tailmorph.campaign import Store, load
     from tailmorph.reports.long_chains import AT_BOUND_TOL, by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
 
     import pandas as pd
@@ -98,14 +81,17 @@ def generate(stores=STORES) -> str:
         for name in stores:
             path = Path(name) if Path(name).is_absolute() else REPO / name
             db = _opened(path, Path(tmp))
-            bound = _bound(db)
-            pairs = optimised_vs_equal(load(db), bound)
+            with Store.open(db) as store:  # limits and chain are the spec's, shared by all its configurations
+                settings = store.spec().settings
+            bound = settings.limits.min_link_length
+            results = load(db, include_pending=True)  # pending rows are not kept: the pairs leave them out
+            pairs = optimised_vs_equal(results, bound)
             if pairs.empty:
                 raise ValueError(f"{name}: no (n, target) kept with both equal and optimised lengths")
             tables.append(pairs)
-            not_kept += _not_kept(load(db, include_pending=True), name)
+            not_kept += _not_kept(results, name)
             for row in by_n(pairs).itertuples():
-                summary.append((row, _chain(db), bound, name))
+                summary.append((row, _chain(settings.chain), bound, name))
     pairs = pd.concat(tables, ignore_index=True).sort_values(["n_links", "target"])
     if pairs.duplicated(["n_links", "target"]).any():
         raise ValueError("two stores hold the same (n, target) pair; name each n's store once")
