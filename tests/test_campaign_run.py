@@ -160,6 +160,26 @@ def test_only_with_an_unknown_configuration_names_those_the_spec_has(tmp_path):
     assert not path.exists()  # refused before anything was created
 
 
+def test_targets_run_only_those_target_ids_and_unknown_ids_are_named(local_store, tmp_path):
+    path = tmp_path / "targets.sqlite"
+    res = CliRunner().invoke(app, ["campaign", "run", "tiny", "--store", str(path), "--only", "uniform-1,uniform-2",
+                                   "--targets", "1", "--workers", "1", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "2 tasks: 0 already stored, 2 run now (2 converged, 0 failed), 0 pending" in res.output
+    answers = ["config", "target", "status", "cost", "iterations"]
+    stored = load(path)[answers]
+    assert set(zip(stored.config, stored.target)) == {("uniform-1", 1), ("uniform-2", 1)}
+    full = load(local_store[0])[answers]
+    expected = full[full.config.isin(["uniform-1", "uniform-2"]) & (full.target == 1)].reset_index(drop=True)
+    pd.testing.assert_frame_equal(stored.reset_index(drop=True), expected)
+    res = CliRunner().invoke(app, ["campaign", "run", "tiny", "--store", str(path), "--targets", "0,5"])
+    assert res.exit_code == 2
+    flat = " ".join(res.output.split())
+    assert "no target 5 in spec 'tiny'" in flat and "its target ids are 0, 1" in flat and "--targets" in flat
+    res = CliRunner().invoke(app, ["campaign", "run", "tiny", "--store", str(path), "--targets", "one"])
+    assert res.exit_code == 2 and "target ids are integers" in " ".join(res.output.split())
+
+
 def test_mismatched_spec_is_refused(local_store):
     path, _ = local_store
     other = TINY.with_(grid=Grid(0.025, 0.5))

@@ -50,63 +50,69 @@ def _chain(chain) -> str:
     return f"{chain.basis}, {chain.modes} modes per plane, {chain.actuation}"
 
 
-def _not_kept(results, name: str) -> list[str]:
-    """The long-chain tasks of a store that are not results: failed (with IPOPT's status), or pending in a
-    configuration the store has started (a configuration it never ran is another store's)."""
+def _not_kept(results, replaced, limits: dict) -> list[str]:
+    """The long-chain tasks that are not results: failed (with IPOPT's status), or pending in a configuration
+    some store has started; and the failures another store's answer replaced (with both stores' time limits)."""
     from tailmorph.reports.long_chains import LONG_CHAIN_LINKS
+
+    def failed(r) -> str:
+        return f"{r.status} after {r.iterations} iterations, {float(r.solve_seconds):.0f} s"
 
     out = []
     started = set(results.loc[results.status != "pending", "config"])
     rows = results[(results.n_links >= LONG_CHAIN_LINKS) & ~results.success.eq(True) & results.config.isin(started)]
     for r in rows.itertuples():
-        if r.status == "pending":
-            out.append(f"{r.config} target {r.target} pending")
-        else:
-            out.append(f"{r.config} target {r.target} failed: {r.status} after {r.iterations} iterations, "
-                       f"{r.solve_seconds:.0f} s")
+        out.append(f"{r.config} target {r.target} " + ("pending" if r.status == "pending" else f"failed: {failed(r)}"))
+    for r in replaced[replaced.n_links >= LONG_CHAIN_LINKS].itertuples():
+        out.append(f"{r.config} target {r.target} failed in `{r.store}` ({limits[r.store]:g} s per start): {failed(r)}; "
+                   f"the table has the answer of `{r.replaced_by}` ({limits[r.replaced_by]:g} s per start)")
     return out
 
 
 def generate(stores=STORES) -> str:
-    """The markdown block: the per-(n, target) table, then one summary row per n with the store it came from."""
-    from tailmorph.campaign import Store, load
-    from tailmorph.reports.long_chains import AT_BOUND_TOL, by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
+    """The markdown block: the per-(n, target) table, then one summary row per n with the stores it came from.
 
-    import pandas as pd
+    The stores are combined (:func:`tailmorph.campaign.combine.load_combined`): they must solve the same problems
+    but for the wall-time limit, and a task answered in one store replaces its failure in another."""
+    from tailmorph.campaign import Store
+    from tailmorph.campaign import load_combined
+    from tailmorph.reports.long_chains import AT_BOUND_TOL, LONG_CHAIN_LINKS, by_n, optimised_vs_equal, signed_pct as _pct, to_markdown
 
     if not stores:
         raise ValueError("no store named")
-    tables, summary, not_kept = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
-        for name in stores:
-            path = Path(name) if Path(name).is_absolute() else REPO / name
-            db = _opened(path, Path(tmp))
+        paths = [_opened(Path(name) if Path(name).is_absolute() else REPO / name, Path(tmp)) for name in stores]
+        settings = {}
+        for name, db in zip(stores, paths):
             with Store.open(db) as store:  # limits and chain are the spec's, shared by all its configurations
-                settings = store.spec().settings
-            bound = settings.limits.min_link_length
-            results = load(db, include_pending=True)  # pending rows are not kept: the pairs leave them out
-            pairs = optimised_vs_equal(results, bound)
-            if pairs.empty:
-                raise ValueError(f"{name}: no (n, target) kept with both equal and optimised lengths")
-            tables.append(pairs)
-            not_kept += _not_kept(results, name)
-            for row in by_n(pairs).itertuples():
-                summary.append((row, _chain(settings.chain), bound, name))
-    pairs = pd.concat(tables, ignore_index=True).sort_values(["n_links", "target"])
-    if pairs.duplicated(["n_links", "target"]).any():
-        raise ValueError("two stores hold the same (n, target) pair; name each n's store once")
+                settings[name] = store.spec().settings
+        combined = load_combined(paths, names=stores, include_pending=True)  # pending rows are not kept: no pairs
+    first = settings[stores[0]]
+    for name, s in settings.items():  # stores with no task in common are not compared by load_combined
+        if (s.limits, s.chain) != (first.limits, first.chain):
+            raise ValueError(f"{name} and {stores[0]} have different limits or joint-space basis; name stores of one problem set")
+    bound = first.limits.min_link_length
+    limits = {name: s.solver.ipopt.max_wall_time for name, s in settings.items()}
+    results = combined.results
+    pairs = optimised_vs_equal(results, bound).sort_values(["n_links", "target"])
+    if pairs.empty:
+        raise ValueError(f"{', '.join(stores)}: no (n, target) kept with both equal and optimised lengths")
     lines = [to_markdown(pairs), "",
              "| n | pairs | change per target, mean (range) | change of the mean error | links at the bound, mean "
-             "| rise and fall | bound | basis | store |",
+             "| rise and fall | bound | basis | stores (time limit per start) |",
              "|---|---|---|---|---|---|---|---|---|"]
-    for r, chain, bound, name in sorted(summary, key=lambda s: s[0].n_links):
+    for r in by_n(pairs).itertuples():
+        used = results[(results.n_links == r.n_links) & results.success.eq(True)].store
+        where = ", ".join(f"`{name}` ({limits[name]:g} s)" for name in stores if name in set(used))
         lines.append(f"| {r.n_links} | {r.pairs} | {_pct(r.change_pct_mean)} ({_pct(r.change_pct_min)} to "
                      f"{_pct(r.change_pct_max)}) | {_pct(r.change_of_mean_pct)} | {r.links_at_bound_mean:.1f} of {r.n_links} "
-                     f"| {r.rise_and_fall} of {r.pairs} | {bound:g} m | {chain} | `{name}` |")
+                     f"| {r.rise_and_fall} of {r.pairs} | {bound:g} m | {_chain(first.chain)} | {where} |")
+    not_kept = _not_kept(results[results.n_links >= LONG_CHAIN_LINKS], combined.replaced, limits)
     if not_kept:
-        lines += ["", "Not in the table (the store's own records): " + "; ".join(not_kept) + "."]
+        lines += ["", "Not in the table (the stores' own records): " + "; ".join(not_kept) + "."]
     lines += ["", f"Links at the bound: links within {AT_BOUND_TOL * 1000:g} mm of the shortest length the optimiser "
-              "was allowed (the bound column, the store's `min_link_length`). Change < 0: optimised lengths track better."]
+              "was allowed (the bound column, the stores' `min_link_length`). Change < 0: optimised lengths track better. "
+              "A task in two stores is one problem: they differ only in the time limit, and an answer in both must agree."]
     return "\n".join(lines)
 
 

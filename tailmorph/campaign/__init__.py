@@ -14,6 +14,7 @@ Examples
 >>> df = load("results.sqlite")                               # one row per (config, target)
 """
 
+from .combine import CombinedResults, load_combined
 from .repair import find_violations, repair_monotonicity
 from .load import export, load, load_effort, load_lengths, load_solution, load_starts, read_table
 from .runner import CampaignSummary, default_workers, run_campaign
@@ -42,4 +43,6 @@ __all__ = [
     "find_violations",
     "repair_monotonicity",
     "read_table",
+    "load_combined",
+    "CombinedResults",
 ]

@@ -173,6 +173,7 @@ def run_campaign(
     blas_threads: int | None = None,
     strict: bool = False,
     only: "Sequence[str] | None" = None,
+    targets: "Sequence[int] | None" = None,
 ) -> CampaignSummary:
     """Run (or resume) a campaign into a results store.
 
@@ -204,6 +205,9 @@ def run_campaign(
     only : sequence of str, optional
         Run only these configurations (names as in the spec, e.g. ``["variable-2"]``); the others stay
         pending for a later run. A name the spec does not have raises :class:`ValueError` naming those it has.
+    targets : sequence of int, optional
+        Run only these target ids (with ``only``: of those configurations); the others stay pending. An id
+        the spec does not have raises :class:`ValueError` naming those it has.
 
     Returns
     -------
@@ -211,7 +215,7 @@ def run_campaign(
     """
     spec = load_spec(spec)
     check_blas_threads(blas_threads)
-    selected = selected_tasks(spec, only)
+    selected = selected_tasks(spec, only, targets)
     t0 = time.perf_counter()
     if scheduler is None:
         start_forkserver()  # before anything can be interrupted (engines.start_forkserver says why)
@@ -222,25 +226,35 @@ def run_campaign(
     return summary
 
 
-def selected_tasks(spec: CampaignSpec, only: "Sequence[str] | None") -> list:
-    """The tasks of ``spec`` (spec order) whose configuration is in ``only`` (all without it).
+def selected_tasks(spec: CampaignSpec, only: "Sequence[str] | None", targets: "Sequence[int] | None" = None) -> list:
+    """The tasks of ``spec`` (spec order) whose configuration is in ``only`` and whose target id is in
+    ``targets`` (either unset: all).
 
     Raises
     ------
     ValueError
-        A name in ``only`` that is not a configuration of the spec (the message lists those it has).
+        A name in ``only`` that is not a configuration of the spec, or an id in ``targets`` that is not one
+        of its targets (the message lists those it has).
     """
-    if only is None:
-        return spec.tasks()
-    if isinstance(only, str):
-        only = [only]
-    names = [c.name for c in spec.configurations]
-    unknown = [o for o in only if o not in names]
-    if unknown or not only:
-        raise ValueError(f"no configuration {', '.join(map(repr, unknown)) or '(none given)'} in spec {spec.name!r}; "
-                         f"it has: {', '.join(names)}")
-    wanted = set(only)
-    return [t for t in spec.tasks() if t.config in wanted]
+    tasks = spec.tasks()
+    if only is not None:
+        wanted = _known([only] if isinstance(only, str) else list(only), [c.name for c in spec.configurations],
+                        f"no configuration {{}} in spec {spec.name!r}; it has: {{}}", repr)
+        tasks = [t for t in tasks if t.config in wanted]
+    if targets is not None:
+        wanted_ids = _known(list(targets), [int(t.target_id) for t in spec.targets],
+                            f"no target {{}} in spec {spec.name!r}; its target ids are {{}}", str)
+        tasks = [t for t in tasks if t.target in wanted_ids]
+    return tasks
+
+
+def _known(given: list, known: list, message: str, show) -> set:
+    """``given`` as a set, when it is non-empty and every item is in ``known``; else ``ValueError(message)``
+    with the unknown items and the known ones filled in."""
+    unknown = [g for g in given if g not in known]
+    if unknown or not given:
+        raise ValueError(message.format(", ".join(map(show, unknown)) or "(none given)", ", ".join(map(str, known))))
+    return set(given)
 
 
 def _run(spec, store_path, selected, latch, t0, *, workers, scheduler, progress, max_pool_restarts, extend,

@@ -29,6 +29,9 @@ def run_command(
     only: Optional[List[str]] = typer.Option(
         None, "--only", help="Run only these configurations (names as 'campaign status' shows them: repeat the flag or "
         "separate by commas, e.g. --only variable-2,variable-3); the others stay pending for a later run."),
+    targets: Optional[List[str]] = typer.Option(
+        None, "--targets", help="Run only these target ids (repeat the flag or separate by commas, e.g. --targets 1,2; "
+        "with --only, of those configurations); the others stay pending for a later run."),
 ) -> None:
     r"""Run a campaign into a store; rerun the same command to resume it.
 
@@ -51,6 +54,16 @@ def run_command(
             selected_tasks(s, names)
         except ValueError as exc:
             raise typer.BadParameter(str(exc), param_hint="--only")
+    target_ids = None
+    if targets is not None:
+        try:
+            target_ids = [int(n) for item in targets for n in item.split(",") if n.strip()]
+        except ValueError:
+            raise typer.BadParameter(f"target ids are integers, got {' '.join(targets)!r}", param_hint="--targets")
+        try:
+            selected_tasks(s, None, target_ids)
+        except ValueError as exc:
+            raise typer.BadParameter(str(exc), param_hint="--targets")
     if workers is not None and workers < 1:
         raise typer.BadParameter(f"must be >= 1, got {workers}", param_hint="--workers")
     try:
@@ -61,7 +74,7 @@ def run_command(
         typer.echo("note: --workers is ignored with --scheduler (the cluster's workers are used)", err=True)
     try:
         summary = run_campaign(s, store, workers=workers, scheduler=scheduler, progress=progress, blas_threads=blas_threads,
-                               strict=strict, only=names)
+                               strict=strict, only=names, targets=target_ids)
     except (StoreError, MixedCodeError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2)
