@@ -96,3 +96,17 @@ def test_the_tool_rewrites_only_its_block(tmp_path):
 def test_the_tool_refuses_no_store():
     with pytest.raises(ValueError, match="no store named"):
         load_tool("vertebrae_table").generate([])
+
+
+def test_the_long_chains_command_prints_the_readme_block_from_the_same_stores(monkeypatch):
+    from typer.testing import CliRunner
+
+    from tailmorph.cli import app
+
+    tool = load_tool("vertebrae_table")
+    monkeypatch.chdir(REPO)  # the store names as the README gives them
+    res = CliRunner().invoke(app, ["long-chains", *(a for s in tool.STORES for a in ("--store", s))])
+    assert res.exit_code == 0, res.output
+    assert res.output.strip() == tool.block((REPO / "README.md").read_text(), "README.md", tool.BEGIN, tool.END).strip()
+    missing = CliRunner().invoke(app, ["long-chains", "--store", "no/such.sqlite"])
+    assert missing.exit_code == 2 and "no/such.sqlite: no such store" in missing.output

@@ -12,7 +12,7 @@ from .campaign import app as campaign_app
 from .predict import predict_command
 from .specimens import app as specimens_app
 from .report import demo_command, report_command
-from .stats import findings_command, sensitivity_command
+from .stats import findings_command, long_chains_command, sensitivity_command
 from .settings_flags import flag_name, settings_flags
 from ..model.urdf import design_to_urdf
 
@@ -25,6 +25,7 @@ app.add_typer(specimens_app, name="specimens")
 app.add_typer(campaign_app, name="campaign")
 app.command("predict")(predict_command)
 app.command("findings")(findings_command)
+app.command("long-chains")(long_chains_command)
 app.command("sensitivity")(sensitivity_command)
 app.command("report")(report_command)
 app.command("demo")(demo_command)

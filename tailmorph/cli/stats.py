@@ -1,4 +1,4 @@
-"""`tailmorph findings` and `tailmorph sensitivity`: the study's findings from stores, as tables."""
+"""`tailmorph findings`, `tailmorph long-chains` and `tailmorph sensitivity`: the study's findings from stores, as tables."""
 
 from __future__ import annotations
 
@@ -55,6 +55,29 @@ def findings_command(
     if markdown is not None:
         markdown.write_text(f.to_markdown() + "\n")
         typer.echo(f"wrote {markdown}")
+
+
+def long_chains_command(
+    store: list[Path] = typer.Option(..., "--store", "-s", help="Campaign store (SQLite, or a .sqlite.xz snapshot); "
+                                     "repeat for stores of the same problems, e.g. from 'campaign run vertebrae' and "
+                                     "'campaign run vertebrae30'."),
+    markdown: Optional[Path] = typer.Option(None, "--markdown", help="Also write the table as GitHub markdown here."),
+) -> None:
+    """Optimised against equal lengths per number of vertebrae (tails of 7 links or more), target by target: the
+    change of the tracking error, the links at the optimiser's bound, whether the profile rises and falls."""
+    from ..campaign.store import StoreError
+    from ..reports.long_chain_table import long_chain_table
+
+    _check_out(markdown, "--markdown")
+    try:
+        table = long_chain_table(store)
+    except (FileNotFoundError, StoreError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2)
+    typer.echo(table)
+    if markdown is not None:
+        markdown.write_text(table + "\n")
+        typer.echo(f"\nwrote {markdown}")
 
 
 def sensitivity_command(
