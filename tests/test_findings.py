@@ -1,6 +1,7 @@
 """Findings tables (hand-made tables with known answers) and the study / sensitivity reports on tiny campaigns."""
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -235,10 +236,13 @@ def test_study_and_sensitivity_notebooks_execute(tiny_sensitivity, tmp_path):
     store = tmp_path / "tiny.sqlite"
     run_campaign(load_spec("tiny"), store, workers=1, progress=False)
     assert has_study_design(store)
-    # long_chain_links = 2: section 3b (long chains) runs on the tiny store's 2-link variable tails
+    # long_chain_links = 2: section 3b (long chains) runs on the tiny store's 2-link variable tails, combined with
+    # a copy of the store (long_chain_stores: the same answers twice, which must agree)
+    twin = tmp_path / "twin.sqlite"
+    shutil.copyfile(store, twin)
     runs = run_reports(store, [], tmp_path / "out", preset="tiny", notebooks=("study", "sensitivity"),
                        extra_parameters={"sens_dir": str(next(iter(stores.values())).parent), "study": str(path),
-                                         "long_chain_links": 2},
+                                         "long_chain_links": 2, "long_chain_stores": [str(twin)]},
                        progress=False)
     assert all(r.ok for r in runs), [r.error for r in runs]
     assert (tmp_path / "out" / "study_by_links.png").exists() and (tmp_path / "out" / "sensitivity_gains.png").exists()
@@ -246,6 +250,7 @@ def test_study_and_sensitivity_notebooks_execute(tiny_sensitivity, tmp_path):
     assert (tmp_path / "out" / "study_long_chains.png").exists()
     html = (tmp_path / "out" / "study.html").read_text()
     assert "rise_and_fall" in html and "links_at_bound" in html
+    assert f"Combined with {twin}: 0 failed task(s)" in html
     # uniform-2 and variable-2 on the same targets: the target-by-target table of section 3b is there when both were kept
     from tailmorph.campaign import load
 

@@ -293,7 +293,8 @@ else:
 
 STUDY = nb([
     ("md", "# The study's findings\nOne table per question of the study: how much each added link helps, how much optimised lengths help, which length pattern is optimal, where the effort goes. Only results that passed validation (converged, every interval accurate to 1e-3 rad, angular momentum conserved) enter; each table says how many were left out. The model and every choice behind these numbers are described in the repository's `docs/model.md`."),
-    ("params", PARAMS + "long_chain_links = None               # section 3b: variable tails of this many links or more (None: the package's LONG_CHAIN_LINKS)\n"),
+    ("params", PARAMS + "long_chain_links = None               # section 3b: variable tails of this many links or more (None: the package's LONG_CHAIN_LINKS)\n"
+     "long_chain_stores = []                # section 3b: more stores of the same problems (e.g. a vertebrae30 store), combined with store\n"),
     ("code", SETUP),
     ("code", '''from tailmorph.campaign import load, load_effort, load_lengths, load_starts
 from tailmorph.campaign.load import with_torso_drift
@@ -343,7 +344,14 @@ from tailmorph.reports.long_chains import LONG_CHAIN_LINKS, by_n, optimised_vs_e
 min_links = LONG_CHAIN_LINKS if long_chain_links is None else long_chain_links
 with Store.open(store) as s:
     bound = s.spec().settings.limits.min_link_length  # the optimiser's shortest allowed link, m
-prof = profiles(results, bound, min_links)
+long_results = results
+if long_chain_stores:  # answers of the same problems under another time limit (tailmorph.campaign.load_combined)
+    from tailmorph.campaign import load_combined
+    combined = load_combined([store, *long_chain_stores])
+    long_results = combined.results
+    display(Markdown(f"Combined with {', '.join(map(str, long_chain_stores))}: {len(combined.replaced)} failed task(s) "
+                     "of one store replaced by another's answer."))
+prof = profiles(long_results, bound, min_links)
 if len(prof):
     summary = prof.groupby(["config", "n_links"]).agg(targets=("target", "size"), rise_and_fall=("rise_and_fall", "sum"),
                                           links_at_bound_mean=("links_at_bound", "mean"),
@@ -352,7 +360,7 @@ if len(prof):
     display(Markdown(f"Minimum link length (the bound): {bound:g} m."))
     display(summary)
     try:
-        pairs = optimised_vs_equal(results, bound, min_links)
+        pairs = optimised_vs_equal(long_results, bound, min_links)
     except ValueError as exc:  # e.g. two configurations of one kind in the store: said, and the report goes on
         display(Markdown(f"(No target-by-target table: {exc}.)"))
         pairs = prof.iloc[:0]
