@@ -37,6 +37,8 @@ def test_presets_have_the_documented_sizes():
 
 def test_vertebrae30_is_vertebrae_at_n_30_with_a_longer_time_limit():
     """The two presets' n = 30 problems are the same but for the wall-time limit per start (3 h against 1 h)."""
+    from tailmorph.trajopt.options import TIME_LIMIT_SETTING
+
     full, long30 = load_spec("vertebrae"), load_spec("vertebrae30")
 
     def problems(spec, only=None):
@@ -44,7 +46,7 @@ def test_vertebrae30_is_vertebrae_at_n_30_with_a_longer_time_limit():
         for task in spec.tasks():
             if only is None or task.config.endswith(only):
                 d = spec.problem(task).to_dict()
-                out[(task.config, task.target)] = (d["solver"]["ipopt"].pop("max_wall_time"), d)
+                out[(task.config, task.target)] = (d["solver"]["ipopt"].pop(TIME_LIMIT_SETTING), d)
         return out
 
     a, b = problems(full, "-30"), problems(long30)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import pandas as pd
 
 from ..model.basis import ChainModel
+from ..trajopt.options import TIME_LIMIT_SETTING
 from .spec import CampaignSpec, load_spec
 
 __all__ = ["MeasuredMedians", "MEASURED", "MEASURED_BASIS", "measured_for", "CampaignPlan", "plan_campaign"]
@@ -98,12 +99,10 @@ def measured_for(chain: ChainModel) -> MeasuredMedians | None:
     return next((m for m in (MEASURED, MEASURED_BASIS) if m.chain == chain), None)
 
 
-#: Solver settings that cap a start's time rather than change its work: ignored when comparing with :data:`MEASURED`.
-TIME_LIMITS = ("max_wall_time", "max_cpu_time")
-
-
 def _solver_key(solver) -> dict:
-    return {k: v for k, v in solver.flat_dict().items() if k not in TIME_LIMITS}
+    """The solver settings but the time limit (:data:`~tailmorph.trajopt.options.TIME_LIMIT_SETTING`, ignored when
+    comparing with :data:`MEASURED`)."""
+    return {k: v for k, v in solver.flat_dict().items() if k != TIME_LIMIT_SETTING}
 
 
 def _differences(spec: CampaignSpec, c, medians: MeasuredMedians) -> list[str]:

@@ -276,6 +276,10 @@ FLAT_NAMES = {("transcription" if f.name == "form" else f.name): (group, f.name)
               for group, cls in GROUPS.items() for f in fields(cls)}
 #: (group, field) → flat name: the inverse of :data:`FLAT_NAMES`.
 FIELD_NAMES = {where: name for name, where in FLAT_NAMES.items()}
+#: The solver setting (flat name) that caps a start's time rather than changing its work: a start that converges
+#: returns the same answer under any limit it finishes within. Problems that differ only in it are one problem to
+#: the campaign planner's medians and to :func:`tailmorph.campaign.load_combined`.
+TIME_LIMIT_SETTING = "max_wall_time"
 @dataclass(frozen=True)
 class SolverOptions:
     """Every solver setting: transcription, IPOPT and acceptance (see the module docstring).
