@@ -121,3 +121,22 @@ def test_the_long_chain_table_names_the_users_files_in_its_errors(tmp_path):
         long_chain_table([bad_xz])
     with pytest.raises(FileNotFoundError, match=r"it is a folder"):
         long_chain_table([tmp_path])
+
+
+def test_findings_of_combined_stores_read_each_task_from_the_store_that_answered_it(stores):
+    from typer.testing import CliRunner
+
+    from tailmorph.cli import app
+    from tailmorph.stats.findings import findings_from_store
+    from tailmorph.stats.findings_combined import findings_from_stores
+
+    solved, starved, _ = stores
+    combined = findings_from_stores([starved, solved])
+    alone = findings_from_store(solved)
+    pd.testing.assert_frame_equal(combined.by_links, alone.by_links)  # the answers are solved's, the failures gone
+    assert "starved.sqlite` (campaign `tiny`, 0.001 s per start): 0 task(s)" in combined.source
+    assert "2 failure(s) of one store replaced by another's answer" in combined.source
+    assert findings_from_stores([solved]).source == alone.source  # one store: findings_from_store's
+    res = CliRunner().invoke(app, ["findings", "--store", str(starved), "--store", str(solved)])
+    assert res.exit_code == 0, res.output
+    assert "Stores combined" in res.output and "2 failure(s) of one store replaced" in res.output

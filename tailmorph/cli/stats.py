@@ -14,7 +14,9 @@ def _check_out(path: Optional[Path], option: str) -> None:
 
 
 def findings_command(
-    store: Optional[Path] = typer.Option(None, "--store", "-s", help="Campaign store (SQLite), e.g. from 'campaign run study'."),
+    store: Optional[list[Path]] = typer.Option(None, "--store", "-s", help="Campaign store (SQLite), e.g. from 'campaign "
+                                               "run study'; repeat for stores of the same problems under other time "
+                                               "limits, combined (e.g. vertebrae and vertebrae30)."),
     reference: bool = typer.Option(False, "--reference", help="Use the reference table shipped with the package "
                                    "(the study at full power) instead of a store: nothing is solved."),
     reference_name: str = typer.Option("study100", "--reference-name", help="Which shipped reference table."),
@@ -29,23 +31,29 @@ def findings_command(
     uniform, effect sizes, length pattern, effort, validation, and the code that solved the rows."""
     from ..campaign.store import StoreError
     from ..reference import ReferenceNotShipped
-    from ..stats.findings import findings_from_reference, findings_from_store
+    from ..stats.findings import findings_from_reference
+    from ..stats.findings_combined import findings_from_stores
 
+    store = store or None
     if (store is None) == (not reference and reference_dir is None):
         raise typer.BadParameter("give either --store or --reference (not both, not neither)", param_hint="--store")
-    if store is not None and not store.exists():
-        raise typer.BadParameter(f"{store} not found", param_hint="--store")
+    for path in store or ():
+        if not path.exists():
+            raise typer.BadParameter(f"{path} not found", param_hint="--store")
     if reference_dir is not None and not reference_dir.is_dir():
         raise typer.BadParameter(f"{reference_dir} is not a folder", param_hint="--reference-dir")
     _check_out(csv, "--csv")
     _check_out(markdown, "--markdown")
     try:
-        f = findings_from_store(store) if store is not None else findings_from_reference(reference_name, reference_dir)
+        if store is None:
+            f = findings_from_reference(reference_name, reference_dir)
+        else:
+            f = findings_from_stores(store)
     except ReferenceNotShipped as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2)
     except (StoreError, ValueError) as exc:
-        where = store if store is not None else f"reference table {reference_name!r}"
+        where = ", ".join(map(str, store)) if store is not None else f"reference table {reference_name!r}"
         typer.echo(f"error: {exc}" if str(where) in str(exc) else f"error: {where}: {exc}", err=True)
         raise typer.Exit(code=2)
     typer.echo(f.to_text())
