@@ -81,6 +81,13 @@ def test_corrupt_or_foreign_store_is_refused(tmp_path):
     con.close()
 
 
+def test_a_compressed_snapshot_given_as_a_store_says_how_to_read_it():
+    snapshot = Path(__file__).resolve().parents[1] / "benchmarks/runs/2026-12-24/vertebrae10_rows.sqlite.xz"
+    res = runner.invoke(app, ["findings", "--store", str(snapshot)])
+    flat = " ".join(res.output.split())
+    assert res.exit_code == 2 and "xz-compressed snapshot: decompress it first (xz -dk" in flat and "vertebrae10_rows" in flat
+
+
 def test_stats_refuse_to_pool_two_configurations():
     from tailmorph.stats import anova_by_links
 

@@ -58,7 +58,9 @@ class Store(StoreReader):
             version = store.meta().get("schema_version")
         except sqlite3.DatabaseError as exc:
             con.close()
-            raise StoreError(f"{path}: not a tailmorph results store ({exc})") from exc
+            hint = (f"; it looks like an xz-compressed snapshot: decompress it first (xz -dk {path}); "
+                    "tailmorph long-chains reads .xz as it is") if path.suffix == ".xz" else ""
+            raise StoreError(f"{path}: not a tailmorph results store ({exc}){hint}") from exc
         if version is None:
             con.close()
             raise StoreError(f"{path}: not a tailmorph results store (no tailmorph metadata)")
