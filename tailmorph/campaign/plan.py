@@ -60,6 +60,11 @@ class MeasuredMedians:
         """(lengths_mode, n_links) → median seconds per start."""
         return {key: s for key, (s, _) in self.by_key.items()}
 
+    @property
+    def uniform(self) -> dict[int, float]:
+        """n_links → median seconds per start of the equal-length rows (the ones other tails are timed by)."""
+        return {n: s for (mode, n), s in self.seconds_per_start.items() if mode == "uniform"}
+
     def frame(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows, columns=["lengths_mode", "n_links", "seconds_per_start", "build_seconds"])
 

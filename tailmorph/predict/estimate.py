@@ -52,7 +52,7 @@ def seconds_per_start(n_links: int, chain: ChainModel = ChainModel(), variable_l
     medians = measured_for(chain)
     if medians is None or (variable_lengths and not chain.is_full):
         return None
-    uniform = {n: s for (mode, n), s in medians.seconds_per_start.items() if mode == "uniform"}
+    uniform = medians.uniform
     if n_links in uniform or chain.is_full:
         return uniform.get(n_links)
     if n_links not in BASIS_RULE_LINKS or len(uniform) < 2:
@@ -131,12 +131,12 @@ class RunEstimate:
             why = (f"optimised lengths in a joint-space basis (n = {', '.join(map(str, self.unknown_optimised))}) are "
                    "not measured as medians (200–400 iterations per start)")
         elif self.chain.is_full:
-            why = f"no measured median above n = {max(k for _, k in self.medians.seconds_per_start)} links; {LONG_CHAIN_MEASURED}"
+            why = f"no measured median above n = {max(self.medians.uniform)} links; {LONG_CHAIN_MEASURED}"
         elif self.medians is None:
             why = (f"no measured medians in this basis ({self.chain.basis} with {self.chain.modes} modes per plane, "
                    f"{self.chain.actuation})")
         else:
-            measured = " and ".join(str(k) for _, k in self.medians.seconds_per_start)
+            measured = " and ".join(map(str, self.medians.uniform))
             why = (f"in this basis medians were measured at n = {measured}, and the rule covers "
                    f"n = {BASIS_RULE_LINKS.start}–{BASIS_RULE_LINKS.stop - 1}")
         return f"time unknown ({why}; this run has n = {n}; long chains may not converge within --max-wall-time per start)"
@@ -151,7 +151,7 @@ class RunEstimate:
             return f"{head}: {self._unknown_text()}"
         where = (f"≈ {duration(self.seconds)} with {self.workers} worker(s)" if self.workers
                  else f"≈ {duration(self.serial_seconds)} of solving on one core (divide by the cluster's workers)")
-        measured = [k for _, k in self.medians.seconds_per_start]
+        measured = list(self.medians.uniform)
         rule = (f"per start: {', '.join(f'{self.per_start[n]:.4g} s at n = {n}' for n in sorted(self.tasks_by_links))}"
                 + ("" if set(self.tasks_by_links) <= set(measured) else
                    f" (the power law through the medians at n = {' and '.join(map(str, measured))}, a rough rule)")
