@@ -168,3 +168,50 @@ def test_python_built_spec_with_named_explicit_design():
     assert [t.key for t in spec.tasks()[:2]] == ["specimen-XYZ-4|0", "specimen-XYZ-4|1"]
     assert spec.configuration("specimen-XYZ-4").lengths_mode == "explicit"
     assert spec.problem(spec.tasks()[0]).design.lengths == (0.6, 0.4, 0.3, 0.2)
+
+
+def test_a_spec_extends_another_replacing_designs_and_targets_and_merging_tables(tmp_path):
+    base = write(tmp_path, """
+        name = "base"
+        description = "the base"
+        starts = ["zero", "line"]
+        [configurations]
+        uniform = [1, 2]
+        [targets]
+        count = 2
+        [grid]
+        dt = 0.02
+        duration = 0.5
+        [solver]
+        max_wall_time = 60.0
+        tol = 1e-7
+        """, name="base.toml")
+    child = write(tmp_path, """
+        extends = "base.toml"
+        name = "child"
+        [configurations]
+        variable = [2]
+        [solver]
+        max_wall_time = 120.0
+        """, name="child.toml")
+    b, c = load_spec(base), load_spec(child)
+    assert c.name == "child" and c.description == ""  # never inherited
+    assert [x.name for x in c.configurations] == ["variable-2"]  # replaced whole
+    assert c.targets == b.targets and c.grid == b.grid and c.starts == b.starts  # inherited
+    assert c.solver.ipopt.max_wall_time == 120.0 and c.solver.ipopt.tol == 1e-7  # merged key by key
+    # a preset extended from a file: the same problems as the preset where nothing is changed
+    over = write(tmp_path, 'extends = "tiny"\nname = "t2"\n', name="t2.toml")
+    assert load_spec(over).hash == load_spec("tiny").hash
+
+
+def test_a_spec_extending_a_missing_or_circular_spec_is_refused_naming_it(tmp_path):
+    missing = write(tmp_path, 'extends = "nope.toml"\n', name="m.toml")
+    with pytest.raises(SpecError, match=r"m.toml: extends 'nope.toml': .*nope.toml: spec file not found"):
+        load_spec(missing)
+    unknown = write(tmp_path, 'extends = "no_such_preset"\n', name="u.toml")
+    with pytest.raises(SpecError, match=r"extends 'no_such_preset': .*neither a spec file nor a preset"):
+        load_spec(unknown)
+    write(tmp_path, 'extends = "b.toml"\n', name="a.toml")
+    write(tmp_path, 'extends = "a.toml"\n', name="b.toml")
+    with pytest.raises(SpecError, match="makes a circle"):
+        load_spec(tmp_path / "a.toml")

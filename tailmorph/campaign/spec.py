@@ -45,6 +45,12 @@ every section optional except ``configurations`` and ``targets``::
 
 Relative file paths are resolved against the spec file's folder.
 
+A spec can start from another: ``extends = "vertebrae"`` (a preset name, or a ``.toml`` file relative to
+this one) takes that spec's keys and tables; ``[configurations]`` and ``[targets]``, where given, replace the
+base's whole, every other table merges key by key (``[solver] max_wall_time = 10800.0`` changes that setting
+alone), and ``name`` and ``description`` are never inherited. The hash is of the resolved spec, so a spec
+that extends another and changes nothing has the other's hash.
+
 The **spec hash** (:attr:`CampaignSpec.hash`) is the SHA-256 of the canonical
 JSON of everything that determines the solves — the resolved configurations
 (lengths and body plan), the full target definitions, starts, seed, grid,

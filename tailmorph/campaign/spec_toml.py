@@ -176,10 +176,14 @@ def list_presets() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("tailmorph").joinpath("presets").iterdir() if p.name.endswith(".toml"))
 
 
-def load_spec(spec: "str | Path | CampaignSpec") -> CampaignSpec:
-    """A spec from a TOML path, a preset name (``tiny``, ``quick``, ``paper``) or a spec (returned as is)."""
-    if isinstance(spec, CampaignSpec):
-        return spec
+#: Top-level tables an extending spec replaces whole (a campaign's designs and targets are not merged); its other
+#: tables merge key by key over the base's, and its top-level keys replace the base's. ``name`` and ``description``
+#: are never inherited.
+REPLACED_WHOLE = ("configurations", "targets")
+
+
+def _read_doc(spec: "str | Path") -> tuple[dict, Path, str]:
+    """The parsed TOML of a spec file or preset, the folder its relative paths are read from, and its default name."""
     path = Path(spec)
     if path.suffix == ".toml" or path.exists():
         if not path.exists():
@@ -201,4 +205,45 @@ def load_spec(spec: "str | Path | CampaignSpec") -> CampaignSpec:
         raise SpecError(f"{spec}: not valid TOML ({exc})") from exc
     if not doc:
         raise SpecError(f"{spec}: no tables or keys in it (only comments); a spec needs at least [targets] and [configurations]")
+    return doc, base, name
+
+
+def _resolved(doc: dict, base: Path, where: str, seen: tuple = ()) -> dict:
+    """``doc`` with its ``extends`` (a preset name, or a ``.toml`` spec file relative to ``base``) resolved: the base spec's
+    document with this one's keys over it (:data:`REPLACED_WHOLE`). Relative paths in either are read from ``base``."""
+    if "extends" not in doc:
+        return doc
+    parent = doc["extends"]
+    if not isinstance(parent, str) or not parent:
+        raise SpecError(f"{where}: extends must be a preset name or a spec file, got {parent!r}")
+    target = str(base / parent) if parent.endswith(".toml") else parent  # a spec file, else a preset name
+    if target in seen:
+        raise SpecError(f"{where}: extends {parent!r} makes a circle ({' -> '.join((*seen, target))})")
+    try:
+        parent_doc, parent_base, _ = _read_doc(target)
+    except SpecError as exc:
+        raise SpecError(f"{where}: extends {parent!r}: {exc}") from None
+    merged = {k: v for k, v in _resolved(parent_doc, parent_base, parent, (*seen, target)).items()
+              if k not in ("name", "description")}
+    for key, value in doc.items():
+        if key == "extends":
+            continue
+        if isinstance(value, dict) and isinstance(merged.get(key), dict) and key not in REPLACED_WHOLE:
+            merged[key] = {**merged[key], **value}
+        else:
+            merged[key] = value
+    return merged
+
+
+def load_spec(spec: "str | Path | CampaignSpec") -> CampaignSpec:
+    """A spec from a TOML path, a preset name (``tiny``, ``quick``, ``paper``) or a spec (returned as is).
+
+    A spec may start from another: ``extends = "vertebrae"`` (a preset, or a ``.toml`` file relative to this one) takes
+    that spec's keys and tables, replaces ``[configurations]`` and ``[targets]`` whole where this one gives them,
+    and merges its other tables key by key (``[solver] max_wall_time = 10800.0`` changes only that setting).
+    """
+    if isinstance(spec, CampaignSpec):
+        return spec
+    doc, base, name = _read_doc(spec)
+    doc = _resolved(doc, base, str(spec), (str(spec),))
     return spec_from_toml_dict(doc, base=base, default_name=name)
