@@ -55,6 +55,10 @@ def test_variable_vs_uniform_is_scipy_paired_t_and_names_the_dropped_target():
     assert vu.loc[3, "df"] == 4 and vu.loc[3, "n_pairs"] == 5 and vu.loc[3, "n_excluded"] == 1
     assert vu.loc[3, "dropped_because"] == "variable Maximum_WallTime_Exceeded ×1"
     assert vu.loc[2, "dropped_because"] == "none"
+    # a variable row not stored at all (a task still pending): said so, not "nan"
+    missing = res[~((res.config == "variable-2") & (res.target == 0))]
+    vu2 = compute_findings(missing).variable_vs_uniform.set_index("n_links")
+    assert vu2.loc[2, "dropped_because"] == "variable not stored (pending) ×1" and vu2.loc[2, "n_pairs"] == 5
 
 
 def test_length_pattern_counts_shortest_and_longest():

@@ -27,6 +27,7 @@ END = "<!-- vertebrae:end -->"
 STORES = (
     "benchmarks/runs/2026-12-24/vertebrae10_rows.sqlite.xz",
     "benchmarks/runs/2026-12-24/vertebrae20_30_results.sqlite.xz",
+    "benchmarks/runs/2026-12-24/vertebrae30_results.sqlite.xz",
 )
 
 

@@ -212,7 +212,8 @@ def variable_vs_uniform(results: pd.DataFrame) -> pd.DataFrame:
                 continue
             bad = ok.index[~ok[mode].fillna(False).astype(bool)]
             for target in bad:
-                key = f"{mode} {wide.loc[target, mode]}"
+                status = wide.loc[target, mode]
+                key = f"{mode} {'not stored (pending)' if pd.isna(status) else status}"
                 why[key] = why.get(key, 0) + 1
         reasons.append("; ".join(f"{k} ×{v}" for k, v in sorted(why.items())) or "none")
     out["dropped_because"] = reasons
