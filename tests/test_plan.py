@@ -31,6 +31,31 @@ def test_the_measured_table_is_the_medians_of_its_raw_rows():
         assert build == pytest.approx(rows.build_seconds.max(), abs=0.06)
 
 
+def test_the_basis_table_of_optimised_lengths_is_the_medians_of_the_shipped_vertebrae_stores(tmp_path):
+    import lzma
+    import shutil
+
+    from tailmorph.campaign import load_combined
+    from tailmorph.campaign.plan import MEASURED_BASIS
+
+    names = ("vertebrae20_30_results.sqlite.xz", "vertebrae30_results.sqlite.xz")
+    assert all(name in MEASURED_BASIS.source for name in names)
+    paths = []
+    for name in names:
+        out = tmp_path / name.removesuffix(".xz")
+        with lzma.open(REPO / "benchmarks" / "runs" / "2026-12-24" / name) as src, open(out, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+        paths.append(out)
+    results = load_combined(paths).results
+    rows = [r for r in MEASURED_BASIS.rows if r[0] == "variable"]
+    assert [n for _, n, _, _ in rows] == [20, 30]
+    for mode, n, per_start, build in rows:
+        kept = results[(results.lengths_mode == mode) & (results.n_links == n) & results.success]
+        assert len(kept) >= 3
+        assert per_start == pytest.approx(kept.solve_seconds.median(), abs=0.06)
+        assert build == pytest.approx(kept.build_seconds.max(), abs=0.06)
+
+
 def test_a_plan_from_the_medians_is_their_sum_over_the_tasks():
     spec = load_spec("study100")
     one, two = plan_campaign(spec, 1), plan_campaign(spec, 2)

@@ -159,7 +159,8 @@ def test_the_vertebrae_preset_is_unknown_because_of_its_optimised_lengths_and_sa
     est = estimate_run(load_spec("vertebrae"), set(), workers=2)
     assert est.serial_seconds is None and est.unknown_optimised == (10, 20, 30)
     assert est.per_start == pytest.approx({20: 73.2, 30: 156.1, 10: seconds_per_start(10, MEASURED_BASIS.chain)})
-    assert "optimised lengths in a joint-space basis (n = 10, 20, 30) are not measured" in est.text()
+    assert "optimised lengths in a joint-space basis (n = 10, 20, 30) are not timed here" in est.text()
+    assert "'tailmorph campaign plan' times them by the campaign medians at n = 20 (42.6 min per start), n = 30 " in est.text()
     full = estimate_run(_spec(n_vertebrae=7, links=None, grid=Grid()), set(), workers=1)
     assert "no measured median above n = 6 links" in full.text() and "did not converge" in full.text()
 

@@ -60,10 +60,14 @@ class MeasuredMedians:
         """(lengths_mode, n_links) → median seconds per start."""
         return {key: s for key, (s, _) in self.by_key.items()}
 
+    def by_mode(self, lengths_mode: str) -> dict[int, float]:
+        """n_links → median seconds per start of the rows of ``lengths_mode``."""
+        return {n: s for (mode, n), s in self.seconds_per_start.items() if mode == lengths_mode}
+
     @property
     def uniform(self) -> dict[int, float]:
         """n_links → median seconds per start of the equal-length rows (the ones other tails are timed by)."""
-        return {n: s for (mode, n), s in self.seconds_per_start.items() if mode == "uniform"}
+        return self.by_mode("uniform")
 
     def frame(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows, columns=["lengths_mode", "n_links", "seconds_per_start", "build_seconds"])
@@ -86,14 +90,21 @@ MEASURED = MeasuredMedians(
           ("variable", 5, 45.01, 58.5), ("variable", 6, 59.32, 110.7)),
 )
 
-#: Medians of per-vertebra tails in the smooth basis (``predict --per-vertebra``'s default chain), equal lengths.
+#: Medians of per-vertebra tails in the smooth basis (``predict --per-vertebra``'s default chain): equal lengths from
+#: the benchmark on idle cores; optimised lengths from the vertebrae campaigns on busy cores (the conditions say both).
 MEASURED_BASIS = MeasuredMedians(
     date="2026-12-24",
     source="benchmarks/README.md, 'Long chains in the joint-space basis' (rows: benchmarks/runs/2026-12-24/"
-           "basis_n20_m3_10targets.csv and basis_n30_m3_5targets.csv)",
+           "basis_n20_m3_10targets.csv and basis_n30_m3_5targets.csv); optimised lengths: the vertebrae and "
+           "vertebrae30 campaigns (benchmarks/runs/2026-12-24/vertebrae20_30_results.sqlite.xz and "
+           "vertebrae30_results.sqlite.xz, converged starts, read together by load_combined)",
     conditions="smooth basis with 3 modes per plane, motors, self-collision rows, dt 0.004 s, 0.5 s trial, zero start, "
-               "10 (n = 20) and 5 (n = 30) default targets, validation on, one otherwise idle core each",
-    rows=(("uniform", 20, 73.2, 3.3), ("uniform", 30, 156.1, 6.4)),
+               "default targets 0-9 (equal, n = 20) and 0-4 (otherwise), validation on; equal lengths on one otherwise "
+               "idle core each, optimised lengths (5 starts at n = 20, 3 at n = 30) as 2 campaign workers on 2 shared "
+               "cores, partly beside other work (there equal 20-vertebra starts took a median 124 s against the "
+               "idle-core 73 s, so the optimised rows overstate an idle core's time)",
+    rows=(("uniform", 20, 73.2, 3.3), ("uniform", 30, 156.1, 6.4),
+          ("variable", 20, 2558.8, 26.9), ("variable", 30, 5967.0, 104.3)),
     chain=ChainModel("smooth", 3, "motors"),
     self_collision=True,
 )

@@ -19,7 +19,7 @@ target, one core each. What the rule leaves out, and the text says:
 * other starts (feasible, line, random) are timed as a zero start (they often take longer);
 * otherwise the estimate is *unknown*: the full model above 6 links (a 20-link chain did not
   converge in 10 minutes per start, see the README's Predict section), other bases, and optimised
-  lengths in a basis (200–400 iterations per start, not measured as medians);
+  lengths in a basis (500–800 iterations per start; the campaign planner has medians at n = 20 and 30);
 * NLP build time (seconds, once per worker and configuration) and a busy machine are not counted.
 """
 
@@ -46,7 +46,7 @@ def seconds_per_start(n_links: int, chain: ChainModel = ChainModel(), variable_l
 
     The full model: the measured uniform median of n (n = 1–6). A measured basis: its median at n, or for n in
     :data:`BASIS_RULE_LINKS` the power law t = t₀ · (n / n₀)^k through its two medians. Optimised lengths in a basis
-    (``variable_lengths``) are not timed (200–400 iterations per start; no medians); in the full model they are timed
+    (``variable_lengths``) are not timed (500–800 iterations per start; the campaign planner's medians); in the full model they are timed
     as uniform tails, as every measured tail is.
     """
     medians = measured_for(chain)
@@ -128,8 +128,11 @@ class RunEstimate:
         """Why no estimate: what was measured for this chain, and which tasks it does not cover."""
         n = ", ".join(map(str, self.unknown_links))
         if self.unknown_optimised:
+            measured = self.medians.by_mode("variable") if self.medians else {}
+            planner = (f"; 'tailmorph campaign plan' times them by the campaign medians at "
+                       + ", ".join(f"n = {n} ({duration(t)} per start)" for n, t in measured.items())) if measured else ""
             why = (f"optimised lengths in a joint-space basis (n = {', '.join(map(str, self.unknown_optimised))}) are "
-                   "not measured as medians (200–400 iterations per start)")
+                   f"not timed here (500–800 IPOPT iterations per start){planner}")
         elif self.chain.is_full:
             why = f"no measured median above n = {max(self.medians.uniform)} links; {LONG_CHAIN_MEASURED}"
         elif self.medians is None:
